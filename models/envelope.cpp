@@ -1,0 +1,144 @@
+#include "models/envelope.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fibertwin {
+
+namespace {
+
+JointPose lerp(const JointPose& a, const JointPose& b, double t) {
+  return {a.alpha + (b.alpha - a.alpha) * t, a.beta + (b.beta - a.beta) * t};
+}
+
+double clearance_at(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double t) {
+  return capsule_clearance(layer_capsule(*a.arm, layer, lerp(a.from, a.to, t)),
+                           layer_capsule(*b.arm, layer, lerp(b.from, b.to, t)));
+}
+
+// Combined displacement bound of both capsules over the whole interval.
+double pair_sweep(const Motion& a, const Motion& b, const EnvelopeLayer& layer) {
+  return sweep_bound(*a.arm, layer, a.to.alpha - a.from.alpha, a.to.beta - a.from.beta) +
+         sweep_bound(*b.arm, layer, b.to.alpha - b.from.alpha, b.to.beta - b.from.beta);
+}
+
+// The clearance is Lipschitz in t with constant `sweep` (the combined displacement bound), so
+// on [t0, t1] with end values c0, c1 it cannot fall below (c0 + c1 - sweep·(t1 - t0)) / 2.
+double interval_lower_bound(double c0, double c1, double sweep, double width) {
+  return 0.5 * (c0 + c1 - sweep * width);
+}
+
+}  // namespace
+
+Capsule layer_capsule(const Arm& arm, const EnvelopeLayer& layer, const JointPose& pose) {
+  const Vec2 elbow = elbow_position(arm, pose.alpha);
+  const double phi = arm.orient + pose.alpha + pose.beta;
+  const Vec2 u(std::cos(phi), std::sin(phi));
+  return {elbow + layer.s0_mm * u, elbow + layer.s1_mm * u, layer.radius_mm};
+}
+
+double segment_distance(const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1,
+                        double* s_out, double* t_out) {
+  // Closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9).
+  const Vec2 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  const double eps = 1e-18;
+  double s = 0, t = 0;
+  if (a <= eps && e <= eps) {
+    s = t = 0;
+  } else if (a <= eps) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= eps) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2);
+      const double denom = a * e - b * b;
+      s = denom > eps * a * e ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  if (s_out) *s_out = s;
+  if (t_out) *t_out = t;
+  return ((p0 + d1 * s) - (q0 + d2 * t)).norm();
+}
+
+double capsule_clearance(const Capsule& a, const Capsule& b) {
+  return segment_distance(a.a, a.b, b.a, b.b) - a.radius - b.radius;
+}
+
+double sweep_bound(const Arm& arm, const EnvelopeLayer& layer, double d_alpha, double d_beta) {
+  // A point at s along the beta arm moves at most l1·|dα| + |s|·|dα + dβ|.
+  const double s_max = std::max(std::abs(layer.s0_mm), std::abs(layer.s1_mm));
+  return arm.l1 * std::abs(d_alpha) + s_max * std::abs(d_alpha + d_beta);
+}
+
+bool swept_clear(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double threshold,
+                 double resolution_mm) {
+  const double sweep = pair_sweep(a, b, layer);
+  const double c0 = clearance_at(a, b, layer, 0), c1 = clearance_at(a, b, layer, 1);
+  if (c0 < threshold || c1 < threshold) return false;
+  if (interval_lower_bound(c0, c1, sweep, 1) >= threshold) return true;
+  // Bisect the intervals whose bound does not yet prove the threshold (explicit stack, bounded).
+  struct Interval { double t0, t1, c0, c1; };
+  Interval stack[64];
+  int top = 0;
+  stack[top++] = {0, 1, c0, c1};
+  while (top > 0) {
+    const Interval iv = stack[--top];
+    const double width = iv.t1 - iv.t0;
+    if (interval_lower_bound(iv.c0, iv.c1, sweep, width) >= threshold) continue;
+    if (sweep * width < resolution_mm || top + 2 > 64) return false;
+    const double tm = 0.5 * (iv.t0 + iv.t1);
+    const double cm = clearance_at(a, b, layer, tm);
+    if (cm < threshold) return false;
+    stack[top++] = {tm, iv.t1, cm, iv.c1};
+    stack[top++] = {iv.t0, tm, iv.c0, cm};
+  }
+  return true;
+}
+
+SweptClearance swept_min_clearance(const Motion& a, const Motion& b, const EnvelopeLayer& layer,
+                                   double resolution_mm) {
+  const double sweep = pair_sweep(a, b, layer);
+  SweptClearance best;
+  const double c0 = clearance_at(a, b, layer, 0), c1 = clearance_at(a, b, layer, 1);
+  best.value = c0;
+  best.at = 0;
+  if (c1 < best.value) best = {c1, 0, 1};
+  best.lower = best.value;
+  struct Interval { double t0, t1, c0, c1; };
+  std::vector<Interval> work{{0, 1, c0, c1}};
+  double lower = best.value;
+  while (!work.empty()) {
+    const Interval iv = work.back();
+    work.pop_back();
+    const double width = iv.t1 - iv.t0;
+    const double bound = interval_lower_bound(iv.c0, iv.c1, sweep, width);
+    if (bound >= best.value - resolution_mm) {
+      lower = std::min(lower, bound);
+      continue;
+    }
+    if (sweep * width < resolution_mm) {
+      lower = std::min(lower, bound);
+      continue;
+    }
+    const double tm = 0.5 * (iv.t0 + iv.t1);
+    const double cm = clearance_at(a, b, layer, tm);
+    if (cm < best.value) best = {cm, 0, tm};
+    work.push_back({tm, iv.t1, cm, iv.c1});
+    work.push_back({iv.t0, tm, iv.c0, cm});
+  }
+  best.lower = std::min(lower, best.value);
+  return best;
+}
+
+}  // namespace fibertwin

@@ -1,0 +1,53 @@
+// Forward and inverse kinematics of one alpha/beta positioner (the paper's eq. 1).
+#pragma once
+
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "models/model.h"
+
+namespace fibertwin {
+
+using Vec2 = Eigen::Vector2d;
+
+/// The geometry of one mounted positioner: the model's values, possibly overridden per unit.
+struct Arm {
+  Vec2 base = Vec2::Zero();  ///< mm, focal-plane frame
+  double orient = 0;         ///< mounting rotation added to alpha, rad
+  double l1 = 0, l2 = 0;     ///< alpha and beta arm lengths, mm
+  JointLimits alpha, beta;   ///< hard stops and speeds, rad and rad/s
+};
+
+/// The model's arm mounted at `base` with rotation `orient` (rad).
+Arm make_arm(const Model& model, Vec2 base, double orient);
+
+struct JointPose {
+  double alpha = 0;  ///< rad
+  double beta = 0;   ///< rad
+};
+
+/// `R`: beta in (0, 180°); `L`: beta in (180°, 360°), equivalently (-180°, 0) (design.md §1).
+enum class Parity { kR, kL };
+char parity_letter(Parity p);
+/// The parity of a pose; beta on 0 or 180° (a singular pose) counts as R.
+Parity parity_of(double beta);
+
+/// Position of the beta joint (the elbow).
+Vec2 elbow_position(const Arm& arm, double alpha);
+/// Position of the fiber (eq. 1).
+Vec2 fiber_position(const Arm& arm, const JointPose& pose);
+
+/// Is `target` inside the patrol annulus (within `slack_mm`)?
+bool reachable(const Arm& arm, const Vec2& target, double slack_mm = 1e-9);
+
+/// The pose with the given parity that puts the fiber on `target` within the arm's hard stops;
+/// of the alpha values that differ by whole turns, the one closest to `near_alpha`. Empty when
+/// the target is outside the annulus or the pose is outside the hard stops.
+std::optional<JointPose> inverse_kinematics(const Arm& arm, const Vec2& target, Parity parity,
+                                            double near_alpha);
+
+/// Seconds a positioner needs alone at full speed on each axis to go from `from` to `to`.
+double move_time(const Arm& arm, const JointPose& from, const JointPose& to);
+
+}  // namespace fibertwin

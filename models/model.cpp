@@ -1,0 +1,211 @@
+#include "models/model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "models/error.h"
+#include "models/internal/builtin_models.h"
+
+namespace fibertwin {
+
+namespace {
+
+using nlohmann::json;
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+// Parses one model object strictly: every key must be known, every number finite, and every
+// cited source must be declared in "sources".
+class StrictReader {
+ public:
+  StrictReader(const json& root, std::string origin) : root_(root), origin_(std::move(origin)) {
+    if (!root_.is_object()) fail("", "the model must be a JSON object");
+    if (root_.contains("sources")) {
+      if (!root_["sources"].is_object()) fail("sources", "must be an object of name: text");
+      for (const auto& [key, value] : root_["sources"].items()) sources_.insert(key);
+    }
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const {
+    throw InputError(origin_, 0, (key.empty() ? "" : "key '" + key + "': ") + message);
+  }
+
+  // Rejects keys of `object` (at `path`) that are not in `allowed`.
+  void only_keys(const json& object, const std::string& path,
+                 std::initializer_list<const char*> allowed) const {
+    for (const auto& [key, value] : object.items()) {
+      bool known = std::any_of(allowed.begin(), allowed.end(),
+                               [&](const char* name) { return key == name; });
+      if (!known) {
+        std::string hint;
+        for (const char* name : allowed) hint += std::string(hint.empty() ? "" : ", ") + name;
+        fail(join(path, key), "unknown key (expected one of: " + hint + ")");
+      }
+    }
+  }
+
+  // A number given as a plain number or as {"value": x, "source": "name ..."}.
+  double number(const json& object, const std::string& path, const char* key) const {
+    const std::string where = join(path, key);
+    if (!object.contains(key)) fail(where, "missing");
+    const json& item = object[key];
+    const json* value = &item;
+    if (item.is_object()) {
+      only_keys(item, where, {"value", "source"});
+      if (!item.contains("value")) fail(where, "missing 'value'");
+      if (!item.contains("source") || !item["source"].is_string())
+        fail(where, "missing 'source' (every number cites where it comes from)");
+      const std::string source = item["source"].get<std::string>();
+      const std::string first = source.substr(0, source.find_first_of(" ("));
+      if (sources_.count(first) == 0)
+        fail(where, "source '" + first + "' is not declared in \"sources\"");
+      value = &item["value"];
+    }
+    if (!value->is_number()) fail(where, "expected a number");
+    const double v = value->get<double>();
+    if (!std::isfinite(v)) fail(where, "expected a finite number");
+    return v;
+  }
+
+  std::string text(const json& object, const std::string& path, const char* key) const {
+    if (!object.contains(key) || !object[key].is_string())
+      fail(join(path, key), "missing or not a string");
+    return object[key].get<std::string>();
+  }
+
+  const json& root() const { return root_; }
+
+ private:
+  static std::string join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+  const json& root_;
+  std::string origin_;
+  std::set<std::string> sources_;
+};
+
+JointLimits read_joint(const StrictReader& r, const char* name) {
+  if (!r.root().contains(name) || !r.root()[name].is_object())
+    r.fail(name, "missing or not an object");
+  const json& j = r.root()[name];
+  r.only_keys(j, name, {"min_deg", "max_deg", "datum_deg", "max_speed_deg_s", "min_speed_deg_s"});
+  JointLimits limits;
+  limits.min = r.number(j, name, "min_deg") * kDegToRad;
+  limits.max = r.number(j, name, "max_deg") * kDegToRad;
+  limits.datum = r.number(j, name, "datum_deg") * kDegToRad;
+  limits.max_speed = r.number(j, name, "max_speed_deg_s") * kDegToRad;
+  limits.min_speed = j.contains("min_speed_deg_s") ? r.number(j, name, "min_speed_deg_s") * kDegToRad : 0;
+  const std::string n = name;
+  if (!(limits.min < limits.max)) r.fail(n + ".min_deg", "must be below max_deg");
+  if (limits.max - limits.min > 4 * std::numbers::pi)
+    r.fail(n + ".max_deg", "the joint range exceeds 720 degrees; is it in radians or wrong?");
+  if (limits.datum < limits.min || limits.datum > limits.max)
+    r.fail(n + ".datum_deg", "the datum lies outside [min_deg, max_deg]");
+  if (!(limits.max_speed > 0)) r.fail(n + ".max_speed_deg_s", "must be positive");
+  if (limits.min_speed < 0 || limits.min_speed > limits.max_speed)
+    r.fail(n + ".min_speed_deg_s", "must lie in [0, max_speed_deg_s]");
+  return limits;
+}
+
+}  // namespace
+
+double Model::reach_mm() const {
+  double reach = 0;
+  for (const EnvelopeLayer& layer : layers)
+    reach = std::max(reach, alpha_length_mm + std::max(std::abs(layer.s0_mm), std::abs(layer.s1_mm)) +
+                                layer.radius_mm);
+  return reach;
+}
+
+double Model::patrol_inner_mm() const { return std::abs(beta_length_mm - alpha_length_mm); }
+double Model::patrol_outer_mm() const { return beta_length_mm + alpha_length_mm; }
+
+Model parse_model(const std::string& json_text, const std::string& origin) {
+  json root;
+  try {
+    root = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throw InputError(origin, 0, std::string("not valid JSON: ") + e.what());
+  }
+  StrictReader r(root, origin);
+  r.only_keys(root, "",
+              {"format", "name", "description", "sources", "alpha_length_mm", "beta_length_mm",
+               "alpha", "beta", "instrument_alpha_offset_deg", "instrument_beta_offset_deg",
+               "max_relative_speed_change", "positioning_tolerance_mm", "min_fiber_separation_mm",
+               "pitch_mm", "envelope"});
+  if (r.text(root, "", "format") != "fibertwin-model/1")
+    r.fail("format", "expected \"fibertwin-model/1\"");
+
+  Model m;
+  m.name = r.text(root, "", "name");
+  m.description = root.contains("description") ? r.text(root, "", "description") : "";
+  m.alpha_length_mm = r.number(root, "", "alpha_length_mm");
+  m.beta_length_mm = r.number(root, "", "beta_length_mm");
+  if (!(m.alpha_length_mm > 0)) r.fail("alpha_length_mm", "must be positive");
+  if (!(m.beta_length_mm > 0)) r.fail("beta_length_mm", "must be positive");
+  if (m.alpha_length_mm > 1000 || m.beta_length_mm > 1000)
+    r.fail("beta_length_mm", "arms over a metre long: lengths are in millimetres");
+  m.alpha = read_joint(r, "alpha");
+  m.beta = read_joint(r, "beta");
+  m.instrument_alpha_offset_deg = r.number(root, "", "instrument_alpha_offset_deg");
+  m.instrument_beta_offset_deg = r.number(root, "", "instrument_beta_offset_deg");
+  m.max_relative_speed_change = r.number(root, "", "max_relative_speed_change");
+  m.positioning_tolerance_mm = r.number(root, "", "positioning_tolerance_mm");
+  m.min_fiber_separation_mm = r.number(root, "", "min_fiber_separation_mm");
+  m.pitch_mm = r.number(root, "", "pitch_mm");
+  if (m.max_relative_speed_change < 0) r.fail("max_relative_speed_change", "must be >= 0");
+  if (!(m.positioning_tolerance_mm > 0)) r.fail("positioning_tolerance_mm", "must be positive");
+  if (m.min_fiber_separation_mm < 0) r.fail("min_fiber_separation_mm", "must be >= 0");
+  if (!(m.pitch_mm > 0)) r.fail("pitch_mm", "must be positive");
+
+  if (!root.contains("envelope") || !root["envelope"].is_array() || root["envelope"].empty())
+    r.fail("envelope", "missing or not a non-empty array of layers");
+  std::set<std::string> names;
+  for (size_t k = 0; k < root["envelope"].size(); ++k) {
+    const json& item = root["envelope"][k];
+    const std::string path = "envelope[" + std::to_string(k) + "]";
+    if (!item.is_object()) r.fail(path, "expected an object");
+    r.only_keys(item, path, {"layer", "s0_mm", "s1_mm", "radius_mm", "z_min_mm", "z_max_mm"});
+    EnvelopeLayer layer;
+    layer.name = r.text(item, path, "layer");
+    layer.s0_mm = r.number(item, path, "s0_mm");
+    layer.s1_mm = r.number(item, path, "s1_mm");
+    layer.radius_mm = r.number(item, path, "radius_mm");
+    layer.z_min_mm = r.number(item, path, "z_min_mm");
+    layer.z_max_mm = r.number(item, path, "z_max_mm");
+    if (!names.insert(layer.name).second) r.fail(path + ".layer", "duplicate layer '" + layer.name + "'");
+    if (!(layer.s0_mm <= layer.s1_mm)) r.fail(path + ".s1_mm", "must be >= s0_mm");
+    if (!(layer.radius_mm > 0)) r.fail(path + ".radius_mm", "must be positive");
+    if (!(layer.z_min_mm < layer.z_max_mm)) r.fail(path + ".z_max_mm", "must be above z_min_mm");
+    m.layers.push_back(layer);
+  }
+  return m;
+}
+
+std::vector<std::string> builtin_model_names() {
+  std::vector<std::string> names;
+  for (const BuiltinModel& b : builtin_models()) names.push_back(b.name);
+  return names;
+}
+
+Model load_model(const std::string& name_or_path) {
+  for (const BuiltinModel& b : builtin_models())
+    if (name_or_path == b.name) return parse_model(b.json, "built-in model '" + b.name + "'");
+  std::ifstream in(name_or_path, std::ios::binary);
+  if (!in) {
+    std::string names;
+    for (const std::string& n : builtin_model_names()) names += (names.empty() ? "" : ", ") + n;
+    throw InputError(name_or_path, 0,
+                     "cannot open the model file (built-in models are: " + names + ")");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_model(text.str(), name_or_path);
+}
+
+}  // namespace fibertwin

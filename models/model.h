@@ -1,0 +1,62 @@
+// An instrument model: the positioner kinematics, joint limits, speeds and collision envelope
+// shared by every positioner of one instrument. Immutable once loaded.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace fibertwin {
+
+/// One capsule of the reference collision envelope, along the beta arm.
+struct EnvelopeLayer {
+  std::string name;   ///< "upper" (fiber holder), "lower" (beta arm body), ...
+  double s0_mm = 0;   ///< start of the capsule axis, from the beta joint along the arm
+  double s1_mm = 0;   ///< end of the capsule axis
+  double radius_mm = 0;
+  double z_min_mm = 0;  ///< height band of the layer, for the twin and the renderer
+  double z_max_mm = 0;
+};
+
+/// Limits of one joint, in radians and radians per second (fibertwin's convention).
+struct JointLimits {
+  double min = 0, max = 0;    ///< hard stops
+  double datum = 0;           ///< the default (start) angle
+  double max_speed = 0;       ///< > 0
+  double min_speed = 0;       ///< 0 when the motor has none
+};
+
+/// An instrument model. Angles follow design.md §1: alpha from the focal-plane x axis (plus the
+/// positioner's orient), beta relative to the alpha arm, 0 = extended, 180° = folded.
+struct Model {
+  std::string name;
+  std::string description;
+  double alpha_length_mm = 0;  ///< l1
+  double beta_length_mm = 0;   ///< l2, beta joint to fiber
+  JointLimits alpha, beta;
+  /// Instrument angle = fibertwin angle - offset (per joint), stated in the model file.
+  double instrument_alpha_offset_deg = 0;
+  double instrument_beta_offset_deg = 0;
+  double max_relative_speed_change = 0;  ///< per step, 0 when unlimited
+  double positioning_tolerance_mm = 0;
+  double min_fiber_separation_mm = 0;
+  double pitch_mm = 0;  ///< nominal hex pitch, for the layout generator
+  std::vector<EnvelopeLayer> layers;  ///< the reference envelope, one capsule per layer
+
+  /// Largest distance from the base that any envelope capsule can reach.
+  double reach_mm() const;
+  /// Inner and outer radius of the patrol annulus of the fiber.
+  double patrol_inner_mm() const;
+  double patrol_outer_mm() const;
+};
+
+/// Names of the models compiled into the binary ("moons", "desi", "pfs", "sdssv").
+std::vector<std::string> builtin_model_names();
+
+/// Loads a built-in model by name, or a model JSON file by path. Unknown keys, missing keys,
+/// bad numbers and inconsistent limits throw InputError naming the file and the key.
+Model load_model(const std::string& name_or_path);
+
+/// Parses model JSON text; `origin` names the file in error messages.
+Model parse_model(const std::string& json_text, const std::string& origin);
+
+}  // namespace fibertwin

@@ -1,0 +1,97 @@
+#include "planner/check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "models/envelope.h"
+#include "planner/planner.h"
+#include "scenes/neighbours.h"
+
+namespace fibertwin {
+
+namespace {
+constexpr double kAngleSlack = 2e-6 * std::numbers::pi / 180.0;  // the file's 1e-6 degree grid
+constexpr double kResolution = 1e-4;                              // mm
+constexpr double kInterest = 1.0;  // mm: clearances above are not refined further
+}  // namespace
+
+CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threads) {
+  CheckResult r;
+  const size_t n = scene.arms.size(), layers = scene.model.layers.size();
+  for (const EnvelopeLayer& l : scene.model.layers) r.layer_names.push_back(l.name);
+  r.min_clearance_mm.assign(layers, kInterest);
+  r.makespan_s = tr.times.empty() ? 0 : tr.times.back();
+  if (tr.samples() == 0) return r;
+
+  // Per positioner: start pose, ranges and speeds.
+  for (size_t i = 0; i < n; ++i) {
+    const Arm& arm = scene.arms[i];
+    const int id = scene.layout.positioners[i].id;
+    const JointPose first = tr.pose(0, i);
+    if (std::abs(first.alpha - scene.start[i].alpha) > kAngleSlack ||
+        std::abs(first.beta - scene.start[i].beta) > kAngleSlack)
+      r.violations.push_back({id, "start pose", 0, first.alpha, scene.start[i].alpha});
+    for (size_t k = 0; k < tr.samples(); ++k) {
+      const JointPose q = tr.pose(k, i);
+      if (q.alpha < arm.alpha.min - kAngleSlack || q.alpha > arm.alpha.max + kAngleSlack)
+        r.violations.push_back({id, "alpha range", tr.times[k], q.alpha, q.alpha < arm.alpha.min ? arm.alpha.min : arm.alpha.max});
+      if (q.beta < arm.beta.min - kAngleSlack || q.beta > arm.beta.max + kAngleSlack)
+        r.violations.push_back({id, "beta range", tr.times[k], q.beta, q.beta < arm.beta.min ? arm.beta.min : arm.beta.max});
+      if (k == 0) continue;
+      const JointPose p = tr.pose(k - 1, i);
+      const double dt = tr.times[k] - tr.times[k - 1];
+      if (!scene.layout.positioners[i].enabled && (q.alpha != p.alpha || q.beta != p.beta))
+        r.violations.push_back({id, "disabled positioner moves", tr.times[k], 0, 0});
+      if (std::abs(q.alpha - p.alpha) > arm.alpha.max_speed * dt + kAngleSlack)
+        r.violations.push_back({id, "alpha speed", tr.times[k], std::abs(q.alpha - p.alpha) / dt, arm.alpha.max_speed});
+      if (std::abs(q.beta - p.beta) > arm.beta.max_speed * dt + kAngleSlack)
+        r.violations.push_back({id, "beta speed", tr.times[k], std::abs(q.beta - p.beta) / dt, arm.beta.max_speed});
+    }
+    if (scene.target_of[i] >= 0) {
+      ++r.targets;
+      if (fiber_on_target(scene, i, tr.pose(tr.samples() - 1, i))) ++r.converged;
+      else r.unconverged_ids.push_back(id);
+    }
+  }
+
+  // Per neighbour pair and layer: the swept minimum over every interval.
+  const auto pairs = neighbour_pairs(scene.arms, scene.model);
+  struct PairResult { double min = kInterest; double t = 0; };
+  std::vector<PairResult> result(pairs.size() * layers);
+  const long count = static_cast<long>(pairs.size());
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+  for (long k = 0; k < count; ++k) {
+    const auto [i, j] = pairs[k];
+    for (size_t l = 0; l < layers; ++l) {
+      const EnvelopeLayer& layer = scene.model.layers[l];
+      PairResult& out = result[k * layers + l];
+      for (size_t s = 0; s + 1 < std::max<size_t>(tr.samples(), 2); ++s) {
+        const size_t e = std::min(s + 1, tr.samples() - 1);
+        const Motion mi{&scene.arms[i], tr.pose(s, i), tr.pose(e, i)};
+        const Motion mj{&scene.arms[j], tr.pose(s, j), tr.pose(e, j)};
+        // Skip intervals that provably stay above the interest level.
+        const double c0 = capsule_clearance(layer_capsule(*mi.arm, layer, mi.from), layer_capsule(*mj.arm, layer, mj.from));
+        const double reach = sweep_bound(*mi.arm, layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
+                             sweep_bound(*mj.arm, layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
+        if (c0 - reach >= out.min) continue;
+        const SweptClearance c = swept_min_clearance(mi, mj, layer, kResolution);
+        if (c.value < out.min) {
+          out.min = c.value;
+          out.t = tr.times[s] + c.at * (tr.times[e] - tr.times[s]);
+        }
+      }
+    }
+  }
+  for (size_t k = 0; k < pairs.size(); ++k)
+    for (size_t l = 0; l < layers; ++l) {
+      const PairResult& pr = result[k * layers + l];
+      r.min_clearance_mm[l] = std::min(r.min_clearance_mm[l], pr.min);
+      if (pr.min < 0)
+        r.collisions.push_back({scene.layout.positioners[pairs[k].first].id,
+                                scene.layout.positioners[pairs[k].second].id, r.layer_names[l], pr.t, pr.min});
+    }
+  return r;
+}
+
+}  // namespace fibertwin

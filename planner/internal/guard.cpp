@@ -1,0 +1,108 @@
+#include "planner/internal/guard.h"
+
+#include <algorithm>
+#include <cstdint>
+
+#include "models/envelope.h"
+#include "models/error.h"
+#include "scenes/trajectory.h"
+
+namespace fibertwin {
+
+void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses,
+                     std::vector<double>& clearance) {
+  const Scene& s = *problem.scene;
+  const size_t layers = s.model.layers.size();
+  const long pairs = static_cast<long>(problem.pairs.size());
+  clearance.resize(problem.pairs.size() * layers);
+#pragma omp parallel for schedule(static) num_threads(problem.params.threads)
+  for (long k = 0; k < pairs; ++k) {
+    const auto [i, j] = problem.pairs[k];
+    for (size_t l = 0; l < layers; ++l) {
+      const EnvelopeLayer& layer = s.model.layers[l];
+      clearance[k * layers + l] = capsule_clearance(layer_capsule(s.arms[i], layer, poses[i]),
+                                                    layer_capsule(s.arms[j], layer, poses[j]));
+    }
+  }
+}
+
+int guard_step(const Problem& problem, const std::vector<JointPose>& current,
+               std::vector<JointPose>& next, std::vector<double>& clearance) {
+  const Scene& s = *problem.scene;
+  const size_t n = current.size(), layers = s.model.layers.size();
+  const double threshold = problem.params.guard_clearance_mm;
+
+  // Move levels: 2 = the full proposed move, 1 = half of it, 0 = hold.
+  std::vector<int8_t> level(n, 0), initial(n, 0);
+  std::vector<JointPose> full = next, half(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (next[i].alpha != current[i].alpha || next[i].beta != current[i].beta) level[i] = 2;
+    half[i] = {quantize_angle(current[i].alpha + 0.5 * (full[i].alpha - current[i].alpha)),
+               quantize_angle(current[i].beta + 0.5 * (full[i].beta - current[i].beta))};
+  }
+  initial = level;
+  auto pose = [&](size_t i) -> const JointPose& {
+    return level[i] == 2 ? full[i] : level[i] == 1 ? half[i] : current[i];
+  };
+
+  std::vector<int> dirty;
+  for (size_t k = 0; k < problem.pairs.size(); ++k)
+    if (level[problem.pairs[k].first] || level[problem.pairs[k].second]) dirty.push_back(static_cast<int>(k));
+
+  std::vector<uint8_t> bad;
+  std::vector<uint8_t> cut(n, 0);
+  while (!dirty.empty()) {
+    // Which pairs would violate the clearance with the current levels (pure, parallel).
+    bad.assign(dirty.size(), 0);
+    const long count = static_cast<long>(dirty.size());
+#pragma omp parallel for schedule(static) num_threads(problem.params.threads)
+    for (long d = 0; d < count; ++d) {
+      const int k = dirty[d];
+      const auto [i, j] = problem.pairs[k];
+      const Motion mi{&s.arms[i], current[i], pose(i)}, mj{&s.arms[j], current[j], pose(j)};
+      for (size_t l = 0; l < layers; ++l) {
+        const EnvelopeLayer& layer = s.model.layers[l];
+        // Quick proof: the clearance now, less how far both capsules can move.
+        const double reach = sweep_bound(s.arms[i], layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
+                             sweep_bound(s.arms[j], layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
+        if (clearance[k * layers + l] - reach >= threshold) continue;
+        if (!swept_clear(mi, mj, layer, threshold)) {
+          bad[d] = 1;
+          break;
+        }
+      }
+    }
+    // Cut the lower-priority mover of every violating pair by one level (in pair order).
+    std::vector<int> reduced;
+    for (size_t d = 0; d < dirty.size(); ++d) {
+      if (!bad[d]) continue;
+      const auto [i, j] = problem.pairs[dirty[d]];
+      int loser;
+      if (level[i] > 0 && level[j] > 0) loser = problem.rank[i] > problem.rank[j] ? i : j;
+      else loser = level[i] > 0 ? i : j;
+      FIBERTWIN_DEMAND(level[loser] > 0, "guard: a pair of held positioners is not clear");
+      if (cut[loser] == 1) continue;
+      cut[loser] = 1;
+      reduced.push_back(loser);
+    }
+    for (int r : reduced) {
+      --level[r];
+      cut[r] = 0;
+    }
+    dirty.clear();
+    for (int r : reduced)
+      for (int k : problem.pairs_of[r]) dirty.push_back(k);
+    std::sort(dirty.begin(), dirty.end());
+    dirty.erase(std::unique(dirty.begin(), dirty.end()), dirty.end());
+  }
+
+  int cuts = 0;
+  for (size_t i = 0; i < n; ++i) {
+    next[i] = pose(i);
+    if (level[i] < initial[i]) ++cuts;
+  }
+  pair_clearances(problem, next, clearance);
+  return cuts;
+}
+
+}  // namespace fibertwin

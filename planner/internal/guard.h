@@ -1,0 +1,22 @@
+// The step-safety guard: makes collision freedom a property of the planner (design.md §4).
+#pragma once
+
+#include <vector>
+
+#include "planner/problem.h"
+
+namespace fibertwin {
+
+/// Given the safe current poses and each positioner's proposed next pose, shortens (to half) and
+/// then holds moves until every neighbour pair's linearly interpolated motion keeps its reference
+/// envelope clearance at or above the guard clearance. Holding everyone is safe, so this always
+/// ends. `next` is overwritten with the accepted poses; returns the number of moves cut.
+/// `clearance` holds [pair * layers + layer] at the current poses and is updated to `next`.
+int guard_step(const Problem& problem, const std::vector<JointPose>& current,
+               std::vector<JointPose>& next, std::vector<double>& clearance);
+
+/// The reference-envelope clearance of every pair and layer at `poses`.
+void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses,
+                     std::vector<double>& clearance);
+
+}  // namespace fibertwin

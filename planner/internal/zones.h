@@ -1,0 +1,40 @@
+// The elliptical avoidance zones of eq. (6)-(7) and the squared repulsive term of design.md §4.
+//
+// Each positioner carries one ellipse per layer, centred on the layer's capsule and aligned with
+// the beta arm, that contains the capsule grown by a margin. For a pair, the weighted distance
+// x = sqrt(Δᵀ Σ⁻¹ Δ) between the zone centres uses Σ = 2(Σ_i + Σ_j), the shape matrix of an
+// ellipse that contains the Minkowski sum of the two zones: x > 1 proves the zones apart, and the
+// transformation turns the pair's ellipses into the paper's circles. The repulsion on i is
+//   φ_i(x) = ((x² − D_i²) / (x² − d²))²  for d < x < D_i, else 0,
+// zero with zero slope at D_i, unbounded as x → d, where d is the weighted distance below which
+// the reference capsules must intersect (so the guard never lets a pair reach it).
+#pragma once
+
+#include <vector>
+
+#include "models/kinematics.h"
+#include "planner/problem.h"
+
+namespace fibertwin {
+
+/// The zones of every layer of `model`, containing the capsules grown by `margin_mm`.
+std::vector<Zone> make_zones(const Model& model, double margin_mm);
+
+/// x² for a pair of positioners at the given poses, for one zone (layer).
+double weighted_distance_sq(const Arm& arm_i, const JointPose& pose_i, const Arm& arm_j,
+                            const JointPose& pose_j, const Zone& zone);
+
+/// x² and its gradient with respect to (alpha_i, beta_i, alpha_j, beta_j).
+struct WeightedDistance {
+  double x2 = 0;
+  double grad[4] = {0, 0, 0, 0};
+};
+WeightedDistance weighted_distance_with_gradient(const Arm& arm_i, const JointPose& pose_i,
+                                                 const Arm& arm_j, const JointPose& pose_j,
+                                                 const Zone& zone);
+
+/// φ(x²) and dφ/d(x²) for avoidance zone D and singular level d (both as weighted distances).
+/// x² below d² is clamped just above it: the result is always finite.
+void repulsion(double x2, double avoid, double singular, double* value, double* slope);
+
+}  // namespace fibertwin

@@ -1,0 +1,20 @@
+// The planner's parameters; every field is written into the report.
+#pragma once
+
+namespace fibertwin {
+
+struct PlannerParams {
+  double dt_s = 0.05;                ///< planner step = trajectory sample interval
+  double repulsion_gain = 0.6;       ///< lambda2 / lambda1 of eq. (7)
+  double zone_margin_mm = 0.25;      ///< the zone ellipses contain the envelope grown by this
+  double avoid_min = 1.05;           ///< smallest avoidance zone D (weighted distance, §2.4)
+  double avoid_max = 1.45;           ///< largest avoidance zone D
+  double guard_clearance_mm = 0.02;  ///< the guard keeps every sampled and swept clearance above
+  double stall_time_s = 2.0;         ///< stop when no positioner got closer to its goal for this long
+  double max_time_s = 0;             ///< hard cap on the move; 0: 3 x lower bound + 20 s
+  int threads = 1;
+  bool joint_parities = true;        ///< choose open parities jointly over neighbour pairs
+  bool priorities = true;            ///< different zone sizes by priority (paper §2.4)
+};
+
+}  // namespace fibertwin

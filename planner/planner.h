@@ -1,0 +1,44 @@
+// The decentralized navigation function planner (paper §2, design.md §4): per step, every
+// positioner descends its own potential (joint-space attraction to its goal plus the squared
+// repulsion of each neighbour's elliptical zones, at two heights), under speed limits and hard
+// stops; a guard then holds or shortens every move whose swept reference envelope would come
+// within the hard clearance. Synchronous (double-buffered), so the result is the same for any
+// number of threads; O(N) per step.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "planner/problem.h"
+#include "scenes/trajectory.h"
+
+namespace fibertwin {
+
+/// The outcome of one positioner.
+enum class Outcome { kConverged, kDeadlocked, kHeld, kDisabled, kUnreachable, kInfeasible };
+const char* outcome_name(Outcome outcome);
+
+struct PlanResult {
+  Trajectory trajectory;
+  std::vector<Outcome> outcome;             ///< per positioner
+  std::vector<double> final_error_mm;       ///< fiber to target at the end (targeted ones)
+  std::vector<double> min_clearance_mm;     ///< per layer, over all samples
+  std::vector<int> converged_count;         ///< per sample: positioners within tolerance
+  int steps = 0;
+  int guard_holds = 0;                      ///< moves the guard shortened or held
+  double makespan_s = 0;
+  double plan_seconds = 0;
+  std::string stop_reason;                  ///< "converged", "stalled" or "time limit"
+};
+
+/// Called after each step with (time, converged, targets); for progress display.
+using ProgressFn = std::function<void(double, int, int)>;
+
+/// Plans the move. Throws InternalError if a state ever became non-finite or unsafe.
+PlanResult plan(const Problem& problem, const ProgressFn& progress = {});
+
+/// Does the fiber of positioner i lie within the model's tolerance of its target at `pose`?
+bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose);
+
+}  // namespace fibertwin

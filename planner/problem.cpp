@@ -1,0 +1,199 @@
+#include "planner/problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "models/envelope.h"
+#include "models/error.h"
+#include "planner/internal/zones.h"
+#include "scenes/internal/format.h"
+#include "scenes/neighbours.h"
+#include "scenes/trajectory.h"
+
+namespace fibertwin {
+
+const char* goal_kind_name(GoalKind kind) {
+  switch (kind) {
+    case GoalKind::kTarget: return "target";
+    case GoalKind::kHold: return "hold";
+    case GoalKind::kDisabled: return "disabled";
+    case GoalKind::kUnreachable: return "unreachable";
+    case GoalKind::kInfeasible: return "infeasible";
+  }
+  return "?";
+}
+
+void containing_ellipse(double h, double r, double* semi_major, double* semi_minor) {
+  // For each semi-major A, the least semi-minor B that holds the end circle (centre h, radius
+  // r) inside; the capsule is inside when both end circles are (convexity). Minimise A·B.
+  double best_a = h + r, best_b = 1e300;
+  for (int k = 1; k <= 400; ++k) {
+    const double a = (h + r) * (1.0 + 2.0 * k / 400.0);
+    double b2 = r * r;
+    for (int m = 0; m <= 360; ++m) {
+      const double t = m * (3.14159265358979323846 / 360.0);
+      const double x = h + r * std::cos(t), y = r * std::sin(t);
+      const double rest = 1.0 - (x * x) / (a * a);
+      if (rest <= 0) { b2 = 1e300; break; }
+      b2 = std::max(b2, y * y / rest);
+    }
+    const double b = std::sqrt(b2) * (1.0 + 1e-6);
+    if (a * b < best_a * best_b) best_a = a, best_b = b;
+  }
+  *semi_major = best_a;
+  *semi_minor = best_b;
+}
+
+namespace {
+
+bool poses_clear(const Scene& s, size_t i, const JointPose& pi, size_t j, const JointPose& pj,
+                 double threshold) {
+  for (const EnvelopeLayer& layer : s.model.layers)
+    if (capsule_clearance(layer_capsule(s.arms[i], layer, pi), layer_capsule(s.arms[j], layer, pj)) <
+        threshold)
+      return false;
+  return true;
+}
+
+}  // namespace
+
+Problem make_problem(const Scene& scene, const PlannerParams& params) {
+  Problem p;
+  p.scene = &scene;
+  p.params = params;
+  const size_t n = scene.arms.size();
+  p.goal = scene.start;
+  p.kind.assign(n, GoalKind::kHold);
+  p.blocked_by.assign(n, -1);
+  p.pairs = neighbour_pairs(scene.arms, scene.model);
+  p.pairs_of.assign(n, {});
+  for (size_t k = 0; k < p.pairs.size(); ++k) {
+    p.pairs_of[p.pairs[k].first].push_back(static_cast<int>(k));
+    p.pairs_of[p.pairs[k].second].push_back(static_cast<int>(k));
+  }
+
+  // The start must be collision free: the planner only ever moves from safe states.
+  for (const auto& [i, j] : p.pairs)
+    if (!poses_clear(scene, i, scene.start[i], j, scene.start[j], 0))
+      throw InputError(scene.layout.origin, scene.layout.positioners[i].line,
+                       "positioners " + std::to_string(scene.layout.positioners[i].id) + " and " +
+                           std::to_string(scene.layout.positioners[j].id) +
+                           " already collide in their start poses",
+                       ExitCode::kInvalidScene);
+
+  // Candidate final poses per positioner: the allowed parities within the hard stops.
+  std::vector<std::vector<JointPose>> options(n);
+  std::vector<double> priority(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    if (!scene.layout.positioners[i].enabled) {
+      p.kind[i] = GoalKind::kDisabled;
+      continue;
+    }
+    if (scene.target_of[i] < 0) continue;
+    const Target& t = scene.targets.targets[scene.target_of[i]];
+    priority[i] = t.priority;
+    for (Parity parity : {Parity::kR, Parity::kL}) {
+      if (t.parity && *t.parity != parity) continue;
+      if (auto pose = inverse_kinematics(scene.arms[i], t.position, parity, scene.start[i].alpha))
+        options[i].push_back(JointPose{quantize_angle(pose->alpha), quantize_angle(pose->beta)});
+    }
+    // Faster first: the default of paper §2.1.
+    std::stable_sort(options[i].begin(), options[i].end(), [&](const JointPose& a, const JointPose& b) {
+      return move_time(scene.arms[i], scene.start[i], a) < move_time(scene.arms[i], scene.start[i], b);
+    });
+    if (options[i].empty()) {
+      p.kind[i] = GoalKind::kUnreachable;
+    } else {
+      p.kind[i] = GoalKind::kTarget;
+      p.lower_bound_s = std::max(p.lower_bound_s, move_time(scene.arms[i], scene.start[i], options[i][0]));
+    }
+  }
+
+  // Choose the parities jointly (design.md §2): a local search over neighbour pairs that removes
+  // final-pose overlaps, then prefers the faster parity. Deterministic: fixed order and rules.
+  const double final_threshold = params.guard_clearance_mm;
+  std::vector<int> choice(n, 0);
+  auto pose_of = [&](size_t i, int c) -> JointPose {
+    return p.kind[i] == GoalKind::kTarget ? options[i][c] : scene.start[i];
+  };
+  auto conflicts = [&](size_t i, int c) {
+    int count = 0;
+    for (int k : p.pairs_of[i]) {
+      const size_t j = p.pairs[k].first == static_cast<int>(i) ? p.pairs[k].second : p.pairs[k].first;
+      if (p.kind[j] == GoalKind::kUnreachable) continue;
+      if (!poses_clear(scene, i, pose_of(i, c), j, pose_of(j, choice[j]), final_threshold)) ++count;
+    }
+    return count;
+  };
+  if (params.joint_parities) {
+    for (int sweep = 0; sweep < 20; ++sweep) {
+      bool changed = false;
+      for (size_t i = 0; i < n; ++i) {
+        if (p.kind[i] != GoalKind::kTarget || options[i].size() < 2) continue;
+        const int now = conflicts(i, choice[i]);
+        if (now == 0) continue;
+        const int other = 1 - choice[i];
+        if (conflicts(i, other) < now) {
+          choice[i] = other;
+          changed = true;
+        }
+      }
+      if (!changed) break;
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (p.kind[i] != GoalKind::kTarget) continue;
+    p.goal[i] = options[i][choice[i]];
+    if (choice[i] != 0) ++p.parity_flips;
+  }
+  // A pair whose final poses still overlap: the one with the lower priority (then the higher id)
+  // is infeasible and holds; it is reported with its neighbour.
+  for (const auto& [i, j] : p.pairs) {
+    if (p.kind[i] == GoalKind::kInfeasible || p.kind[j] == GoalKind::kInfeasible) continue;
+    if (p.kind[i] == GoalKind::kUnreachable || p.kind[j] == GoalKind::kUnreachable) continue;
+    if (poses_clear(scene, i, p.goal[i], j, p.goal[j], final_threshold)) continue;
+    size_t loser = j, winner = i;
+    if (p.kind[i] != GoalKind::kTarget || (p.kind[j] == GoalKind::kTarget && priority[i] < priority[j]))
+      std::swap(loser, winner);
+    if (p.kind[loser] != GoalKind::kTarget) continue;  // a hold or disabled neighbour is in the way
+    p.kind[loser] = GoalKind::kInfeasible;
+    p.blocked_by[loser] = scene.layout.positioners[winner].id;
+    p.goal[loser] = scene.start[loser];
+  }
+
+  // Priorities (paper §2.4): rank by the target's priority, then the longer move, then id; the
+  // higher the rank, the smaller the avoidance zone.
+  std::vector<double> remaining(n, 0);
+  for (size_t i = 0; i < n; ++i) remaining[i] = move_time(scene.arms[i], scene.start[i], p.goal[i]);
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (priority[a] != priority[b]) return priority[a] > priority[b];
+    if (remaining[a] != remaining[b]) return remaining[a] > remaining[b];
+    return scene.layout.positioners[a].id < scene.layout.positioners[b].id;
+  });
+  p.rank.assign(n, 0);
+  p.avoid.assign(n, params.avoid_max);
+  for (size_t r = 0; r < n; ++r) {
+    p.rank[order[r]] = static_cast<int>(r);
+    const double f = n > 1 ? static_cast<double>(r) / static_cast<double>(n - 1) : 0.0;
+    p.avoid[order[r]] = params.priorities ? params.avoid_min + (params.avoid_max - params.avoid_min) * f
+                                          : params.avoid_max;
+  }
+
+  // Zones and, per pair and layer, the weighted distance at both goals: the repulsion of a pair
+  // never acts at the pair's own final configuration, so converged positioners stay converged.
+  p.zones = make_zones(scene.model, params.zone_margin_mm);
+  const size_t layers = scene.model.layers.size();
+  p.final_weighted.resize(p.pairs.size() * layers);
+  for (size_t k = 0; k < p.pairs.size(); ++k) {
+    const auto [i, j] = p.pairs[k];
+    for (size_t l = 0; l < layers; ++l)
+      p.final_weighted[k * layers + l] =
+          std::sqrt(weighted_distance_sq(scene.arms[i], p.goal[i], scene.arms[j], p.goal[j], p.zones[l]));
+  }
+  return p;
+}
+
+}  // namespace fibertwin

@@ -1,0 +1,57 @@
+// What the planner needs that never changes during a move: per-positioner goals (with the parity
+// chosen), the neighbour pairs, zone shapes and priorities. Built once from a Scene.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "planner/params.h"
+#include "scenes/scene.h"
+
+namespace fibertwin {
+
+/// Why a positioner is not sent to a target.
+enum class GoalKind {
+  kTarget,       ///< goes to its target
+  kHold,         ///< no target: holds its start pose (and makes way when pushed)
+  kDisabled,     ///< never moves: an obstacle
+  kUnreachable,  ///< its target is outside the hard stops in every allowed parity
+  kInfeasible,   ///< its final pose overlaps a neighbour's in every parity (design.md §2)
+};
+const char* goal_kind_name(GoalKind kind);
+
+/// One elliptical avoidance zone of eq. (6)-(7): centred at s along the beta arm.
+struct Zone {
+  double center_s_mm = 0;
+  double semi_major_mm = 0;  ///< along the arm
+  double semi_minor_mm = 0;
+  double singular = 0;       ///< d: below this weighted distance the capsules must intersect
+};
+
+struct Problem {
+  const Scene* scene = nullptr;
+  PlannerParams params;
+  std::vector<JointPose> goal;          ///< per positioner
+  std::vector<GoalKind> kind;
+  std::vector<int> blocked_by;          ///< for kInfeasible: the neighbour's id
+  std::vector<double> avoid;            ///< D_i, the avoidance zone size (priority)
+  std::vector<int> rank;                ///< 0 = highest priority
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<std::vector<int>> pairs_of;  ///< per positioner: its pair indices, sorted
+  std::vector<Zone> zones;                  ///< per layer
+  std::vector<double> final_weighted;       ///< [pair * layers + layer]: x at both goals
+  double lower_bound_s = 0;
+  int parity_flips = 0;                     ///< open parities changed by the joint choice
+
+  size_t size() const { return goal.size(); }
+  bool movable(size_t i) const { return kind[i] != GoalKind::kDisabled; }
+};
+
+/// Builds the problem; throws InputError (kInvalidScene) if the start poses already collide.
+Problem make_problem(const Scene& scene, const PlannerParams& params);
+
+/// The smallest ellipse (semi-axes along and across) containing a capsule of half-length `h`
+/// and radius `r` centred on its axis.
+void containing_ellipse(double h, double r, double* semi_major, double* semi_minor);
+
+}  // namespace fibertwin

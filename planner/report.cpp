@@ -1,0 +1,125 @@
+#include "planner/report.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <nlohmann/json.hpp>
+
+namespace fibertwin {
+
+namespace {
+using nlohmann::ordered_json;
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// Rounds for the report so that it is stable text (and never prints NaN).
+double rounded(double v, double unit = 1e-6) {
+  return std::isfinite(v) ? std::round(v / unit) * unit : 0.0;
+}
+}  // namespace
+
+std::string plan_report_json(const Problem& p, const PlanResult& r) {
+  const Scene& s = *p.scene;
+  const size_t n = s.arms.size();
+  ordered_json j;
+  int targets = 0, converged = 0, feasible = 0, converged_feasible = 0;
+  ordered_json converged_ids = ordered_json::array(), unconverged_ids = ordered_json::array(),
+               deadlocked = ordered_json::array(), infeasible = ordered_json::array(),
+               unreachable = ordered_json::array();
+  for (size_t i = 0; i < n; ++i) {
+    const int id = s.layout.positioners[i].id;
+    if (s.target_of[i] < 0) continue;
+    ++targets;
+    const bool ok = r.outcome[i] == Outcome::kConverged;
+    converged += ok;
+    if (p.kind[i] == GoalKind::kTarget) {
+      ++feasible;
+      converged_feasible += ok;
+    }
+    (ok ? converged_ids : unconverged_ids).push_back(id);
+    if (r.outcome[i] == Outcome::kDeadlocked)
+      deadlocked.push_back({{"id", id}, {"error_mm", rounded(r.final_error_mm[i])}});
+    if (r.outcome[i] == Outcome::kInfeasible) infeasible.push_back({{"id", id}, {"neighbour", p.blocked_by[i]}});
+    if (r.outcome[i] == Outcome::kUnreachable) unreachable.push_back(id);
+  }
+  j["positioners"] = n;
+  j["targets"] = targets;
+  j["feasible_targets"] = feasible;
+  j["converged"] = converged;
+  j["converged_fraction"] = targets ? rounded(static_cast<double>(converged) / targets) : 0.0;
+  j["converged_feasible_fraction"] = feasible ? rounded(static_cast<double>(converged_feasible) / feasible) : 0.0;
+  j["converged_ids"] = converged_ids;
+  j["unconverged_ids"] = unconverged_ids;
+  j["deadlocked"] = deadlocked;
+  j["infeasible"] = infeasible;
+  j["unreachable"] = unreachable;
+  j["makespan_s"] = rounded(r.makespan_s);
+  j["lower_bound_s"] = rounded(p.lower_bound_s);
+  j["makespan_ratio"] = p.lower_bound_s > 0 ? rounded(r.makespan_s / p.lower_bound_s) : 0.0;
+  ordered_json clearance;
+  for (size_t l = 0; l < s.model.layers.size(); ++l)
+    clearance[s.model.layers[l].name] = rounded(r.min_clearance_mm[l]);
+  j["min_clearance_mm"] = clearance;
+  j["steps"] = r.steps;
+  j["samples"] = r.trajectory.samples();
+  j["stop_reason"] = r.stop_reason;
+  j["guard_cuts"] = r.guard_holds;
+  j["parity_flips"] = p.parity_flips;
+  j["plan_seconds"] = rounded(r.plan_seconds, 1e-4);
+  j["threads"] = p.params.threads;
+  j["scene"] = s.name;
+  j["model"] = s.model.name;
+  const PlannerParams& q = p.params;
+  j["parameters"] = {{"dt_s", q.dt_s},
+                     {"repulsion_gain", q.repulsion_gain},
+                     {"zone_margin_mm", q.zone_margin_mm},
+                     {"avoid_min", q.avoid_min},
+                     {"avoid_max", q.avoid_max},
+                     {"guard_clearance_mm", q.guard_clearance_mm},
+                     {"stall_time_s", q.stall_time_s},
+                     {"max_time_s", q.max_time_s},
+                     {"joint_parities", q.joint_parities},
+                     {"priorities", q.priorities}};
+  ordered_json zones = ordered_json::array();
+  for (size_t l = 0; l < p.zones.size(); ++l)
+    zones.push_back({{"layer", s.model.layers[l].name},
+                     {"center_s_mm", rounded(p.zones[l].center_s_mm)},
+                     {"semi_major_mm", rounded(p.zones[l].semi_major_mm)},
+                     {"semi_minor_mm", rounded(p.zones[l].semi_minor_mm)},
+                     {"singular", rounded(p.zones[l].singular)}});
+  j["zones"] = zones;
+  ordered_json curve = ordered_json::array();
+  for (size_t k = 0; k < r.converged_count.size(); ++k)
+    curve.push_back({rounded(r.trajectory.times[k]), r.converged_count[k]});
+  j["converged_vs_time"] = curve;
+  return j.dump(2) + "\n";
+}
+
+std::string check_report_json(const Scene& s, const CheckResult& r) {
+  ordered_json j;
+  j["ok"] = r.ok();
+  j["targets"] = r.targets;
+  j["converged"] = r.converged;
+  j["unconverged_ids"] = r.unconverged_ids;
+  j["makespan_s"] = rounded(r.makespan_s);
+  ordered_json clearance;
+  for (size_t l = 0; l < r.layer_names.size(); ++l) clearance[r.layer_names[l]] = rounded(r.min_clearance_mm[l]);
+  j["min_clearance_mm"] = clearance;
+  ordered_json collisions = ordered_json::array();
+  for (const auto& c : r.collisions)
+    collisions.push_back({{"ids", {c.id_a, c.id_b}}, {"layer", c.layer}, {"t_s", rounded(c.t_s)},
+                          {"clearance_mm", rounded(c.clearance_mm)}});
+  j["collisions"] = collisions;
+  ordered_json violations = ordered_json::array();
+  for (const auto& v : r.violations) {
+    const bool angle = v.what.find("speed") != std::string::npos || v.what.find("range") != std::string::npos ||
+                       v.what == "start pose";
+    violations.push_back({{"id", v.id}, {"what", v.what}, {"t_s", rounded(v.t_s)},
+                          {"value", rounded(angle ? v.value * kDeg : v.value)},
+                          {"limit", rounded(angle ? v.limit * kDeg : v.limit)}});
+  }
+  j["violations"] = violations;
+  j["model"] = s.model.name;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace fibertwin

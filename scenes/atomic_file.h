@@ -1,0 +1,15 @@
+// Writes a whole file or nothing: into a temporary file beside the destination, then rename, so
+// that a killed run leaves either the old file or the complete new one.
+#pragma once
+
+#include <functional>
+#include <ostream>
+#include <string>
+
+namespace fibertwin {
+
+/// Calls `write` on a stream to a temporary file in the directory of `path`, flushes it to disk
+/// and renames it over `path`. Throws InputError (naming `path`) when it cannot.
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+}  // namespace fibertwin

@@ -1,0 +1,31 @@
+// Generated scenes: hex layouts and random target fields under the paper's assumptions. The
+// tests, benchmarks and the demo all build their scenes here.
+#pragma once
+
+#include <cstdint>
+
+#include "scenes/scene.h"
+
+namespace fibertwin {
+
+/// The `n` sites of a hex grid of the given pitch closest to the centre (one at the origin),
+/// ids 1..n in order of distance, every positioner at the model's datum.
+Layout hex_layout(int n, double pitch_mm);
+
+struct FieldOptions {
+  uint64_t seed = 1;
+  double fill_fraction = 1.0;    ///< the share of positioners that get a target
+  double min_separation_mm = -1; ///< < 0: the model's minimum fiber separation
+  bool open_parities = false;    ///< leave parities open instead of writing the clearing one
+  int attempts = 50;             ///< draws per positioner before it is left without a target
+};
+
+/// A random field (paper §2): at most one target per enabled positioner, uniform in its patrol
+/// annulus, at least the minimum separation from every other target, and (design.md §2) only
+/// with a parity whose final pose clears the final poses already placed, which it writes.
+TargetSet random_field(const Model& model, const Layout& layout, const FieldOptions& options);
+
+/// Uniform double in [0, 1) from a 64-bit generator, identical on every platform.
+double unit_uniform(uint64_t& state);
+
+}  // namespace fibertwin

@@ -1,0 +1,172 @@
+#include "scenes/scene.h"
+
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include "models/error.h"
+#include "scenes/atomic_file.h"
+#include "scenes/internal/csv.h"
+#include "scenes/internal/format.h"
+#include "scenes/moons.h"
+
+namespace fibertwin {
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+int read_id(const csv::Table& t, const csv::Row& row, int col) {
+  const long id = t.integer(row, col);
+  if (id < 0 || id > 100000000)
+    throw InputError(t.origin(), row.line, "column 'id': " + std::to_string(id) + " is out of range");
+  return static_cast<int>(id);
+}
+}  // namespace
+
+Layout read_layout(const std::string& path) {
+  const csv::Table t = csv::Table::read(path);
+  const int c_id = t.column("id", true), c_x = t.column("x_mm", true), c_y = t.column("y_mm", true);
+  const int c_a = t.column("alpha_deg", false), c_b = t.column("beta_deg", false);
+  const int c_o = t.column("orient_deg", false), c_e = t.column("enabled", false);
+  if ((c_a < 0) != (c_b < 0))
+    throw InputError(path, t.header_line(), "give both 'alpha_deg' and 'beta_deg', or neither");
+  Layout layout;
+  layout.origin = path;
+  std::map<int, long> seen;
+  for (const csv::Row& row : t.rows()) {
+    LayoutEntry e;
+    e.line = row.line;
+    e.id = read_id(t, row, c_id);
+    if (auto [it, fresh] = seen.emplace(e.id, row.line); !fresh)
+      throw InputError(path, row.line,
+                       "duplicate id " + std::to_string(e.id) + " (first on line " + std::to_string(it->second) + ")");
+    e.base = Vec2(t.number(row, c_x), t.number(row, c_y));
+    if (c_a >= 0) e.start = JointPose{t.number(row, c_a) * kDeg, t.number(row, c_b) * kDeg};
+    if (c_o >= 0) e.orient = t.number(row, c_o) * kDeg;
+    if (c_e >= 0) {
+      const std::string& v = t.text(row, c_e);
+      if (v != "0" && v != "1")
+        throw InputError(path, row.line, "column 'enabled': expected 1 or 0, got '" + v + "'");
+      e.enabled = v == "1";
+    }
+    layout.positioners.push_back(e);
+  }
+  if (layout.positioners.empty()) throw InputError(path, 0, "the layout has no positioners");
+  return layout;
+}
+
+TargetSet read_targets(const std::string& path) {
+  const csv::Table t = csv::Table::read(path);
+  const int c_id = t.column("id", true), c_x = t.column("x_mm", true), c_y = t.column("y_mm", true);
+  const int c_p = t.column("parity", false), c_pr = t.column("priority", false);
+  TargetSet set;
+  set.origin = path;
+  std::map<int, long> seen;
+  for (const csv::Row& row : t.rows()) {
+    Target target;
+    target.line = row.line;
+    target.id = read_id(t, row, c_id);
+    if (auto [it, fresh] = seen.emplace(target.id, row.line); !fresh)
+      throw InputError(path, row.line,
+                       "a second target for id " + std::to_string(target.id) + " (first on line " +
+                           std::to_string(it->second) + ")");
+    target.position = Vec2(t.number(row, c_x), t.number(row, c_y));
+    if (c_p >= 0) {
+      const std::string& p = t.text(row, c_p);
+      if (p == "R") target.parity = Parity::kR;
+      else if (p == "L") target.parity = Parity::kL;
+      else if (!p.empty())
+        throw InputError(path, row.line, "column 'parity': expected L, R or empty, got '" + p + "'");
+    }
+    if (c_pr >= 0) target.priority = t.number(row, c_pr);
+    set.targets.push_back(target);
+  }
+  return set;
+}
+
+void write_layout(const std::string& path, const Layout& layout) {
+  write_file_atomically(path, [&](std::ostream& out) {
+    out << "id,x_mm,y_mm,alpha_deg,beta_deg,orient_deg,enabled\n";
+    for (const LayoutEntry& e : layout.positioners) {
+      out << e.id << ',' << fixed(e.base.x(), 6) << ',' << fixed(e.base.y(), 6) << ',';
+      if (e.start) out << fixed(e.start->alpha / kDeg, 6) << ',' << fixed(e.start->beta / kDeg, 6);
+      else out << ',';
+      out << ',' << fixed(e.orient / kDeg, 6) << ',' << (e.enabled ? 1 : 0) << '\n';
+    }
+  });
+}
+
+void write_targets(const std::string& path, const TargetSet& targets) {
+  write_file_atomically(path, [&](std::ostream& out) {
+    out << "id,x_mm,y_mm,parity,priority\n";
+    for (const Target& t : targets.targets) {
+      out << t.id << ',' << fixed(t.position.x(), 6) << ',' << fixed(t.position.y(), 6) << ','
+          << (t.parity ? std::string(1, parity_letter(*t.parity)) : std::string()) << ','
+          << fixed(t.priority, 3) << '\n';
+    }
+  });
+}
+
+Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name) {
+  Scene s;
+  s.name = std::move(name);
+  std::map<int, int> index;
+  for (size_t i = 0; i < layout.positioners.size(); ++i) {
+    const LayoutEntry& e = layout.positioners[i];
+    if (!index.emplace(e.id, static_cast<int>(i)).second)
+      throw InputError(layout.origin, e.line, "duplicate id " + std::to_string(e.id));
+    Arm arm = make_arm(model, e.base, e.orient);
+    JointPose start = e.start.value_or(JointPose{model.alpha.datum, model.beta.datum});
+    const double tol = 1e-9;
+    if (start.alpha < arm.alpha.min - tol || start.alpha > arm.alpha.max + tol ||
+        start.beta < arm.beta.min - tol || start.beta > arm.beta.max + tol)
+      throw InputError(layout.origin, e.line,
+                       "positioner " + std::to_string(e.id) + ": start pose (" +
+                           fixed(start.alpha / kDeg, 3) + ", " + fixed(start.beta / kDeg, 3) +
+                           ") deg is outside the joint ranges of model '" + model.name + "'",
+                       ExitCode::kInvalidScene);
+    s.arms.push_back(arm);
+    s.start.push_back(start);
+  }
+  s.target_of.assign(layout.positioners.size(), -1);
+  for (size_t k = 0; k < targets.targets.size(); ++k) {
+    const Target& t = targets.targets[k];
+    auto it = index.find(t.id);
+    if (it == index.end())
+      throw InputError(targets.origin, t.line,
+                       "unknown id " + std::to_string(t.id) + ": not in the layout " + layout.origin);
+    if (s.target_of[it->second] >= 0)
+      throw InputError(targets.origin, t.line, "a second target for id " + std::to_string(t.id));
+    const Arm& arm = s.arms[it->second];
+    const double r = (t.position - arm.base).norm();
+    const double lo = std::abs(arm.l2 - arm.l1), hi = arm.l1 + arm.l2;
+    if (r < lo - 1e-9 || r > hi + 1e-9)
+      throw InputError(targets.origin, t.line,
+                       "target of positioner " + std::to_string(t.id) + " is " + fixed(r, 3) +
+                           " mm from its base, outside the patrol annulus [" + fixed(lo, 3) + ", " +
+                           fixed(hi, 3) + "] mm (misses by " +
+                           fixed(r < lo ? lo - r : r - hi, 3) + " mm)",
+                       ExitCode::kInvalidScene);
+    s.target_of[it->second] = static_cast<int>(k);
+  }
+  s.model = std::move(model);
+  s.layout = std::move(layout);
+  s.targets = std::move(targets);
+  return s;
+}
+
+Layout read_any_layout(const std::string& path, const Model& model) {
+  if (ends_with(path, ".cfg")) return read_moons_configuration(path, model);
+  return read_layout(path);
+}
+
+TargetSet read_any_targets(const std::string& path, const Layout& layout) {
+  if (ends_with(path, ".csv")) return read_targets(path);
+  return read_moons_targets(path, layout);
+}
+
+}  // namespace fibertwin

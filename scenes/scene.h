@@ -1,0 +1,70 @@
+// Focal-plane layouts and target fields (design.md §2): what a move is planned on.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "models/kinematics.h"
+
+namespace fibertwin {
+
+/// One mounted positioner of a layout.
+struct LayoutEntry {
+  int id = 0;
+  Vec2 base = Vec2::Zero();         ///< mm
+  std::optional<JointPose> start;   ///< start pose; empty = the model's datum
+  double orient = 0;                ///< rad, added to alpha
+  bool enabled = true;              ///< a disabled positioner never moves and is an obstacle
+  long line = 0;                    ///< source line, for messages
+};
+
+struct Layout {
+  std::string origin;  ///< the file it came from, for messages
+  std::vector<LayoutEntry> positioners;
+};
+
+struct Target {
+  int id = 0;
+  Vec2 position = Vec2::Zero();
+  std::optional<Parity> parity;  ///< empty: the planner chooses
+  double priority = 0;           ///< larger moves first where priorities are used
+  long line = 0;
+};
+
+struct TargetSet {
+  std::string origin;
+  std::vector<Target> targets;
+};
+
+/// A layout with a model: per-positioner arms and start poses, ready for planning and checks.
+struct Scene {
+  Model model;
+  Layout layout;
+  TargetSet targets;
+  std::vector<Arm> arms;           ///< index-aligned with layout.positioners
+  std::vector<JointPose> start;    ///< index-aligned
+  std::vector<int> target_of;      ///< per positioner: index into targets.targets, or -1
+  std::string name;                ///< a short name for reports and overlays
+};
+
+/// Reads a layout CSV (`id,x_mm,y_mm` and optional `alpha_deg,beta_deg,orient_deg,enabled`).
+Layout read_layout(const std::string& path);
+/// Reads a target CSV (`id,x_mm,y_mm` and optional `parity,priority`).
+TargetSet read_targets(const std::string& path);
+
+/// Writes a layout or targets as CSV, atomically.
+void write_layout(const std::string& path, const Layout& layout);
+void write_targets(const std::string& path, const TargetSet& targets);
+
+/// Joins model, layout and targets: checks ids (unknown or duplicate), start poses against the
+/// joint ranges, and each target against its positioner's patrol annulus; throws InputError
+/// naming the file and line.
+Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name = "");
+
+/// Reads a layout in any format fibertwin knows: CSV, or a MOONS PAF configuration (`.cfg`).
+Layout read_any_layout(const std::string& path, const Model& model);
+/// Reads targets in any format: CSV, or a MOONS target file (matched to `layout` by position).
+TargetSet read_any_targets(const std::string& path, const Layout& layout);
+
+}  // namespace fibertwin

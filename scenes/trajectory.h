@@ -1,0 +1,35 @@
+// The trajectory file (design.md §2): `id,t_s,alpha_deg,beta_deg`, sorted by id then t, every
+// positioner of the layout sampled at the same times, linear interpolation between samples.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "scenes/scene.h"
+
+namespace fibertwin {
+
+struct Trajectory {
+  std::vector<double> times;  ///< shared sample times, s, starting at 0
+  size_t positioners = 0;     ///< index-aligned with the layout
+  std::vector<double> alpha;  ///< rad, [sample * positioners + index]
+  std::vector<double> beta;
+
+  size_t samples() const { return times.size(); }
+  JointPose pose(size_t sample, size_t index) const {
+    return {alpha[sample * positioners + index], beta[sample * positioners + index]};
+  }
+};
+
+/// Angles are written in degrees with 6 decimals, times with 6 decimals. Atomic.
+void write_trajectory(const std::string& path, const Trajectory& trajectory, const Layout& layout);
+
+/// Reads a trajectory for `layout`; throws InputError on unknown or missing ids, rows out of
+/// order, differing sample times, or non-finite values.
+Trajectory read_trajectory(const std::string& path, const Layout& layout);
+
+/// Rounds an angle (rad) to the 1e-6 degree grid of the file, so that what a planner checks is
+/// exactly what a reader of the file gets back.
+double quantize_angle(double radians);
+
+}  // namespace fibertwin

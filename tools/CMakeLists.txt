@@ -1,0 +1,4 @@
+# tools/: the fibertwin command, which ties the libraries together.
+add_executable(fibertwin fibertwin/main.cpp fibertwin/scene_options.cpp fibertwin/cmd_plan.cpp
+  fibertwin/cmd_check.cpp fibertwin/cmd_scene.cpp fibertwin/cmd_bench.cpp)
+target_link_libraries(fibertwin PRIVATE fibertwin_planner CLI11::CLI11 nlohmann_json::nlohmann_json)

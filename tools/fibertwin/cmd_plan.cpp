@@ -1,0 +1,99 @@
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "planner/report.h"
+#include "scenes/atomic_file.h"
+#include "tools/fibertwin/commands.h"
+#include "tools/fibertwin/scene_options.h"
+
+namespace fibertwin::cli {
+
+namespace {
+
+struct PlanOptions {
+  SceneOptions scene;
+  PlannerParams params;
+  std::string out = "traj.csv";
+  std::string report;
+  bool quiet = false;
+};
+
+void progress_bar(double t, int converged, int targets) {
+  const int width = 30;
+  const int filled = targets > 0 ? converged * width / targets : width;
+  std::fprintf(stderr, "\r  t = %6.2f s  [%-*s] %d/%d converged", t, width,
+               std::string(static_cast<size_t>(filled), '#').c_str(), converged, targets);
+  std::fflush(stderr);
+}
+
+int run_plan(const PlanOptions& o) {
+  const Scene scene = load_scene(o.scene);
+  const Problem problem = make_problem(scene, o.params);
+  const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
+  const PlanResult result = plan(problem, bar ? ProgressFn(progress_bar) : ProgressFn());
+  if (bar) std::fprintf(stderr, "\n");
+  write_trajectory(o.out, result.trajectory, scene.layout);
+  if (!o.report.empty())
+    write_file_atomically(o.report, [&](std::ostream& out) { out << plan_report_json(problem, result); });
+  if (!o.quiet) {
+    int targets = 0, converged = 0, deadlocked = 0, infeasible = 0;
+    for (size_t i = 0; i < scene.arms.size(); ++i) {
+      if (scene.target_of[i] < 0) continue;
+      ++targets;
+      converged += result.outcome[i] == Outcome::kConverged;
+      deadlocked += result.outcome[i] == Outcome::kDeadlocked;
+      infeasible += result.outcome[i] == Outcome::kInfeasible;
+    }
+    std::printf("%s: %zu positioners, %d targets: %d converged (%.1f%%), %d deadlocked, %d infeasible\n",
+                scene.name.c_str(), scene.arms.size(), targets, converged,
+                targets ? 100.0 * converged / targets : 0.0, deadlocked, infeasible);
+    std::printf("makespan %.2f s (lower bound %.2f s), %d steps, %.3f s planning on %d thread(s), %s\n",
+                result.makespan_s, problem.lower_bound_s, result.steps, result.plan_seconds,
+                o.params.threads, result.stop_reason.c_str());
+    std::printf("min clearance:");
+    for (size_t l = 0; l < scene.model.layers.size(); ++l)
+      std::printf(" %s %.3f mm", scene.model.layers[l].name.c_str(), result.min_clearance_mm[l]);
+    std::printf("\ntrajectory: %s\n", o.out.c_str());
+    if (!o.report.empty()) std::printf("report: %s\n", o.report.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_plan_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<PlanOptions>();
+  CLI::App* cmd = app.add_subcommand("plan", "plan a collision-free move of every positioner to its target");
+  add_scene_options(*cmd, o->scene);
+  cmd->add_option("--out", o->out, "trajectory CSV to write")->capture_default_str();
+  cmd->add_option("--report", o->report, "report JSON to write");
+  cmd->add_option("--threads", o->params.threads, "worker threads")->check(CLI::Range(1, 256))->capture_default_str();
+  cmd->add_flag("--quiet", o->quiet, "print nothing but errors");
+  cmd->add_option("--dt", o->params.dt_s, "planner step and sample interval (s)")
+      ->check(CLI::Range(1e-4, 10.0))->capture_default_str();
+  cmd->add_option("--repulsion-gain", o->params.repulsion_gain, "lambda2/lambda1 of eq. (7)")
+      ->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  cmd->add_option("--avoid-min", o->params.avoid_min, "smallest avoidance zone (weighted distance)")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  cmd->add_option("--avoid-max", o->params.avoid_max, "largest avoidance zone (weighted distance)")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  cmd->add_option("--guard-clearance", o->params.guard_clearance_mm, "hard clearance the guard keeps (mm)")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  cmd->add_option("--stall-time", o->params.stall_time_s, "stop after this long without progress (s)")
+      ->check(CLI::Range(0.01, 1000.0))->capture_default_str();
+  cmd->add_option("--max-time", o->params.max_time_s, "cap on the move (s); 0 = 3 x lower bound + 20 s")
+      ->check(CLI::Range(0.0, 1e5))->capture_default_str();
+  cmd->add_flag("!--no-joint-parities", o->params.joint_parities, "keep the faster parity of each target");
+  cmd->add_flag("!--no-priorities", o->params.priorities, "give every positioner the same zone size");
+  cmd->callback([o, &exit_code] {
+    try {
+      exit_code = run_plan(*o);
+    } catch (const std::exception& e) {
+      exit_code = report_error(e);
+    }
+  });
+}
+
+}  // namespace fibertwin::cli

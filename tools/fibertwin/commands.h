@@ -1,0 +1,13 @@
+// The subcommands of `fibertwin`; each registers itself on the app and stores its exit code.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace fibertwin::cli {
+
+void add_plan_command(CLI::App& app, int& exit_code);
+void add_check_command(CLI::App& app, int& exit_code);
+void add_scene_command(CLI::App& app, int& exit_code);
+void add_bench_command(CLI::App& app, int& exit_code);
+
+}  // namespace fibertwin::cli

@@ -1,0 +1,33 @@
+// Command-line options shared by every subcommand that works on a scene.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "scenes/scene.h"
+
+namespace fibertwin::cli {
+
+struct SceneOptions {
+  std::string model = "moons";
+  std::string layout;        ///< CSV or MOONS .cfg
+  std::string targets;       ///< CSV or MOONS target list
+  int hex = 0;               ///< generate a hex layout of this many positioners
+  int64_t random_targets = -1;  ///< generate a random field with this seed
+  double fill = 1.0;
+  bool open_parities = false;
+};
+
+/// Adds --model, --layout, --targets, --hex, --random-targets, --fill, --open-parities.
+void add_scene_options(CLI::App& app, SceneOptions& options);
+
+/// Builds the scene; with no layout and no --hex, the built-in default scene (the model's hex
+/// focal plane of 1051 positioners with random targets, seed 1). Throws InputError.
+Scene load_scene(const SceneOptions& options);
+
+/// Prints the error and returns its exit code; for the catch blocks of every subcommand.
+int report_error(const std::exception& e);
+
+}  // namespace fibertwin::cli

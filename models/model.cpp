@@ -136,6 +136,7 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
   r.only_keys(root, "",
               {"format", "name", "description", "sources", "alpha_length_mm", "beta_length_mm",
                "alpha", "beta", "instrument_alpha_offset_deg", "instrument_beta_offset_deg",
+               "instrument_alpha_sign", "instrument_beta_sign",
                "max_relative_speed_change", "positioning_tolerance_mm", "min_fiber_separation_mm",
                "pitch_mm", "envelope"});
   if (r.text(root, "", "format") != "fibertwin-model/1")
@@ -154,6 +155,12 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
   m.beta = read_joint(r, "beta");
   m.instrument_alpha_offset_deg = r.number(root, "", "instrument_alpha_offset_deg");
   m.instrument_beta_offset_deg = r.number(root, "", "instrument_beta_offset_deg");
+  for (auto [key, sign] : {std::pair{"instrument_alpha_sign", &m.instrument_alpha_sign},
+                           std::pair{"instrument_beta_sign", &m.instrument_beta_sign}}) {
+    if (!root.contains(key)) continue;
+    *sign = r.number(root, "", key);
+    if (*sign != 1 && *sign != -1) r.fail(key, "must be 1 or -1");
+  }
   m.max_relative_speed_change = r.number(root, "", "max_relative_speed_change");
   m.positioning_tolerance_mm = r.number(root, "", "positioning_tolerance_mm");
   m.min_fiber_separation_mm = r.number(root, "", "min_fiber_separation_mm");

@@ -33,9 +33,11 @@ struct Model {
   double alpha_length_mm = 0;  ///< l1
   double beta_length_mm = 0;   ///< l2, beta joint to fiber
   JointLimits alpha, beta;
-  /// Instrument angle = fibertwin angle - offset (per joint), stated in the model file.
+  /// Instrument angle = sign · (fibertwin angle - offset), per joint, stated in the model file.
   double instrument_alpha_offset_deg = 0;
   double instrument_beta_offset_deg = 0;
+  double instrument_alpha_sign = 1;
+  double instrument_beta_sign = 1;
   double max_relative_speed_change = 0;  ///< per step, 0 when unlimited
   double positioning_tolerance_mm = 0;
   double min_fiber_separation_mm = 0;

@@ -121,6 +121,28 @@ double time_to_go(const Problem& p, size_t i, const JointPose& pose) {
 
 }  // namespace
 
+DnfStepper::DnfStepper(const Problem& problem) : problem_(problem) {}
+
+std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured, const std::vector<bool>& frozen) {
+  const Problem& p = problem_;
+  const size_t n = p.size();
+  FIBERTWIN_DEMAND(measured.size() == n, "DnfStepper: one measured pose per positioner");
+  for (const JointPose& q : measured)
+    FIBERTWIN_DEMAND(std::isfinite(q.alpha) && std::isfinite(q.beta), "DnfStepper: a measured angle is not finite");
+  std::vector<PairGradient> grads;
+  repulsive_gradients(p, measured, grads);
+  std::vector<JointPose> next(n);
+  const long count = static_cast<long>(n);
+#pragma omp parallel for schedule(static) num_threads(p.params.threads)
+  for (long i = 0; i < count; ++i) {
+    const bool still = !p.movable(i) || (!frozen.empty() && frozen[i]);
+    next[i] = still ? measured[i] : propose(p, i, measured[i], grads);
+  }
+  pair_clearances(p, measured, clearance_);
+  last_cuts_ = guard_step(p, measured, next, clearance_);
+  return next;
+}
+
 PlanResult plan(const Problem& p, const ProgressFn& progress) {
   const auto clock_start = std::chrono::steady_clock::now();
   const Scene& s = *p.scene;
@@ -183,14 +205,13 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       if (next[i].alpha != pose[i].alpha || next[i].beta != pose[i].beta) moved = true;
       pose[i] = next[i];
       const double ttg = time_to_go(p, i, pose[i]);
-      if (ttg < best[i] - 1e-9) {
+      if (ttg < best[i] - 0.1 * dt) {  // real progress, not a creep
         best[i] = ttg;
         improved = true;
       }
     }
     for (size_t k = 0; k < clearance.size(); ++k)
-      FIBERTWIN_DEMAND(clearance[k] >= p.params.guard_clearance_mm * 0.999,
-                       "planner: a pair came below the guard clearance");
+      FIBERTWIN_DEMAND(clearance[k] > 0, "planner: two reference envelopes touch");
     track_clearance();
     record(static_cast<double>(step) * dt);
     const int converged = count_converged();

@@ -38,6 +38,25 @@ using ProgressFn = std::function<void(double, int, int)>;
 /// Plans the move. Throws InternalError if a state ever became non-finite or unsafe.
 PlanResult plan(const Problem& problem, const ProgressFn& progress = {});
 
+/// One DNF step on its own, for a closed loop (the twin): from the poses a controller measures
+/// to the poses to command one `dt` later. Each positioner descends its potential, then the
+/// guard shortens or holds moves so that the swept reference envelope keeps the guard clearance
+/// from the measured poses. `frozen[i]` (optional) marks positioners to treat as obstacles this
+/// step (a stuck joint, a disabled unit). Stateless apart from scratch buffers.
+class DnfStepper {
+ public:
+  explicit DnfStepper(const Problem& problem);
+  std::vector<JointPose> step(const std::vector<JointPose>& measured,
+                              const std::vector<bool>& frozen = {});
+  /// Moves the guard cut in the last step.
+  int last_cuts() const { return last_cuts_; }
+
+ private:
+  const Problem& problem_;
+  std::vector<double> clearance_;
+  int last_cuts_ = 0;
+};
+
 /// Does the fiber of positioner i lie within the model's tolerance of its target at `pose`?
 bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose);
 

@@ -12,8 +12,8 @@ using nlohmann::ordered_json;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
 // Rounds for the report so that it is stable text (and never prints NaN).
-double rounded(double v, double unit = 1e-6) {
-  return std::isfinite(v) ? std::round(v / unit) * unit : 0.0;
+double rounded(double v, double scale = 1e6) {
+  return std::isfinite(v) ? std::round(v * scale) / scale : 0.0;
 }
 }  // namespace
 
@@ -64,7 +64,7 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
   j["stop_reason"] = r.stop_reason;
   j["guard_cuts"] = r.guard_holds;
   j["parity_flips"] = p.parity_flips;
-  j["plan_seconds"] = rounded(r.plan_seconds, 1e-4);
+  j["plan_seconds"] = rounded(r.plan_seconds, 1e4);
   j["threads"] = p.params.threads;
   j["scene"] = s.name;
   j["model"] = s.model.name;

@@ -15,6 +15,7 @@ namespace fibertwin {
 
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kNoTargetRadius = 1e5;  // mm
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -154,6 +155,9 @@ TargetSet read_moons_targets(const std::string& path, const Layout& layout) {
     t.line = line;
     if (c.size() == 7) {
       index = find_by_base(polar(parse(c, 0, line, "r_pos"), parse(c, 1, line, "theta_pos")), line);
+      // The 2016 allocations write r_target = 1e+06 (parity "0 0") for a positioner left
+      // without a target.
+      if (parse(c, 2, line, "r_target") >= kNoTargetRadius) continue;
       t.position = polar(parse(c, 2, line, "r_target"), parse(c, 3, line, "theta_target"));
       const std::string arg = c[4] + " " + c[5];
       if (arg == "0 1") t.parity = Parity::kR;

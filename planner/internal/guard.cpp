@@ -65,8 +65,12 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
         // Quick proof: the clearance now, less how far both capsules can move.
         const double reach = sweep_bound(s.arms[i], layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
                              sweep_bound(s.arms[j], layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
-        if (clearance[k * layers + l] - reach >= threshold) continue;
-        if (!swept_clear(mi, mj, layer, threshold)) {
+        // A pair already closer than the guard clearance (a measured state in closed loop) may
+        // move only in ways that keep at least its present clearance.
+        const double now = clearance[k * layers + l];
+        const double limit = std::min(threshold, now);
+        if (now - reach >= limit) continue;
+        if (!swept_clear(mi, mj, layer, limit)) {
           bad[d] = 1;
           break;
         }

@@ -66,9 +66,9 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
         const double reach = sweep_bound(s.arms[i], layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
                              sweep_bound(s.arms[j], layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
         // A pair already closer than the guard clearance (a measured state in closed loop) may
-        // move only in ways that keep at least its present clearance.
+        // lose at most 1 µm, and never half of what it has: it can move apart but never touch.
         const double now = clearance[k * layers + l];
-        const double limit = std::min(threshold, now);
+        const double limit = now >= threshold ? threshold : now > 0 ? std::max(now - 1e-3, 0.5 * now) : now;
         if (now - reach >= limit) continue;
         if (!swept_clear(mi, mj, layer, limit)) {
           bad[d] = 1;

@@ -1,0 +1,225 @@
+#include "twin/twin.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <btBulletDynamicsCommon.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+#include "models/error.h"
+
+// Lengths are millimetres and the envelope must be resolved to a micrometre over a 500 mm focal
+// plane: single precision would lose it. pkg-config bullet-float64 sets BT_USE_DOUBLE_PRECISION.
+static_assert(sizeof(btScalar) == 8, "fibertwin's twin needs Bullet built with double precision");
+
+namespace fibertwin {
+
+namespace {
+
+// A capsule along the body's x axis (the beta arm) that reports near-contacts. Bullet's capsule
+// keeps its radius as the collision margin, so its surface is exactly the reference capsule and
+// the distance Bullet computes (capsuleCapsuleDistance, analytic) is the reference clearance; no
+// margin has to be subtracted. Two overrides, both local to this shape (no global threshold):
+// the contact breaking threshold is the near margin, so pairs closer than it keep manifold
+// points, and the AABB grows by half the margin so that such pairs reach the narrow phase.
+class NearCapsule : public btCapsuleShapeX {
+ public:
+  NearCapsule(btScalar radius, btScalar length, btScalar near_margin)
+      : btCapsuleShapeX(radius, length), near_margin_(near_margin) {}
+  btScalar getContactBreakingThreshold(btScalar) const override { return near_margin_; }
+  void getAabb(const btTransform& t, btVector3& aabb_min, btVector3& aabb_max) const override {
+    btCapsuleShapeX::getAabb(t, aabb_min, aabb_max);
+    const btVector3 grow(near_margin_ / 2, near_margin_ / 2, near_margin_ / 2);
+    aabb_min -= grow;
+    aabb_max += grow;
+  }
+
+ private:
+  btScalar near_margin_;
+};
+
+constexpr int kAlphaLink = 0, kBetaLink = 1, kFirstLayerLink = 2;
+
+}  // namespace
+
+// Why btMultiBody and not btRigidBody + btHingeConstraint: in reduced (joint) coordinates the
+// joint angle is a state variable, integrated from the joint velocity the motor sets, so a
+// velocity command is tracked exactly whenever the impulse limit allows, the hinge cannot drift
+// apart (there is no positional joint error for a solver to fight), and the encoder reading is
+// the joint coordinate itself, continuous through ±180° without unwrapping. A maximal-coordinate
+// hinge chain tracks the same command only to within the solver's joint error. Each layer's
+// capsule is a fixed link on the beta link, so that it has its own collider and filter group.
+struct Twin::World {
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  std::vector<std::unique_ptr<NearCapsule>> shapes;  ///< one per layer, shared by all positioners
+  std::vector<std::unique_ptr<btMultiBody>> bodies;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;  ///< [index * 2 + joint]
+
+  ~World() {
+    for (auto& m : motors) world.removeMultiBodyConstraint(m.get());
+    for (auto& c : colliders) world.removeCollisionObject(c.get());
+    for (auto& b : bodies) world.removeMultiBody(b.get());
+  }
+};
+
+Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOptions& options)
+    : scene_(scene), options_(options), world_(std::make_unique<World>()) {
+  const Model& model = scene.model;
+  const size_t n = scene.arms.size(), layers = model.layers.size();
+  if (start.size() != n)
+    throw InputError("twin: expected " + std::to_string(n) + " start poses, got " +
+                     std::to_string(start.size()));
+  if (!(options.substep_s > 0) || !(options.near_margin_mm >= 0) || !(options.motor_torque > 0))
+    throw InputError("twin: the substep and the motor torque must be positive, the margin >= 0",
+                     ExitCode::kUsage);
+  if (layers > 30) throw InputError("twin: at most 30 envelope layers (one filter bit each)");
+  World& w = *world_;
+  w.world.setGravity(btVector3(0, 0, 0));  // the arms are carried by their bearings
+  w.world.getSolverInfo().m_numIterations = options.solver_iterations;
+  for (const EnvelopeLayer& layer : model.layers)
+    w.shapes.push_back(std::make_unique<NearCapsule>(layer.radius_mm, layer.s1_mm - layer.s0_mm,
+                                                     options.near_margin_mm));
+
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_v;
+  for (size_t i = 0; i < n; ++i) {
+    const Arm& arm = scene.arms[i];
+    const btVector3 z(0, 0, 1);
+    const btQuaternion none = btQuaternion::getIdentity();
+    // Masses are nominal (grams): only the motors act on the arms, so they set how fast a motor
+    // reaches its target velocity, not where the arm goes.
+    const double m = 1.0;
+    auto mb = std::make_unique<btMultiBody>(static_cast<int>(kFirstLayerLink + layers), 0.0,
+                                            btVector3(0, 0, 0), true, false);
+    mb->setBaseWorldTransform(btTransform(btQuaternion(z, arm.orient), btVector3(arm.base.x(), arm.base.y(), 0)));
+    mb->setupRevolute(kAlphaLink, m, btVector3(1, 1, m * arm.l1 * arm.l1 / 3), -1, none, z,
+                      btVector3(0, 0, 0), btVector3(arm.l1 / 2, 0, 0), true);
+    mb->setupRevolute(kBetaLink, m, btVector3(1, 1, m * arm.l2 * arm.l2 / 3), kAlphaLink, none, z,
+                      btVector3(arm.l1 / 2, 0, 0), btVector3(arm.l2 / 2, 0, 0), true);
+    for (size_t l = 0; l < layers; ++l) {
+      const EnvelopeLayer& layer = model.layers[l];
+      const double mid_s = (layer.s0_mm + layer.s1_mm) / 2;
+      const double mid_z = (layer.z_min_mm + layer.z_max_mm) / 2;
+      mb->setupFixed(static_cast<int>(kFirstLayerLink + l), 0.01, btVector3(0.01, 0.01, 0.01), kBetaLink, none,
+                     btVector3(mid_s - arm.l2 / 2, 0, mid_z), btVector3(0, 0, 0));
+    }
+    mb->finalizeMultiDof();
+    mb->setLinearDamping(0);
+    mb->setAngularDamping(0);
+    mb->setHasSelfCollision(false);  // nothing of a positioner touches itself
+    mb->setJointPos(kAlphaLink, start[i].alpha);
+    mb->setJointPos(kBetaLink, start[i].beta);
+    w.world.addMultiBody(mb.get());
+    // One collider per layer; filter group and mask are the same single bit, so a layer only
+    // meets the same layer, and (setHasSelfCollision above) only of other positioners.
+    for (size_t l = 0; l < layers; ++l) {
+      const int link = static_cast<int>(kFirstLayerLink + l);
+      auto col = std::make_unique<btMultiBodyLinkCollider>(mb.get(), link);
+      col->setCollisionShape(w.shapes[l].get());
+      // Contacts are reported, not resolved: a collision must not deflect the replay.
+      col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+      col->setUserIndex(static_cast<int>(i));
+      col->setUserIndex2(static_cast<int>(l));
+      const int bit = 1 << l;
+      w.world.addCollisionObject(col.get(), bit, bit);
+      mb->getLink(link).m_collider = col.get();
+      w.colliders.push_back(std::move(col));
+    }
+    mb->forwardKinematics(scratch_q, scratch_v);
+    mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
+    for (int joint : {kAlphaLink, kBetaLink}) {
+      auto motor = std::make_unique<btMultiBodyJointMotor>(mb.get(), joint, 0.0, options.motor_torque * options.substep_s);
+      w.world.addMultiBodyConstraint(motor.get());
+      w.motors.push_back(std::move(motor));
+    }
+    w.bodies.push_back(std::move(mb));
+  }
+  faults_.assign(2 * n, MotorFault{});
+}
+
+Twin::~Twin() = default;
+
+void Twin::set_fault(size_t index, int joint, const MotorFault& fault) {
+  faults_.at(index * 2 + static_cast<size_t>(joint)) = fault;
+}
+
+void Twin::command(size_t index, double alpha_speed, double beta_speed) {
+  const Arm& arm = scene_.arms[index];
+  const bool enabled = scene_.layout.positioners[index].enabled;
+  const double speed[2] = {alpha_speed, beta_speed};
+  const double limit[2] = {arm.alpha.max_speed, arm.beta.max_speed};
+  for (int j = 0; j < 2; ++j) {
+    const MotorFault& f = faults_[index * 2 + j];
+    double v = std::isfinite(speed[j]) ? std::clamp(speed[j], -limit[j], limit[j]) : 0.0;
+    if (!enabled || (f.stuck_from_s >= 0 && time_ >= f.stuck_from_s - 1e-12)) v = 0;
+    v *= f.speed_fraction;
+    world_->motors[index * 2 + j]->setVelocityTarget(v);
+  }
+}
+
+void Twin::step(double h) {
+  FIBERTWIN_DEMAND(h > 0 && std::isfinite(h), "twin: the step must be positive");
+  World& w = *world_;
+  for (auto& m : w.motors) m->setMaxAppliedImpulse(options_.motor_torque * h);
+  const double t = time_;
+  // maxSubSteps = 0: exactly one internal step of h. Bullet finds the contacts of the poses at
+  // the start of the step, then solves and integrates, so the manifolds read below belong to t.
+  w.world.stepSimulation(h, 0, h);
+  time_ += h;
+  read_contacts(t);
+}
+
+void Twin::detect_now() {
+  world_->world.performDiscreteCollisionDetection();
+  read_contacts(time_);
+}
+
+JointPose Twin::pose(size_t index) const {
+  const btMultiBody& mb = *world_->bodies[index];
+  return {mb.getJointPos(kAlphaLink), mb.getJointPos(kBetaLink)};
+}
+
+void Twin::read_contacts(double t) {
+  events_.clear();
+  btCollisionDispatcher& d = world_->dispatcher;
+  const int manifolds = d.getNumManifolds();
+  for (int k = 0; k < manifolds; ++k) {
+    const btPersistentManifold* m = d.getManifoldByIndexInternal(k);
+    const int points = m->getNumContacts();
+    if (points == 0) continue;
+    int best = 0;
+    for (int p = 1; p < points; ++p)
+      if (m->getContactPoint(p).getDistance() < m->getContactPoint(best).getDistance()) best = p;
+    const btManifoldPoint& pt = m->getContactPoint(best);
+    if (pt.getDistance() >= options_.near_margin_mm) continue;
+    int a = m->getBody0()->getUserIndex(), b = m->getBody1()->getUserIndex();
+    if (a == b) continue;  // cannot happen (self-collision is off); never report it
+    if (a > b) std::swap(a, b);
+    const btVector3 at = pt.getPositionWorldOnB();
+    ContactEvent e;
+    e.t_s = t;
+    e.id_a = scene_.layout.positioners[a].id;
+    e.id_b = scene_.layout.positioners[b].id;
+    if (e.id_a > e.id_b) std::swap(e.id_a, e.id_b);
+    e.layer = m->getBody0()->getUserIndex2();
+    e.distance_mm = pt.getDistance();
+    e.x_mm = at.x(), e.y_mm = at.y(), e.z_mm = at.z();
+    events_.push_back(e);
+  }
+  std::sort(events_.begin(), events_.end(), [](const ContactEvent& x, const ContactEvent& y) {
+    if (x.id_a != y.id_a) return x.id_a < y.id_a;
+    if (x.id_b != y.id_b) return x.id_b < y.id_b;
+    return x.layer < y.layer;
+  });
+}
+
+}  // namespace fibertwin

@@ -1,0 +1,110 @@
+// The digital twin: a Bullet world with one articulated body per positioner (fixed base, alpha
+// and beta on revolute joints about z, velocity-controlled motors) and the beta arm's envelope as
+// real 3-D capsules at the heights of the model's layers. It steps at a fixed substep and hands
+// back, after each step, the joint angles it measures and an array of contact events (style.md:
+// events after the step, nothing global).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "scenes/trajectory.h"
+
+namespace fibertwin {
+
+struct TwinOptions {
+  double substep_s = 0.01;        ///< fixed physics substep (sample intervals are split evenly)
+  double near_margin_mm = 0.1;    ///< clearances in [0, margin) are near-contacts
+  double motor_torque = 2e3;      ///< per motor, in model units (g·mm²/s²): full speed in < 1 ms
+  int solver_iterations = 4;      ///< the motors are the only constraints: few iterations suffice
+};
+
+/// One pair of positioners closer than zero (a contact) or than the margin (a near-contact) on
+/// one layer at one substep.
+struct ContactEvent {
+  double t_s = 0;
+  int id_a = 0, id_b = 0;   ///< layout ids, id_a < id_b
+  int layer = 0;            ///< index into model.layers
+  double distance_mm = 0;   ///< signed: < 0 is a penetration of -distance
+  double x_mm = 0, y_mm = 0, z_mm = 0;  ///< world point (on b's surface)
+};
+
+/// A joint that does not follow its commands: stuck from a time, or slow by a factor.
+struct MotorFault {
+  double stuck_from_s = -1;   ///< < 0: never stuck
+  double speed_fraction = 1;  ///< the motor runs at this fraction of the commanded speed
+};
+
+/// The Bullet world of a scene. Not copyable; one per thread.
+class Twin {
+ public:
+  /// Builds the world with every positioner at `start` (index-aligned with scene.arms).
+  Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOptions& options);
+  ~Twin();
+  Twin(const Twin&) = delete;
+  Twin& operator=(const Twin&) = delete;
+
+  /// Sets the target joint velocities (rad/s) for the next steps; capped at the speed limits.
+  /// Disabled positioners (layout enabled = 0) ignore it and hold.
+  void command(size_t index, double alpha_speed, double beta_speed);
+  /// Per-joint faults (joint 0 = alpha, 1 = beta), applied by `command`.
+  void set_fault(size_t index, int joint, const MotorFault& fault);
+
+  /// Advances by `h` seconds (one physics step), then reads contacts into `events()`.
+  void step(double h);
+  /// The joint angles the encoders read now (rad, continuous, not wrapped).
+  JointPose pose(size_t index) const;
+  double time() const { return time_; }
+  /// Contacts and near-contacts of the poses at the start of the last step, sorted by (time, a,
+  /// b, layer); cleared by every step.
+  const std::vector<ContactEvent>& events() const { return events_; }
+  /// Reads the contacts of the current poses (after the last step) into `events()`.
+  void detect_now();
+
+ private:
+  struct World;
+  void read_contacts(double t);
+  const Scene& scene_;
+  TwinOptions options_;
+  std::unique_ptr<World> world_;
+  std::vector<MotorFault> faults_;  ///< [index * 2 + joint]
+  std::vector<ContactEvent> events_;
+  double time_ = 0;
+};
+
+/// The events of one pair on one layer, merged over a move: when it began and ended, and the
+/// deepest (smallest distance) event.
+struct ContactEpisode {
+  int id_a = 0, id_b = 0, layer = 0;
+  double first_s = 0, last_s = 0;
+  ContactEvent deepest;
+};
+
+/// Merges events into one episode per (pair, layer) and kind, sorted by (first_s, a, b, layer).
+/// `contacts` gets the pairs with a distance < 0; `near` those that only came within the margin.
+void merge_events(const std::vector<ContactEvent>& events, std::vector<ContactEpisode>& contacts,
+                  std::vector<ContactEpisode>& near);
+
+/// The result of replaying a trajectory in the twin.
+struct ReplayResult {
+  std::vector<ContactEpisode> contacts;       ///< distance < 0
+  std::vector<ContactEpisode> near_contacts;  ///< 0 <= distance < margin, never in contact
+  double max_tracking_error_rad = 0;        ///< over joints and substeps, vs linear interpolation
+  std::vector<JointPose> final_pose;        ///< per positioner, measured at the end
+  std::vector<double> final_error_mm;       ///< fiber to target (0 without a target)
+  int substeps = 0;
+  double simulated_s = 0;
+  bool clean() const { return contacts.empty(); }
+};
+
+/// Replays `trajectory` (design.md §2 linear interpolation): in every substep each motor is
+/// commanded the velocity that brings its joint from the measured angle to the interpolated one
+/// at the end of the substep (the velocity between samples, plus a correction of the lag).
+ReplayResult replay(const Scene& scene, const Trajectory& trajectory, const TwinOptions& options);
+
+/// `fibertwin validate`'s JSON report.
+std::string replay_report_json(const Scene& scene, const ReplayResult& result,
+                               const TwinOptions& options);
+
+}  // namespace fibertwin

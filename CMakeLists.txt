@@ -38,6 +38,7 @@ endif()
 add_subdirectory(models)
 add_subdirectory(scenes)
 add_subdirectory(planner)
+add_subdirectory(render)
 add_subdirectory(twin)
 add_subdirectory(tools)
 

@@ -2,3 +2,6 @@
 add_executable(fibertwin fibertwin/main.cpp fibertwin/scene_options.cpp fibertwin/cmd_plan.cpp
   fibertwin/cmd_check.cpp fibertwin/cmd_scene.cpp fibertwin/cmd_bench.cpp)
 target_link_libraries(fibertwin PRIVATE fibertwin_planner CLI11::CLI11 nlohmann_json::nlohmann_json)
+# render/report commands (render/): offscreen frames, video and the HTML run report.
+target_sources(fibertwin PRIVATE fibertwin/cmd_render.cpp fibertwin/cmd_report.cpp)
+target_link_libraries(fibertwin PRIVATE fibertwin_render)

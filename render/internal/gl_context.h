@@ -1,0 +1,31 @@
+// The OSMesa context and the few GL helpers the renderer needs. Internal to render/.
+#pragma once
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <string>
+#include <vector>
+
+namespace fibertwin::render::internal {
+
+/// A 4.5 core profile OSMesa context made current on construction. llvmpipe renders with its
+/// own threads; all GL calls of one context must come from the thread that created it.
+class GlContext {
+ public:
+  GlContext(int width, int height);
+  ~GlContext();
+  GlContext(const GlContext&) = delete;
+  GlContext& operator=(const GlContext&) = delete;
+
+ private:
+  OSMesaContext context_ = nullptr;
+  std::vector<unsigned char> buffer_;  // the default framebuffer; we draw into FBOs instead
+};
+
+/// Compiles and links a vertex and a fragment shader; throws InternalError with the log.
+GLuint link_program(const char* vertex_source, const char* fragment_source);
+
+}  // namespace fibertwin::render::internal

@@ -63,6 +63,10 @@ struct Twin::World {
   std::vector<std::unique_ptr<btMultiBody>> bodies;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;  ///< [index * 2 + joint]
+  // Bullet 3.24 assigns a multibody motor to the simulation island of its link's collider and
+  // drops motors on links without one (measured: the arms did not move). So the alpha and beta
+  // links carry a small collider that is in no filter group and meets nothing.
+  btSphereShape joint_shape{0.5};
 
   ~World() {
     for (auto& m : motors) world.removeMultiBodyConstraint(m.get());
@@ -96,12 +100,15 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     const btVector3 z(0, 0, 1);
     const btQuaternion none = btQuaternion::getIdentity();
     // Masses are nominal (grams): only the motors act on the arms, so they set how fast a motor
-    // reaches its target velocity, not where the arm goes.
+    // reaches its target velocity, not where the arm goes. The alpha arm carries the beta motor
+    // and is far heavier than the beta arm: the reaction of the beta motor then hardly disturbs
+    // alpha, and a few solver iterations make both motors converge (measured: with equal masses
+    // four iterations left 1.5 degrees of tracking error).
     const double m = 1.0;
     auto mb = std::make_unique<btMultiBody>(static_cast<int>(kFirstLayerLink + layers), 0.0,
                                             btVector3(0, 0, 0), true, false);
     mb->setBaseWorldTransform(btTransform(btQuaternion(z, arm.orient), btVector3(arm.base.x(), arm.base.y(), 0)));
-    mb->setupRevolute(kAlphaLink, m, btVector3(1, 1, m * arm.l1 * arm.l1 / 3), -1, none, z,
+    mb->setupRevolute(kAlphaLink, 100 * m, btVector3(1, 1, 100 * m * arm.l2 * arm.l2), -1, none, z,
                       btVector3(0, 0, 0), btVector3(arm.l1 / 2, 0, 0), true);
     mb->setupRevolute(kBetaLink, m, btVector3(1, 1, m * arm.l2 * arm.l2 / 3), kAlphaLink, none, z,
                       btVector3(arm.l1 / 2, 0, 0), btVector3(arm.l2 / 2, 0, 0), true);
@@ -131,6 +138,15 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
       col->setUserIndex2(static_cast<int>(l));
       const int bit = 1 << l;
       w.world.addCollisionObject(col.get(), bit, bit);
+      mb->getLink(link).m_collider = col.get();
+      w.colliders.push_back(std::move(col));
+    }
+    for (int link : {kAlphaLink, kBetaLink}) {
+      auto col = std::make_unique<btMultiBodyLinkCollider>(mb.get(), link);
+      col->setCollisionShape(&w.joint_shape);
+      col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+      col->setUserIndex(static_cast<int>(i));
+      w.world.addCollisionObject(col.get(), 0, 0);
       mb->getLink(link).m_collider = col.get();
       w.colliders.push_back(std::move(col));
     }
@@ -196,9 +212,15 @@ void Twin::read_contacts(double t) {
     const btPersistentManifold* m = d.getManifoldByIndexInternal(k);
     const int points = m->getNumContacts();
     if (points == 0) continue;
+    // Points that persist from earlier steps keep a distance projected on their old normal;
+    // only the freshest (the smallest lifetime) is this step's exact capsule distance.
     int best = 0;
-    for (int p = 1; p < points; ++p)
-      if (m->getContactPoint(p).getDistance() < m->getContactPoint(best).getDistance()) best = p;
+    for (int p = 1; p < points; ++p) {
+      const btManifoldPoint &q = m->getContactPoint(p), &b = m->getContactPoint(best);
+      if (q.getLifeTime() < b.getLifeTime() ||
+          (q.getLifeTime() == b.getLifeTime() && q.getDistance() < b.getDistance()))
+        best = p;
+    }
     const btManifoldPoint& pt = m->getContactPoint(best);
     if (pt.getDistance() >= options_.near_margin_mm) continue;
     int a = m->getBody0()->getUserIndex(), b = m->getBody1()->getUserIndex();

@@ -16,7 +16,7 @@ namespace fibertwin {
 struct TwinOptions {
   double substep_s = 0.01;        ///< fixed physics substep (sample intervals are split evenly)
   double near_margin_mm = 0.1;    ///< clearances in [0, margin) are near-contacts
-  double motor_torque = 2e3;      ///< per motor, in model units (g·mm²/s²): full speed in < 1 ms
+  double motor_torque = 1e7;      ///< per motor, g·mm²/s² (nominal masses): full speed in ~1 ms
   int solver_iterations = 4;      ///< the motors are the only constraints: few iterations suffice
 };
 

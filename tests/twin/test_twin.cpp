@@ -1,0 +1,211 @@
+// The twin against analytic cases and against the swept reference checker (style.md: check one
+// algorithm against another).
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "models/envelope.h"
+#include "models/error.h"
+#include "planner/check.h"
+#include "planner/planner.h"
+#include "scenes/generate.h"
+#include "twin/closed_loop.h"
+#include "twin/twin.h"
+
+namespace fibertwin {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180;
+
+// A two-positioner MOONS scene without targets, bases at `a` and `b` (start poses come from the
+// trajectories below).
+Scene pair_scene(Vec2 a, Vec2 b) {
+  Layout layout;
+  layout.origin = "test";
+  layout.positioners.push_back({1, a, std::nullopt, 0, true, 1});
+  layout.positioners.push_back({2, b, std::nullopt, 0, true, 2});
+  return make_scene(load_model("moons"), layout, TargetSet{"test", {}}, "pair");
+}
+
+// Joints move linearly from `from` to `to` in `duration` s, sampled every `dt`, then hold 0.5 s.
+Trajectory linear_move(const std::vector<JointPose>& from, const std::vector<JointPose>& to,
+                       double duration, double dt) {
+  Trajectory tr;
+  tr.positioners = from.size();
+  const int samples = static_cast<int>(std::round(duration / dt));
+  for (int k = 0; k <= samples + 10; ++k) {
+    const double f = std::min(1.0, static_cast<double>(k) / samples);
+    tr.times.push_back(k * dt);
+    for (size_t i = 0; i < from.size(); ++i) {
+      tr.alpha.push_back(quantize_angle(from[i].alpha + f * (to[i].alpha - from[i].alpha)));
+      tr.beta.push_back(quantize_angle(from[i].beta + f * (to[i].beta - from[i].beta)));
+    }
+  }
+  return tr;
+}
+
+// The first time (scanning finely) at which the reference capsules of `layer` overlap.
+double first_overlap(const Scene& s, const Trajectory& tr, size_t layer) {
+  for (size_t k = 0; k + 1 < tr.samples(); ++k)
+    for (int m = 0; m < 200; ++m) {
+      const double f = m / 200.0;
+      JointPose q[2];
+      for (size_t i = 0; i < 2; ++i) {
+        const JointPose a = tr.pose(k, i), b = tr.pose(k + 1, i);
+        q[i] = {a.alpha + f * (b.alpha - a.alpha), a.beta + f * (b.beta - a.beta)};
+      }
+      const double c = capsule_clearance(layer_capsule(s.arms[0], s.model.layers[layer], q[0]),
+                                         layer_capsule(s.arms[1], s.model.layers[layer], q[1]));
+      if (c < 0) return tr.times[k] + f * (tr.times[k + 1] - tr.times[k]);
+    }
+  return -1;
+}
+
+size_t layer_index(const Model& m, const std::string& name) {
+  for (size_t l = 0; l < m.layers.size(); ++l)
+    if (m.layers[l].name == name) return l;
+  ADD_FAILURE() << "no layer " << name;
+  return 0;
+}
+
+// Head-on: both beta arms unfold from folded to extended towards each other along x; the
+// fiber holders (upper layer) meet, the lower arms stay 10 mm apart.
+Trajectory head_on(double distance, Scene* scene) {
+  *scene = pair_scene({0, 0}, {distance, 0});
+  return linear_move({{0, kPi}, {kPi, kPi}}, {{0, 2 * kPi}, {kPi, 2 * kPi}}, 180 / 20.0, 0.05);
+}
+
+TEST(Twin, HeadOnBetaArmsReportExactlyThatPairOnTheUpperLayerInTime) {
+  Scene s;
+  const Trajectory tr = head_on(46, &s);
+  const size_t upper = layer_index(s.model, "upper");
+  const double expected = first_overlap(s, tr, upper);
+  ASSERT_GT(expected, 0);
+  const ReplayResult r = replay(s, tr, TwinOptions{});
+  ASSERT_EQ(r.contacts.size(), 1u);
+  EXPECT_EQ(r.contacts[0].id_a, 1);
+  EXPECT_EQ(r.contacts[0].id_b, 2);
+  EXPECT_EQ(r.contacts[0].layer, static_cast<int>(upper));
+  EXPECT_NEAR(r.contacts[0].first_s, expected, 0.05);  // within one sample
+  // The extended fiber holders' axes coincide: the overlap is the sum of the radii.
+  EXPECT_NEAR(-r.contacts[0].deepest.distance_mm, 4.0, 1e-3);
+  EXPECT_NEAR(r.contacts[0].deepest.z_mm, 9.0, 2.0);  // in the upper band
+  // The checker agrees.
+  const CheckResult c = check_trajectory(s, tr);
+  ASSERT_EQ(c.collisions.size(), 1u);
+  EXPECT_EQ(c.collisions[0].layer, "upper");
+}
+
+TEST(Twin, FiberHolderSweepsOverNeighboursLowerArmWithoutContact) {
+  // B's lower arm points away from A's elbow, 10.5 mm from it, right under the annulus that A's
+  // fiber holder sweeps; B's fiber holder is beyond A's reach.
+  const Scene s = pair_scene({0, 0}, {16, -10.5});
+  const Trajectory tr = linear_move({{0, kPi}, {kPi, kPi / 2}}, {{0, 2 * kPi}, {kPi, kPi / 2}}, 9.0, 0.05);
+  // In the plane the holder does cross the lower arm: only the heights keep them apart.
+  const size_t upper = layer_index(s.model, "upper"), lower = layer_index(s.model, "lower");
+  double footprint = 1e9;
+  for (size_t k = 0; k < tr.samples(); ++k)
+    footprint = std::min(footprint, capsule_clearance(layer_capsule(s.arms[0], s.model.layers[upper], tr.pose(k, 0)),
+                                                      layer_capsule(s.arms[1], s.model.layers[lower], tr.pose(k, 1))));
+  ASSERT_LT(footprint, -2.0);
+  const ReplayResult r = replay(s, tr, TwinOptions{});
+  EXPECT_TRUE(r.contacts.empty());
+  EXPECT_TRUE(r.near_contacts.empty());
+  EXPECT_TRUE(check_trajectory(s, tr).collisions.empty());
+}
+
+TEST(Twin, AgreesWithTheSweptCheckerAcrossTheContactThreshold) {
+  // The extended fiber holders end 54 mm - distance apart (clearance = distance - 54).
+  const TwinOptions options;
+  for (double distance : {50.0, 53.9, 53.98, 54.02, 54.05, 54.2, 56.0}) {
+    Scene s;
+    const Trajectory tr = head_on(distance, &s);
+    // The swept reference clearance of the pair, over every sample interval and layer.
+    double clearance = 1e300;
+    for (size_t k = 0; k + 1 < tr.samples(); ++k)
+      for (const EnvelopeLayer& layer : s.model.layers)
+        clearance = std::min(clearance, swept_min_clearance({&s.arms[0], tr.pose(k, 0), tr.pose(k + 1, 0)},
+                                                            {&s.arms[1], tr.pose(k, 1), tr.pose(k + 1, 1)}, layer)
+                                            .value);
+    const ReplayResult r = replay(s, tr, options);
+    SCOPED_TRACE("distance " + std::to_string(distance) + ", swept clearance " + std::to_string(clearance));
+    if (clearance < 0) {
+      EXPECT_EQ(r.contacts.size(), 1u);
+    } else {
+      EXPECT_TRUE(r.contacts.empty());
+    }
+    // Near-contacts: exactly the pairs within the margin.
+    const bool near = clearance >= 0 && clearance < options.near_margin_mm;
+    EXPECT_EQ(r.near_contacts.size(), near ? 1u : 0u);
+  }
+}
+
+// A ~100-positioner MOONS field planned by the DNF planner.
+struct Field {
+  Scene scene;
+  Problem problem;
+  PlanResult plan;
+};
+Field& moons_field() {
+  static Field f = [] {
+    Field g;
+    const Model model = load_model("moons");
+    const Layout layout = hex_layout(91, model.pitch_mm);
+    FieldOptions fo;
+    fo.seed = 7;
+    TargetSet targets = random_field(model, layout, fo);
+    g.scene = make_scene(model, layout, targets, "hex91");
+    return g;
+  }();
+  static bool planned = false;
+  if (!planned) {
+    f.problem = make_problem(f.scene, PlannerParams{});
+    f.plan = plan(f.problem);
+    planned = true;
+  }
+  return f;
+}
+
+TEST(Twin, CleanPlanOnAMoonsFieldHasNoContactAndTracksWithinBound) {
+  Field& f = moons_field();
+  ASSERT_TRUE(check_trajectory(f.scene, f.plan.trajectory).collisions.empty());
+  const ReplayResult r = replay(f.scene, f.plan.trajectory, TwinOptions{});
+  EXPECT_TRUE(r.contacts.empty());
+  // Stated bound: the joint-space motor tracks the interpolated trajectory to 0.01 degree.
+  EXPECT_LT(r.max_tracking_error_rad, 0.01 * kDeg);
+  for (size_t i = 0; i < f.scene.arms.size(); ++i)
+    if (f.plan.outcome[i] == Outcome::kConverged) {
+      EXPECT_LE(r.final_error_mm[i], f.scene.model.positioning_tolerance_mm) << "positioner " << i;
+    }
+}
+
+TEST(Twin, StuckJointInClosedLoopIsDetectedAndAvoided) {
+  Field& f = moons_field();
+  // The central positioner's beta sticks half a second in.
+  ClosedLoopOptions o;
+  o.faults.push_back(parse_fault_flag(Fault::Kind::kStuck, "1:beta:0.5"));
+  const ClosedLoopResult r = run_closed_loop(f.problem, o);
+  EXPECT_TRUE(r.contacts.empty());
+  ASSERT_EQ(r.faults.size(), 1u);
+  EXPECT_TRUE(r.faults[0].detected);
+  EXPECT_GE(r.faults[0].detected_s, 0.5);
+  const std::string report = closed_loop_report_json(f.problem, r, o);
+  EXPECT_NE(report.find("\"kind\": \"stuck\""), std::string::npos);
+  EXPECT_NE(report.find("\"id\": 1"), std::string::npos);
+  // The recorded trajectory is clean for the swept checker too.
+  EXPECT_TRUE(check_trajectory(f.scene, r.trajectory).collisions.empty());
+}
+
+TEST(Twin, FaultFlagsAreParsedStrictly) {
+  const Fault f = parse_fault_flag(Fault::Kind::kSlow, "12:0.5");
+  EXPECT_EQ(f.id, 12);
+  EXPECT_DOUBLE_EQ(f.fraction, 0.5);
+  EXPECT_THROW(parse_fault_flag(Fault::Kind::kStuck, "3:gamma:1"), InputError);
+  EXPECT_THROW(parse_fault_flag(Fault::Kind::kSlow, "3:1.5"), InputError);
+}
+
+}  // namespace
+}  // namespace fibertwin

@@ -5,3 +5,6 @@ target_link_libraries(fibertwin PRIVATE fibertwin_planner CLI11::CLI11 nlohmann_
 # render/report commands (render/): offscreen frames, video and the HTML run report.
 target_sources(fibertwin PRIVATE fibertwin/cmd_render.cpp fibertwin/cmd_report.cpp)
 target_link_libraries(fibertwin PRIVATE fibertwin_render)
+# validate/twin commands (twin/): the Bullet digital twin.
+target_sources(fibertwin PRIVATE fibertwin/cmd_validate.cpp fibertwin/cmd_twin.cpp)
+target_link_libraries(fibertwin PRIVATE fibertwin_twin)

@@ -11,5 +11,7 @@ void add_scene_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);
 void add_render_command(CLI::App& app, int& exit_code);
 void add_report_command(CLI::App& app, int& exit_code);
+void add_validate_command(CLI::App& app, int& exit_code);
+void add_twin_command(CLI::App& app, int& exit_code);
 
 }  // namespace fibertwin::cli

@@ -1,0 +1,75 @@
+// `fibertwin twin`: the DNF planner in closed loop with the Bullet twin, with injected faults.
+#include <cstdio>
+#include <memory>
+
+#include "models/error.h"
+#include "planner/problem.h"
+#include "scenes/atomic_file.h"
+#include "tools/fibertwin/commands.h"
+#include "tools/fibertwin/scene_options.h"
+#include "twin/closed_loop.h"
+
+namespace fibertwin::cli {
+
+namespace {
+
+struct TwinCommandOptions {
+  SceneOptions scene;
+  std::string out, report, faults_file;
+  std::vector<std::string> stuck, disable, slow;
+  ClosedLoopOptions loop;
+  bool quiet = false;
+};
+
+int run_twin(const TwinCommandOptions& o) {
+  const Scene scene = load_scene(o.scene);
+  ClosedLoopOptions loop = o.loop;
+  if (!o.faults_file.empty()) loop.faults = read_faults(o.faults_file);
+  for (const auto& s : o.stuck) loop.faults.push_back(parse_fault_flag(Fault::Kind::kStuck, s));
+  for (const auto& s : o.disable) loop.faults.push_back(parse_fault_flag(Fault::Kind::kDisabled, s));
+  for (const auto& s : o.slow) loop.faults.push_back(parse_fault_flag(Fault::Kind::kSlow, s));
+  const Problem problem = make_problem(scene, PlannerParams{});
+  const ClosedLoopResult r = run_closed_loop(problem, loop);
+  if (!o.out.empty()) write_trajectory(o.out, r.trajectory, scene.layout);
+  if (!o.report.empty())
+    write_file_atomically(o.report, [&](std::ostream& out) { out << closed_loop_report_json(problem, r, loop); });
+  if (!o.quiet) {
+    std::printf("closed loop: %zu positioners, %d steps, makespan %.2f s (%s)\n", problem.size(), r.steps,
+                r.makespan_s, r.stop_reason.c_str());
+    std::printf("converged %d / %d targets; contacts %zu, near contacts %zu\n", r.converged, r.targets,
+                r.contacts.size(), r.near_contacts.size());
+    for (const auto& f : r.faults)
+      std::printf("  fault %s on %d: %s%s\n", fault_kind_name(f.fault.kind), f.fault.id,
+                  f.detected || f.known_at_start ? "frozen as an obstacle, " : "", outcome_name(f.outcome));
+  }
+  return r.contacts.empty() ? 0 : static_cast<int>(ExitCode::kCollision);
+}
+
+}  // namespace
+
+void add_twin_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<TwinCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("twin", "run the planner in closed loop with the Bullet twin, with faults");
+  add_scene_options(*cmd, o->scene);
+  cmd->add_option("--out", o->out, "write the measured trajectory CSV");
+  cmd->add_option("--report", o->report, "write the result as JSON");
+  cmd->add_option("--faults", o->faults_file, "faults JSON file");
+  cmd->add_option("--stuck", o->stuck, "ID:JOINT:T, a joint (alpha/beta) stuck from T s");
+  cmd->add_option("--disable", o->disable, "ID, a positioner frozen from the start");
+  cmd->add_option("--slow", o->slow, "ID:FRACTION, motors at a fraction of the commanded speed");
+  cmd->add_option("--noise-deg", o->loop.noise_deg, "sigma of the noise on measured angles, deg")
+      ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--seed", o->loop.seed, "seed of the noise");
+  cmd->add_option("--substeps", o->loop.substeps_per_step, "physics substeps per planner step")
+      ->check(CLI::Range(1, 1000));
+  cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
+  cmd->callback([o, &exit_code] {
+    try {
+      exit_code = run_twin(*o);
+    } catch (const std::exception& e) {
+      exit_code = report_error(e);
+    }
+  });
+}
+
+}  // namespace fibertwin::cli

@@ -11,7 +11,10 @@ struct PlannerParams {
   double avoid_max = 1.45;           ///< largest avoidance zone D
   double guard_clearance_mm = 0.02;  ///< the guard keeps every sampled and swept clearance above
   double stall_time_s = 2.0;         ///< stop when no positioner got closer to its goal for this long
-  double max_time_s = 0;             ///< hard cap on the move; 0: 3 x lower bound + 20 s
+  double max_time_s = 0;             ///< hard cap on the move; 0: max(2 x bound, bound + 10 s)
+  double final_approach_s = 0.25;    ///< the repulsion fades out over the last this much of a move
+  double escape_time_s = 1.0;        ///< no progress for this long: retract and go round
+  int max_escapes = 0;               ///< retractions per positioner (measured: hurts, docs)
   int threads = 1;
   bool joint_parities = true;        ///< choose open parities jointly over neighbour pairs
   bool priorities = true;            ///< different zone sizes by priority (paper §2.4)

@@ -77,22 +77,28 @@ void repulsive_gradients(const Problem& p, const std::vector<JointPose>& poses,
   }
 }
 
-// `from` (on the file's 1e-6 degree grid) moved by `step`, truncated to the grid so that the
-// speed limit holds exactly, and kept inside the hard stops.
-double step_on_grid(double from, double step, const JointLimits& limits) {
+// `from` (on the file's 1e-6 degree grid) moved by `step` (|step| <= the speed limit), rounded to
+// the grid (so that a goal on the grid is reached exactly) but never past the speed limit or
+// the hard stops.
+double step_on_grid(double from, double step, const JointLimits& limits, double dt) {
   constexpr double kMicroDeg = std::numbers::pi / 180.0 * 1e-6;
-  double next = quantize_angle(from + std::trunc(step / kMicroDeg) * kMicroDeg);
+  double units = std::round(step / kMicroDeg);
+  double next = quantize_angle(from + units * kMicroDeg);
+  if (std::abs(next - from) > limits.max_speed * dt) {
+    units -= units > 0 ? 1 : -1;
+    next = quantize_angle(from + units * kMicroDeg);
+  }
   if (next > limits.max) next = quantize_angle(limits.max - 0.5 * kMicroDeg);
   if (next < limits.min) next = quantize_angle(limits.min + 0.5 * kMicroDeg);
-  if (next > limits.max || next < limits.min) next = from;
+  if (next > limits.max || next < limits.min || std::abs(next - from) > limits.max_speed * dt) next = from;
   return next;
 }
 
 // One positioner's proposed next pose: eq. (8) in time-normalised joint coordinates, then the
 // speed limits (scaling the whole velocity, so its direction is kept) and the hard stops.
-JointPose propose(const Problem& p, size_t i, const JointPose& pose, const std::vector<PairGradient>& grads) {
+JointPose propose(const Problem& p, size_t i, const JointPose& pose, const JointPose& goal,
+                  const std::vector<PairGradient>& grads) {
   const Arm& arm = p.scene->arms[i];
-  const JointPose& goal = p.goal[i];
   const double dt = p.params.dt_s;
   const double wa = arm.alpha.max_speed * (1 - 1e-9), wb = arm.beta.max_speed * (1 - 1e-9);
   // Attraction: reach the goal in one step if the speed allows (so it converges exactly), else
@@ -107,21 +113,37 @@ JointPose propose(const Problem& p, size_t i, const JointPose& pose, const std::
     if (p.pairs[k].first == static_cast<int>(i)) ga += g.gi[0], gb += g.gi[1];
     else ga += g.gj[0], gb += g.gj[1];
   }
-  ua -= p.params.repulsion_gain * wa * ga;
-  ub -= p.params.repulsion_gain * wb * gb;
+  // Final approach: the repulsion fades out over the last `final_approach_s` before the goal,
+  // so a neighbour's zone cannot hold a positioner a fraction of a millimetre off its target
+  // (the guard still keeps the hard clearance).
+  double gain = p.params.repulsion_gain;
+  if (p.params.final_approach_s > 0 && p.kind[i] == GoalKind::kTarget)
+    gain *= std::min(1.0, move_time(arm, pose, goal) / p.params.final_approach_s);
+  ua -= gain * wa * ga;
+  ub -= gain * wb * gb;
   const double norm = std::max(std::abs(ua), std::abs(ub));
   if (norm > 1) ua /= norm, ub /= norm;
-  return {step_on_grid(pose.alpha, ua * wa * dt, arm.alpha), step_on_grid(pose.beta, ub * wb * dt, arm.beta)};
+  return {step_on_grid(pose.alpha, ua * wa * dt, arm.alpha, dt), step_on_grid(pose.beta, ub * wb * dt, arm.beta, dt)};
 }
 
-// Normalised time to go: how long the positioner needs alone to reach its goal.
-double time_to_go(const Problem& p, size_t i, const JointPose& pose) {
-  return move_time(p.scene->arms[i], pose, p.goal[i]);
+// The retracted waypoint of an escape: beta folded (the fiber nearest the base), alpha at the
+// goal's, so that the last leg is a pure beta extension.
+JointPose retracted(const Problem& p, size_t i, const JointPose& now) {
+  const Arm& arm = p.scene->arms[i];
+  const double folded = std::clamp(std::numbers::pi, arm.beta.min, arm.beta.max);
+  return {now.alpha, quantize_angle(folded)};
 }
 
 }  // namespace
 
-DnfStepper::DnfStepper(const Problem& problem) : problem_(problem) {}
+DnfStepper::DnfStepper(const Problem& problem) : problem_(problem) {
+  const size_t n = problem.size();
+  heading_ = problem.goal;
+  escaping_.assign(n, 0);
+  escapes_.assign(n, 0);
+  stalled_steps_.assign(n, 0);
+  best_.assign(n, 1e300);
+}
 
 std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured, const std::vector<bool>& frozen) {
   const Problem& p = problem_;
@@ -129,6 +151,7 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured, 
   FIBERTWIN_DEMAND(measured.size() == n, "DnfStepper: one measured pose per positioner");
   for (const JointPose& q : measured)
     FIBERTWIN_DEMAND(std::isfinite(q.alpha) && std::isfinite(q.beta), "DnfStepper: a measured angle is not finite");
+  // 1. Every positioner's proposal from the measured poses only (synchronous update).
   std::vector<PairGradient> grads;
   repulsive_gradients(p, measured, grads);
   std::vector<JointPose> next(n);
@@ -136,10 +159,59 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured, 
 #pragma omp parallel for schedule(static) num_threads(p.params.threads)
   for (long i = 0; i < count; ++i) {
     const bool still = !p.movable(i) || (!frozen.empty() && frozen[i]);
-    next[i] = still ? measured[i] : propose(p, i, measured[i], grads);
+    next[i] = still ? measured[i] : propose(p, i, measured[i], heading_[i], grads);
   }
-  pair_clearances(p, measured, clearance_);
+  // 2. The guard cuts what would come too close (the clearances are reused in open loop).
+  bool same = last_next_.size() == n;
+  for (size_t i = 0; i < n && same; ++i)
+    same = last_next_[i].alpha == measured[i].alpha && last_next_[i].beta == measured[i].beta;
+  if (!same) pair_clearances(p, measured, clearance_);
   last_cuts_ = guard_step(p, measured, next, clearance_);
+  last_next_ = next;
+  // 3. Progress, and the escapes of positioners that make none (each its own state only).
+  const double dt = p.params.dt_s;
+  const int escape_steps = std::max(1, static_cast<int>(std::ceil(p.params.escape_time_s / dt)));
+  progressed_ = false;
+  const double elapsed = static_cast<double>(++steps_) * dt;
+  for (size_t i = 0; i < n; ++i) {
+    FIBERTWIN_DEMAND(std::isfinite(next[i].alpha) && std::isfinite(next[i].beta),
+                     "planner: a joint angle became non-finite");
+    if (!p.movable(i)) continue;
+    const Arm& arm = p.scene->arms[i];
+    const double to_go = move_time(arm, next[i], heading_[i]);
+    const bool arrived = next[i].alpha == heading_[i].alpha && next[i].beta == heading_[i].beta;
+    if (arrived) {
+      // Sitting at the goal is not being stuck: a push off it starts a fresh count.
+      stalled_steps_[i] = 0;
+      if (!escaping_[i]) {
+        best_[i] = 0;
+        continue;
+      }
+    } else if (to_go < best_[i] - 0.1 * dt) {  // real progress, not a creep
+      best_[i] = to_go;
+      stalled_steps_[i] = 0;
+      progressed_ = true;
+    } else {
+      ++stalled_steps_[i];
+    }
+    if (escaping_[i] && (arrived || stalled_steps_[i] >= escape_steps)) {
+      escaping_[i] = 0;
+      heading_[i] = p.goal[i];
+    } else if (!escaping_[i] && !arrived && p.kind[i] == GoalKind::kTarget &&
+               stalled_steps_[i] >= escape_steps && escapes_[i] < p.params.max_escapes &&
+               elapsed >= move_time(arm, p.scene->start[i], p.goal[i])) {
+      // Stuck after the time it needs alone: a deadlock, not a detour.
+      escaping_[i] = 1;
+      ++escapes_[i];
+      ++escapes_total_;
+      heading_[i] = retracted(p, i, next[i]);
+    } else {
+      continue;
+    }
+    best_[i] = move_time(arm, next[i], heading_[i]);
+    stalled_steps_[i] = 0;
+    progressed_ = true;
+  }
   return next;
 }
 
@@ -149,7 +221,8 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   const size_t n = p.size(), layers = s.model.layers.size();
   const double dt = p.params.dt_s;
   FIBERTWIN_DEMAND(dt > 0 && std::isfinite(dt), "planner: dt must be positive");
-  const double max_time = p.params.max_time_s > 0 ? p.params.max_time_s : 3 * p.lower_bound_s + 20;
+  const double max_time = p.params.max_time_s > 0 ? p.params.max_time_s
+                                                  : std::max(2 * p.lower_bound_s, p.lower_bound_s + 10);
   const long max_steps = static_cast<long>(std::ceil(max_time / dt));
   const long stall_steps = std::max(1L, static_cast<long>(std::ceil(p.params.stall_time_s / dt)));
 
@@ -175,50 +248,34 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   std::vector<double> clearance;
   pair_clearances(p, pose, clearance);
   r.min_clearance_mm.assign(layers, 1e300);
-  auto track_clearance = [&]() {
-    for (size_t k = 0; k < clearance.size(); ++k)
-      r.min_clearance_mm[k % layers] = std::min(r.min_clearance_mm[k % layers], clearance[k]);
+  auto track_clearance = [&](const std::vector<double>& c) {
+    for (size_t k = 0; k < c.size(); ++k)
+      r.min_clearance_mm[k % layers] = std::min(r.min_clearance_mm[k % layers], c[k]);
   };
-  track_clearance();
+  track_clearance(clearance);
   record(0);
   r.converged_count.push_back(count_converged());
 
-  std::vector<double> best(n);
-  for (size_t i = 0; i < n; ++i) best[i] = time_to_go(p, i, pose[i]);
+  DnfStepper stepper(p);
   long last_progress = 0, last_motion = 0;
-  std::vector<PairGradient> grads;
   r.stop_reason = "time limit";
   for (long step = 1; step <= max_steps; ++step) {
-    // 1. Every positioner's proposal from the previous poses only (synchronous update).
-    repulsive_gradients(p, pose, grads);
-    const long count = static_cast<long>(n);
-#pragma omp parallel for schedule(static) num_threads(p.params.threads)
-    for (long i = 0; i < count; ++i)
-      next[i] = p.movable(i) ? propose(p, i, pose[i], grads) : pose[i];
-    // 2. The guard cuts what would come too close.
-    r.guard_holds += guard_step(p, pose, next, clearance);
-    // 3. Commit, with the always-on checks that protect hardware.
-    bool moved = false, improved = false;
+    next = stepper.step(pose);
+    r.guard_holds += stepper.last_cuts();
+    // Commit, with the always-on check that protects hardware.
+    bool moved = false;
     for (size_t i = 0; i < n; ++i) {
-      FIBERTWIN_DEMAND(std::isfinite(next[i].alpha) && std::isfinite(next[i].beta),
-                       "planner: a joint angle became non-finite");
       if (next[i].alpha != pose[i].alpha || next[i].beta != pose[i].beta) moved = true;
       pose[i] = next[i];
-      const double ttg = time_to_go(p, i, pose[i]);
-      if (ttg < best[i] - 0.1 * dt) {  // real progress, not a creep
-        best[i] = ttg;
-        improved = true;
-      }
     }
-    for (size_t k = 0; k < clearance.size(); ++k)
-      FIBERTWIN_DEMAND(clearance[k] > 0, "planner: two reference envelopes touch");
-    track_clearance();
+    for (double c : stepper.clearance()) FIBERTWIN_DEMAND(c > 0, "planner: two reference envelopes touch");
+    track_clearance(stepper.clearance());
     record(static_cast<double>(step) * dt);
     const int converged = count_converged();
     r.converged_count.push_back(converged);
     r.steps = static_cast<int>(step);
     if (moved) last_motion = step;
-    if (improved) last_progress = step;
+    if (stepper.progressed()) last_progress = step;
     if (progress) progress(static_cast<double>(step) * dt, converged, targets);
 
     bool all_home = true;
@@ -233,6 +290,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       break;
     }
   }
+  r.escapes = stepper.escapes();
   // Trailing samples in which nothing moved carry no information: drop them.
   const size_t keep = static_cast<size_t>(last_motion) + 1;
   if (keep < r.trajectory.samples()) {

@@ -27,6 +27,7 @@ struct PlanResult {
   std::vector<int> converged_count;         ///< per sample: positioners within tolerance
   int steps = 0;
   int guard_holds = 0;                      ///< moves the guard shortened or held
+  int escapes = 0;                          ///< retractions of stalled positioners
   double makespan_s = 0;
   double plan_seconds = 0;
   std::string stop_reason;                  ///< "converged", "stalled" or "time limit"
@@ -38,11 +39,13 @@ using ProgressFn = std::function<void(double, int, int)>;
 /// Plans the move. Throws InternalError if a state ever became non-finite or unsafe.
 PlanResult plan(const Problem& problem, const ProgressFn& progress = {});
 
-/// One DNF step on its own, for a closed loop (the twin): from the poses a controller measures
-/// to the poses to command one `dt` later. Each positioner descends its potential, then the
-/// guard shortens or holds moves so that the swept reference envelope keeps the guard clearance
-/// from the measured poses. `frozen[i]` (optional) marks positioners to treat as obstacles this
-/// step (a stuck joint, a disabled unit). Stateless apart from scratch buffers.
+/// One DNF step on its own, for a closed loop (the twin) as for `plan`: from the poses a
+/// controller measures to the poses to command one `dt` later. Each positioner descends its
+/// potential, then the guard shortens or holds moves so that the swept reference envelope keeps
+/// the guard clearance from the measured poses. A positioner that makes no progress for
+/// `escape_time_s` retracts its beta arm on the way to its goal's alpha (the retract-rotate-extend
+/// move of DESI) and then heads for its goal again, at most `max_escapes` times. `frozen[i]`
+/// (optional) marks positioners to treat as obstacles this step (a stuck joint, a disabled unit).
 class DnfStepper {
  public:
   explicit DnfStepper(const Problem& problem);
@@ -50,11 +53,26 @@ class DnfStepper {
                               const std::vector<bool>& frozen = {});
   /// Moves the guard cut in the last step.
   int last_cuts() const { return last_cuts_; }
+  /// Did any positioner get closer to where it is heading in the last step?
+  bool progressed() const { return progressed_; }
+  /// Reference clearance of every [pair * layers + layer] at the poses last returned.
+  const std::vector<double>& clearance() const { return clearance_; }
+  /// Escapes (retractions) started so far.
+  int escapes() const { return escapes_total_; }
 
  private:
   const Problem& problem_;
   std::vector<double> clearance_;
+  std::vector<JointPose> last_next_;
+  std::vector<JointPose> heading_;   // the goal, or the retracted waypoint while escaping
+  std::vector<uint8_t> escaping_;
+  std::vector<int> escapes_;
+  std::vector<int> stalled_steps_;
+  std::vector<double> best_;
   int last_cuts_ = 0;
+  int escapes_total_ = 0;
+  long steps_ = 0;
+  bool progressed_ = false;
 };
 
 /// Does the fiber of positioner i lie within the model's tolerance of its target at `pose`?

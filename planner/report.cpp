@@ -63,6 +63,7 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
   j["samples"] = r.trajectory.samples();
   j["stop_reason"] = r.stop_reason;
   j["guard_cuts"] = r.guard_holds;
+  j["escapes"] = r.escapes;
   j["parity_flips"] = p.parity_flips;
   j["plan_seconds"] = rounded(r.plan_seconds, 1e4);
   j["threads"] = p.params.threads;
@@ -77,6 +78,9 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
                      {"guard_clearance_mm", q.guard_clearance_mm},
                      {"stall_time_s", q.stall_time_s},
                      {"max_time_s", q.max_time_s},
+                     {"final_approach_s", q.final_approach_s},
+                     {"escape_time_s", q.escape_time_s},
+                     {"max_escapes", q.max_escapes},
                      {"joint_parities", q.joint_parities},
                      {"priorities", q.priorities}};
   ordered_json zones = ordered_json::array();

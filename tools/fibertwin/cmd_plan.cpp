@@ -85,6 +85,14 @@ void add_plan_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.01, 1000.0))->capture_default_str();
   cmd->add_option("--max-time", o->params.max_time_s, "cap on the move (s); 0 = 3 x lower bound + 20 s")
       ->check(CLI::Range(0.0, 1e5))->capture_default_str();
+  cmd->add_option("--final-approach", o->params.final_approach_s, "the repulsion fades out over this last part of a move (s)")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  cmd->add_option("--escape-time", o->params.escape_time_s, "no progress for this long: retract and go round (s)")
+      ->check(CLI::Range(0.01, 1000.0))->capture_default_str();
+  cmd->add_option("--max-escapes", o->params.max_escapes, "retractions per positioner (0 = none)")
+      ->check(CLI::Range(0, 100))->capture_default_str();
+  cmd->add_option("--zone-margin", o->params.zone_margin_mm, "zone ellipses contain the envelope grown by this (mm)")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
   cmd->add_flag("!--no-joint-parities", o->params.joint_parities, "keep the faster parity of each target");
   cmd->add_flag("!--no-priorities", o->params.priorities, "give every positioner the same zone size");
   cmd->callback([o, &exit_code] {

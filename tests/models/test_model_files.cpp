@@ -1,0 +1,97 @@
+// The model loader is strict (style.md: a silently ignored misspelt key is a wrong plan).
+#include <functional>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "models/error.h"
+#include "models/internal/builtin_models.h"
+#include "models/model.h"
+#include "tests/testing/helpers.h"
+
+namespace fibertwin {
+namespace {
+
+using nlohmann::json;
+
+json moons_json() {
+  for (const BuiltinModel& b : builtin_models())
+    if (b.name == "moons") return json::parse(b.json);
+  return {};
+}
+
+TEST(ModelFiles, EveryBuiltinNumberCitesADeclaredSource) {
+  for (const BuiltinModel& b : builtin_models()) {
+    const json root = json::parse(b.json);
+    std::function<void(const json&, const std::string&)> visit = [&](const json& j, const std::string& path) {
+      if (j.is_number()) ADD_FAILURE() << b.name << ": " << path << " has no source";
+      if (j.is_object() && j.contains("value")) {
+        EXPECT_TRUE(j.contains("source")) << b.name << ": " << path;
+        return;
+      }
+      if (j.is_object() && path != "sources")
+        for (const auto& [k, v] : j.items()) visit(v, path.empty() ? k : path + "." + k);
+      if (j.is_array())
+        for (size_t i = 0; i < j.size(); ++i) visit(j[i], path + "[" + std::to_string(i) + "]");
+    };
+    visit(root, "");
+    EXPECT_NO_THROW(parse_model(b.json, b.name));
+  }
+}
+
+TEST(ModelFiles, MoonsReferenceGeometryIsDesignSection3) {
+  const Model m = load_model("moons");
+  EXPECT_DOUBLE_EQ(m.alpha_length_mm, 8.0);
+  EXPECT_DOUBLE_EQ(m.beta_length_mm, 17.0);
+  ASSERT_EQ(m.layers.size(), 2u);
+  EXPECT_EQ(m.layers[0].name, "upper");
+  EXPECT_DOUBLE_EQ(m.layers[0].s0_mm, 13.0);
+  EXPECT_DOUBLE_EQ(m.layers[0].s1_mm, 17.0);
+  EXPECT_DOUBLE_EQ(m.layers[0].radius_mm, 2.0);
+  EXPECT_EQ(m.layers[1].name, "lower");
+  EXPECT_DOUBLE_EQ(m.layers[1].s1_mm, 8.25);
+  EXPECT_DOUBLE_EQ(m.layers[1].radius_mm, 1.75);
+  EXPECT_DOUBLE_EQ(m.min_fiber_separation_mm, 4.0);
+  EXPECT_DOUBLE_EQ(m.positioning_tolerance_mm, 0.02);
+}
+
+TEST(ModelFiles, UnknownKeysAreRejectedWithTheirPath) {
+  json j = moons_json();
+  j["alpha"]["max_sped_deg_s"] = 3;
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "m.json: key 'alpha.max_sped_deg_s': unknown key");
+}
+
+TEST(ModelFiles, MissingAndBadNumbersAreRejected) {
+  json j = moons_json();
+  j.erase("beta_length_mm");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "key 'beta_length_mm': missing");
+  j = moons_json();
+  j["alpha"]["min_deg"] = 300;
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "alpha.min_deg");
+  j = moons_json();
+  j["alpha_length_mm"] = "eight";
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "expected a number");
+  j = moons_json();
+  j["alpha_length_mm"] = {{"value", 8.0}, {"source", "nowhere"}};
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "is not declared");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model("{not json", "m.json"), InputError, "not valid JSON");
+}
+
+TEST(ModelFiles, ArmsInMetresAreCaught) {
+  json j = moons_json();
+  j["envelope"][0]["radius_mm"] = -1;
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "envelope[0].radius_mm");
+  j = moons_json();
+  j["beta_length_mm"] = 17000.0;
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "millimetres");
+}
+
+TEST(ModelFiles, ModelsLoadByNameOrPath) {
+  const std::string dir = testing::temp_dir();
+  testing::write_text(dir + "/mine.json", moons_json().dump());
+  EXPECT_EQ(load_model(dir + "/mine.json").name, "moons");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(load_model(dir + "/absent.json"), InputError, "built-in models are: moons");
+}
+
+}  // namespace
+}  // namespace fibertwin

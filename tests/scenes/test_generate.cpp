@@ -1,0 +1,75 @@
+// Generated scenes follow the paper's assumptions and design.md's feasibility rule.
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "models/envelope.h"
+#include "scenes/generate.h"
+#include "scenes/neighbours.h"
+
+namespace fibertwin {
+namespace {
+
+TEST(Generate, HexLayoutIsTheNearestSitesOfAHexGrid) {
+  const Layout l = hex_layout(1051, 25.2587);
+  ASSERT_EQ(l.positioners.size(), 1051u);
+  EXPECT_EQ(l.positioners[0].base.norm(), 0.0);
+  std::set<std::pair<long, long>> seen;
+  double max_r = 0;
+  for (const LayoutEntry& e : l.positioners) {
+    EXPECT_TRUE(seen.insert({std::lround(e.base.x() * 1e3), std::lround(e.base.y() * 1e3)}).second);
+    max_r = std::max(max_r, e.base.norm());
+  }
+  // The six nearest neighbours of the centre are one pitch away.
+  for (int i = 1; i <= 6; ++i) EXPECT_NEAR(l.positioners[i].base.norm(), 25.2587, 1e-9);
+  EXPECT_LT(max_r, 25.2587 * 19);
+}
+
+TEST(Generate, NeighbourPairsOfMoonsAreEighteenInTheBulk) {
+  const Model model = load_model("moons");
+  const Layout l = hex_layout(400, model.pitch_mm);
+  std::vector<Arm> arms;
+  for (const LayoutEntry& e : l.positioners) arms.push_back(make_arm(model, e.base, 0));
+  std::vector<int> count(arms.size(), 0);
+  for (auto [i, j] : neighbour_pairs(arms, model)) ++count[i], ++count[j];
+  EXPECT_EQ(count[0], 18);  // the paper: up to 18 neighbours on MOONS
+}
+
+TEST(Generate, RandomFieldsRespectSeparationAnnulusAndFinalClearance) {
+  const Model model = load_model("moons");
+  const Layout l = hex_layout(300, model.pitch_mm);
+  FieldOptions o;
+  o.seed = 5;
+  const TargetSet t = random_field(model, l, o);
+  EXPECT_GT(t.targets.size(), 280u);
+  std::vector<Arm> arms;
+  for (const LayoutEntry& e : l.positioners) arms.push_back(make_arm(model, e.base, 0));
+  std::vector<int> index(l.positioners.size() + 1, -1);
+  for (size_t k = 0; k < t.targets.size(); ++k) index[t.targets[k].id] = static_cast<int>(k);
+  std::vector<JointPose> pose(arms.size(), JointPose{model.alpha.datum, model.beta.datum});
+  for (size_t i = 0; i < arms.size(); ++i) {
+    const int k = index[l.positioners[i].id];
+    if (k < 0) continue;
+    const Target& target = t.targets[k];
+    ASSERT_TRUE(target.parity.has_value());
+    const double r = (target.position - arms[i].base).norm();
+    EXPECT_GE(r, model.patrol_inner_mm());
+    EXPECT_LE(r, model.patrol_outer_mm());
+    pose[i] = *inverse_kinematics(arms[i], target.position, *target.parity, pose[i].alpha);
+  }
+  for (auto [i, j] : neighbour_pairs(arms, model)) {
+    const int ki = index[l.positioners[i].id], kj = index[l.positioners[j].id];
+    if (ki >= 0 && kj >= 0) {
+      EXPECT_GE((t.targets[ki].position - t.targets[kj].position).norm(), model.min_fiber_separation_mm);
+    }
+    for (const EnvelopeLayer& layer : model.layers)
+      EXPECT_GT(capsule_clearance(layer_capsule(arms[i], layer, pose[i]), layer_capsule(arms[j], layer, pose[j])), 0);
+  }
+  // Deterministic: the same seed gives the same field.
+  const TargetSet again = random_field(model, l, o);
+  ASSERT_EQ(again.targets.size(), t.targets.size());
+  for (size_t k = 0; k < t.targets.size(); ++k) EXPECT_EQ(again.targets[k].position, t.targets[k].position);
+}
+
+}  // namespace
+}  // namespace fibertwin

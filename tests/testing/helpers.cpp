@@ -1,0 +1,75 @@
+#include "tests/testing/helpers.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "models/model.h"
+
+namespace fibertwin::testing {
+
+std::string shared_dir() {
+  const std::filesystem::path p(FIBERTWIN_SHARED_DIR);
+  return std::filesystem::exists(p / "data") ? p.string() : std::string();
+}
+
+std::string shared_data(const std::string& relative) {
+  const std::string dir = shared_dir();
+  return dir.empty() ? std::string() : dir + "/data/" + relative;
+}
+
+std::string temp_dir() {
+  static std::atomic<int> counter{0};
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "test";
+  for (char& c : name)
+    if (c == '/') c = '_';
+  const std::filesystem::path p = std::filesystem::temp_directory_path() /
+                                  ("fibertwin-" + std::to_string(::getpid()) + "-" + name + "-" +
+                                   std::to_string(counter++));
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int run_fibertwin(const std::string& args, std::string* output) {
+  const std::string command = std::string(FIBERTWIN_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) return -1;
+  std::string text;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) text.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  if (output) *output = text;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+Scene moons_2016_scene(int k) {
+  const std::string dir = shared_data("moons/from_Stefano/1006Pos/");
+  if (dir.empty()) return Scene{};
+  const Model model = load_model("moons");
+  Layout layout = read_any_layout(dir + "mpmcfgINSfps_2016_07_25.cfg", model);
+  TargetSet targets = read_any_targets(dir + "output_" + std::to_string(k) + ".txt", layout);
+  return make_scene(model, layout, targets, "moons 2016 field " + std::to_string(k));
+}
+
+}  // namespace fibertwin::testing

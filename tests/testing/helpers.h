@@ -1,0 +1,42 @@
+// Small helpers shared by the tests (style.md: write them once).
+#pragma once
+
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "scenes/scene.h"
+
+namespace fibertwin::testing {
+
+/// The shared data folder, or "" when absent (tests then GTEST_SKIP with a message).
+std::string shared_dir();
+/// A path under shared/data/, or "" when the shared data is absent.
+std::string shared_data(const std::string& relative);
+
+/// A fresh empty temporary directory for one test.
+std::string temp_dir();
+
+/// Writes `text` to `path`.
+void write_text(const std::string& path, const std::string& text);
+std::string read_text(const std::string& path);
+
+/// Runs the fibertwin binary with `args`; returns its exit code, stdout+stderr in `output`.
+int run_fibertwin(const std::string& args, std::string* output = nullptr);
+
+/// The MOONS 2016 scene with target set k (1..9); empty name when the data is absent.
+Scene moons_2016_scene(int k);
+
+}  // namespace fibertwin::testing
+
+/// Expects `statement` to throw an exception whose what() contains `substring`.
+#define FIBERTWIN_EXPECT_THROWS_MESSAGE(statement, exception_type, substring)            \
+  do {                                                                                   \
+    try {                                                                                \
+      statement;                                                                         \
+      ADD_FAILURE() << "expected " #exception_type " containing \"" << (substring) << "\""; \
+    } catch (const exception_type& e) {                                                  \
+      EXPECT_NE(std::string(e.what()).find(substring), std::string::npos)                \
+          << "message: " << e.what();                                                    \
+    }                                                                                    \
+  } while (0)

@@ -212,22 +212,26 @@ struct Renderer::Impl {
   }
 
   void setup_framebuffers() {
-    auto renderbuffer = [](GLenum format, int w, int h) {
+    auto renderbuffer = [](GLenum format, int w, int h, int samples) {
       GLuint rb = 0;
       glGenRenderbuffers(1, &rb);
       glBindRenderbuffer(GL_RENDERBUFFER, rb);
-      glRenderbufferStorage(GL_RENDERBUFFER, format, w, h);
+      if (samples > 1) glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, w, h);
+      else glRenderbufferStorage(GL_RENDERBUFFER, format, w, h);
       return rb;
     };
-    ss_colour = renderbuffer(GL_RGBA8, ss_width, ss_height);
-    ss_depth = renderbuffer(GL_DEPTH_COMPONENT24, ss_width, ss_height);
+    GLint max_samples = 1;
+    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    const int samples = std::min(view.msaa, static_cast<int>(max_samples));
+    ss_colour = renderbuffer(GL_RGBA8, ss_width, ss_height, samples);
+    ss_depth = renderbuffer(GL_DEPTH_COMPONENT24, ss_width, ss_height, samples);
     glGenFramebuffers(1, &ss_fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, ss_fbo);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ss_colour);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, ss_depth);
     FIBERTWIN_DEMAND(glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE,
                      "GL: the supersampled framebuffer is incomplete");
-    out_colour = renderbuffer(GL_RGBA8, view.width, view.height);
+    out_colour = renderbuffer(GL_RGBA8, view.width, view.height, 1);
     glGenFramebuffers(1, &out_fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, out_fbo);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, out_colour);

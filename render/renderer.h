@@ -22,6 +22,8 @@ struct ViewOptions {
   double region_x_mm = 0, region_y_mm = 0, region_r_mm = 0;
   std::vector<int> highlight;      ///< positioner ids drawn with a ring around the base
   int supersample = 2;             ///< render at this multiple of the size and filter down
+  int msaa = 1;                    ///< multisample anti-aliasing samples (1 = none; slower than
+                                   ///< supersampling on llvmpipe)
   bool overlay = true;             ///< time, counts and scene name
 };
 

@@ -102,7 +102,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   AVDictionary* options = nullptr;
   if (v.codec == "libx264") {
     // Fast enough to keep up with the renderer; baseline-compatible main profile plays anywhere.
-    av_dict_set(&options, "preset", "veryfast", 0);
+    av_dict_set(&options, "preset", "superfast", 0);
     av_dict_set(&options, "crf", "23", 0);
     av_dict_set(&options, "profile", "high", 0);
   } else {

@@ -1,2 +1,3 @@
 
 add_subdirectory(twin)
+add_subdirectory(render)

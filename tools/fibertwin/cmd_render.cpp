@@ -16,7 +16,7 @@ struct RenderCommandOptions {
   SceneOptions scene;
   std::string traj, png_dir, mp4, still, contacts, size = "1280x720", view = "top", region, highlight;
   double fps = 0, video_fps = 25;
-  int supersample = 2;
+  int supersample = 2, msaa = 1;
   bool quiet = false;
 };
 
@@ -53,6 +53,7 @@ int run_render(const RenderCommandOptions& o) {
   parse_size(o.size, m.view.width, m.view.height);
   m.view.kind = render::parse_view(o.view);
   m.view.supersample = o.supersample;
+  m.view.msaa = o.msaa;
   if (!o.region.empty()) {
     const std::vector<double> r = parse_numbers(o.region, "--region");
     if (r.size() != 3) throw InputError("--region: expected x,y,r in mm, got '" + o.region + "'", ExitCode::kUsage);
@@ -100,6 +101,8 @@ void add_render_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--contacts", o->contacts, "twin report JSON whose contacts are coloured");
   cmd->add_option("--supersample", o->supersample, "anti-aliasing factor (1 = none)")
       ->check(CLI::Range(1, 4))->capture_default_str();
+  cmd->add_option("--msaa", o->msaa, "multisample anti-aliasing samples (1 = none)")
+      ->check(CLI::Range(1, 16))->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] {
     try {

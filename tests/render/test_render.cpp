@@ -1,0 +1,321 @@
+// render/: a 7-positioner scene drawn offscreen; colours read back from the pixels; the video
+// decoded again; the HTML report opened in headless Chromium.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+}
+
+#include "models/envelope.h"
+#include "models/error.h"
+#include "render/movie.h"
+#include "render/renderer.h"
+#include "render/report.h"
+#include "scenes/generate.h"
+#include "tests/testing/helpers.h"
+
+namespace fibertwin::render {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Positioner 1 (index 0) moves to its target and converges; positioner 2 (index 1) has a
+// target but never moves (deadlocked at the end); the others have no target and hold.
+struct SevenScene {
+  Scene scene;
+  Trajectory trajectory;
+  JointPose converged_pose{120 * kDeg, 150 * kDeg};
+
+  SevenScene() {
+    Model model = load_model("moons");
+    Layout layout = hex_layout(7, model.pitch_mm);
+    TargetSet targets;
+    const Arm arm0 = make_arm(model, layout.positioners[0].base, 0);
+    const Arm arm1 = make_arm(model, layout.positioners[1].base, 0);
+    targets.origin = "hand-made";
+    targets.targets.push_back({layout.positioners[0].id, fiber_position(arm0, converged_pose), Parity::kR, 0, 1});
+    targets.targets.push_back(
+        {layout.positioners[1].id, fiber_position(arm1, {0.0, 150 * kDeg}), Parity::kR, 0, 2});
+    scene = make_scene(std::move(model), std::move(layout), std::move(targets), "seven");
+    // Samples at 0, 1, 2 s: positioner 1 arrives at t = 1 and holds.
+    trajectory.times = {0, 1, 2};
+    trajectory.positioners = scene.arms.size();
+    for (size_t k = 0; k < 3; ++k)
+      for (size_t i = 0; i < scene.arms.size(); ++i) {
+        JointPose p = scene.start[i];
+        if (i == 0 && k > 0) p = converged_pose;
+        trajectory.alpha.push_back(p.alpha);
+        trajectory.beta.push_back(p.beta);
+      }
+  }
+};
+
+ViewOptions top_view(int w = 400, int h = 400) {
+  ViewOptions v;
+  v.width = w;
+  v.height = h;
+  v.overlay = false;  // nothing over the positioners whose pixels are read
+  return v;
+}
+
+void expect_colour_near(const Rgb& got, const Rgb& want, int tolerance, const std::string& what) {
+  EXPECT_LE(std::abs(got.r - want.r), tolerance) << what << ": r " << int(got.r) << " vs " << int(want.r);
+  EXPECT_LE(std::abs(got.g - want.g), tolerance) << what << ": g " << int(got.g) << " vs " << int(want.g);
+  EXPECT_LE(std::abs(got.b - want.b), tolerance) << what << ": b " << int(got.b) << " vs " << int(want.b);
+}
+
+Rgb pixel_at(const Renderer& r, const Image& image, Vec2 p, double z) {
+  double column = 0, row = 0;
+  r.project(p.x(), p.y(), z, column, row);
+  const int x = static_cast<int>(std::floor(column)), y = static_cast<int>(std::floor(row));
+  EXPECT_TRUE(x >= 0 && y >= 0 && x < image.width && y < image.height) << "point outside the frame";
+  return image.at(std::clamp(x, 0, image.width - 1), std::clamp(y, 0, image.height - 1));
+}
+
+TEST(Render, FrameIsNotBlank) {
+  const SevenScene s;
+  Renderer renderer(s.scene, top_view());
+  const Image image = renderer.render(snapshot_at(s.scene, s.trajectory, 0));
+  ASSERT_EQ(image.width, 400);
+  ASSERT_EQ(image.height, 400);
+  size_t drawn = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) drawn += !(image.at(x, y) == background_colour());
+  EXPECT_GT(drawn, static_cast<size_t>(image.width * image.height / 20)) << "almost nothing drawn";
+  EXPECT_LT(drawn, static_cast<size_t>(image.width * image.height)) << "no background left";
+}
+
+TEST(Render, PixelUnderAFiberHasTheFiberColour) {
+  const SevenScene s;
+  Renderer renderer(s.scene, top_view());
+  const Snapshot snap = snapshot_at(s.scene, s.trajectory, 2);
+  const Image image = renderer.render(snap);
+  const Vec2 fiber = fiber_position(s.scene.arms[3], snap.poses[3]);
+  expect_colour_near(pixel_at(renderer, image, fiber, 20), fiber_colour(), 12, "fiber of positioner 4");
+}
+
+TEST(Render, ConvergedAndDeadlockedPositionersGetTheirColours) {
+  const SevenScene s;
+  const Snapshot snap = snapshot_at(s.scene, s.trajectory, 2);
+  ASSERT_EQ(snap.status[0], Status::kConverged);
+  ASSERT_EQ(snap.status[1], Status::kDeadlocked);
+  EXPECT_EQ(snap.status[2], Status::kIdle);
+  EXPECT_EQ(snap.converged, 1);
+  EXPECT_EQ(snap.moving, 0);
+  // Half-way in time positioner 1 is moving and positioner 2 is stalled.
+  const Snapshot mid = snapshot_at(s.scene, s.trajectory, 0.5);
+  EXPECT_EQ(mid.status[0], Status::kMoving);
+  EXPECT_EQ(mid.status[1], Status::kStalled);
+
+  Renderer renderer(s.scene, top_view());
+  const Image image = renderer.render(snap);
+  const EnvelopeLayer* upper = &s.scene.model.layers[0];
+  for (const EnvelopeLayer& l : s.scene.model.layers)
+    if (l.z_max_mm > upper->z_max_mm) upper = &l;
+  // A point on the upper capsule's axis, away from the fiber dot at its end.
+  for (size_t i : {size_t{0}, size_t{1}}) {
+    const Capsule c = layer_capsule(s.scene.arms[i], *upper, snap.poses[i]);
+    const Vec2 p = c.a + 0.25 * (c.b - c.a);
+    expect_colour_near(pixel_at(renderer, image, p, upper->z_max_mm), status_colour(snap.status[i]), 6,
+                       "upper capsule of index " + std::to_string(i));
+  }
+}
+
+TEST(Render, PerspectiveViewDrawsTheScene) {
+  const SevenScene s;
+  ViewOptions v = top_view(320, 240);
+  v.kind = ViewKind::kPerspective;
+  Renderer renderer(s.scene, v);
+  const Image image = renderer.render(snapshot_at(s.scene, s.trajectory, 1));
+  size_t drawn = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) drawn += !(image.at(x, y) == background_colour());
+  EXPECT_GT(drawn, static_cast<size_t>(image.width * image.height / 50));
+}
+
+TEST(Render, RenderingLeavesTheTrajectoryUnchanged) {
+  const SevenScene s;
+  const Trajectory before = s.trajectory;
+  MovieOptions m;
+  m.view = top_view(64, 64);
+  m.still = fibertwin::testing::temp_dir() + "/still.png";
+  render_movie(s.scene, s.trajectory, m);
+  EXPECT_EQ(before.alpha, s.trajectory.alpha);
+  EXPECT_EQ(before.beta, s.trajectory.beta);
+  EXPECT_EQ(before.times, s.trajectory.times);
+  const Image still = read_png(m.still);
+  EXPECT_EQ(still.width, 64);
+}
+
+TEST(Render, PngFramesOnePerSampleOrAtTheFrameRate) {
+  const SevenScene s;
+  MovieOptions m;
+  m.view = top_view(64, 48);
+  m.png_dir = fibertwin::testing::temp_dir() + "/frames";
+  EXPECT_EQ(render_movie(s.scene, s.trajectory, m).frames, 3u);
+  EXPECT_TRUE(std::filesystem::exists(m.png_dir + "/frame_00002.png"));
+  m.fps = 4;
+  m.png_dir += "4";
+  EXPECT_EQ(render_movie(s.scene, s.trajectory, m).frames, 9u);  // 0, 0.25, ..., 2
+  EXPECT_EQ(read_png(m.png_dir + "/frame_00008.png").height, 48);
+}
+
+// Decodes every frame of the first video stream; returns the count and the size.
+int decoded_frames(const std::string& path, int& width, int& height) {
+  AVFormatContext* format = nullptr;
+  if (avformat_open_input(&format, path.c_str(), nullptr, nullptr) < 0) return -1;
+  avformat_find_stream_info(format, nullptr);
+  const int stream = av_find_best_stream(format, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
+  if (stream < 0) return -2;
+  const AVCodecParameters* par = format->streams[stream]->codecpar;
+  width = par->width;
+  height = par->height;
+  const AVCodec* codec = avcodec_find_decoder(par->codec_id);
+  AVCodecContext* decoder = avcodec_alloc_context3(codec);
+  avcodec_parameters_to_context(decoder, par);
+  if (avcodec_open2(decoder, codec, nullptr) < 0) return -3;
+  AVPacket* packet = av_packet_alloc();
+  AVFrame* frame = av_frame_alloc();
+  int count = 0;
+  auto drain = [&] {
+    while (avcodec_receive_frame(decoder, frame) >= 0) ++count;
+  };
+  while (av_read_frame(format, packet) >= 0) {
+    if (packet->stream_index == stream && avcodec_send_packet(decoder, packet) >= 0) drain();
+    av_packet_unref(packet);
+  }
+  avcodec_send_packet(decoder, nullptr);
+  drain();
+  av_frame_free(&frame);
+  av_packet_free(&packet);
+  avcodec_free_context(&decoder);
+  avformat_close_input(&format);
+  return count;
+}
+
+TEST(Render, Mp4DecodesToTheExpectedFramesAndSize) {
+  const SevenScene s;
+  MovieOptions m;
+  m.view = top_view(160, 120);
+  m.fps = 10;  // 0, 0.1, ..., 2.0 s: 21 frames
+  m.mp4 = fibertwin::testing::temp_dir() + "/move.mp4";
+  const MovieStats stats = render_movie(s.scene, s.trajectory, m);
+  EXPECT_EQ(stats.frames, 21u);
+  int w = 0, h = 0;
+  EXPECT_EQ(decoded_frames(m.mp4, w, h), 21);
+  EXPECT_EQ(w, 160);
+  EXPECT_EQ(h, 120);
+  // Nothing but the video is left in the directory (the temporary file was renamed).
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(m.mp4).parent_path()))
+    files += e.is_regular_file();
+  EXPECT_EQ(files, 1u);
+}
+
+TEST(Render, OddVideoSizeIsAnInputError) {
+  const SevenScene s;
+  MovieOptions m;
+  m.view = top_view(161, 120);
+  m.mp4 = fibertwin::testing::temp_dir() + "/odd.mp4";
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(render_movie(s.scene, s.trajectory, m), InputError, "even");
+}
+
+TEST(Render, ContactsAreReadTolerantlyAndColoured) {
+  const SevenScene s;
+  const std::string path = fibertwin::testing::temp_dir() + "/twin.json";
+  fibertwin::testing::write_text(path, R"({"contacts": [
+      {"t_s": 1.0, "ids": [3, 4], "layer": "upper", "depth_mm": 0.1},
+      {"t": 1.5, "id_a": 5, "id_b": 6},
+      {"note": "no time, skipped", "ids": [7]},
+      "not an object"], "other": 1})");
+  const std::vector<Contact> contacts = read_contacts(path);
+  ASSERT_EQ(contacts.size(), 2u);
+  EXPECT_EQ(contacts[1].ids, (std::vector<int>{5, 6}));
+  const Snapshot snap = snapshot_at(s.scene, s.trajectory, 1.0, contacts, 0.1);
+  EXPECT_EQ(snap.status[2], Status::kContact);  // ids 3 and 4 are indices 2 and 3
+  EXPECT_EQ(snap.status[3], Status::kContact);
+  EXPECT_EQ(snap.status[4], Status::kIdle);
+}
+
+std::string plan_report_json() {
+  return R"({"positioners": 7, "targets": 2, "converged": 1, "makespan_s": 2.0, "lower_bound_s": 1.0,
+    "min_clearance_mm": {"upper": 1.5, "lower": 2.5}, "deadlocked": [{"id": 2, "error_mm": 12.5}],
+    "converged_vs_time": [[0, 0], [1, 1], [2, 1]], "scene": "seven"})";
+}
+
+TEST(Render, HtmlReportIsSelfContained) {
+  const SevenScene s;
+  const std::string dir = fibertwin::testing::temp_dir();
+  fibertwin::testing::write_text(dir + "/plan.json", plan_report_json());
+  ReportOptions o;
+  o.plan_report = dir + "/plan.json";
+  o.video_width = 160;
+  o.video_height = 120;
+  o.video_fps = 5;
+  const std::string html = html_report(s.scene, s.trajectory, o);
+  EXPECT_NE(html.find("id=\"converged-vs-time\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"clearance-histogram\""), std::string::npos);
+  EXPECT_NE(html.find("src=\"data:video/mp4;base64,"), std::string::npos);
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos) << "no still of the deadlocked positioner";
+  EXPECT_NE(html.find("positioner 2, 12.500 mm"), std::string::npos);
+  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg")) << "an external resource";
+  EXPECT_EQ(html.find("https://"), std::string::npos) << "an external resource";
+  EXPECT_EQ(html.find("nan"), std::string::npos);
+}
+
+// Runs a shell command; returns its exit status, stdout in `out`.
+int run(const std::string& command, std::string& out) {
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return -1;
+  char buffer[65536];
+  size_t n = 0;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
+  const int status = pclose(pipe);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(Render, HtmlReportLoadsInHeadlessChromium) {
+  if (!std::filesystem::exists("/usr/bin/chromium")) GTEST_SKIP() << "/usr/bin/chromium is not installed";
+  const SevenScene s;
+  const std::string dir = fibertwin::testing::temp_dir();
+  fibertwin::testing::write_text(dir + "/plan.json", plan_report_json());
+  ReportOptions o;
+  o.plan_report = dir + "/plan.json";
+  o.video_width = 160;
+  o.video_height = 120;
+  o.video_fps = 5;
+  fibertwin::testing::write_text(dir + "/run.html", html_report(s.scene, s.trajectory, o));
+  const std::string chromium = "/usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic "
+                               "--no-first-run --disable-background-networking --disable-component-update "
+                               "--disable-sync --user-data-dir=" + dir + "/profile --virtual-time-budget=10000 ";
+  std::string dom;
+  ASSERT_EQ(run(chromium + "--dump-dom file://" + dir + "/run.html 2>" + dir + "/chromium.log", dom), 0)
+      << fibertwin::testing::read_text(dir + "/chromium.log");
+  EXPECT_NE(dom.find("</html>"), std::string::npos) << "the page did not load";
+  EXPECT_NE(dom.find("id=\"converged-vs-time\""), std::string::npos) << "no plot in the DOM";
+  EXPECT_NE(dom.find("<polyline"), std::string::npos) << "the plot has no curve";
+  EXPECT_NE(dom.find("<video"), std::string::npos) << "no video element";
+  EXPECT_NE(dom.find("src=\"data:video/mp4;base64,"), std::string::npos) << "the video has no data source";
+  EXPECT_EQ(dom.find("data-video=\"error\""), std::string::npos) << "the browser could not decode the video";
+  // A screenshot of the page is not blank.
+  std::string ignored;
+  ASSERT_EQ(run(chromium + "--window-size=900,1200 --screenshot=" + dir + "/shot.png file://" + dir +
+                    "/run.html 2>>" + dir + "/chromium.log",
+                ignored),
+            0);
+  const Image shot = read_png(dir + "/shot.png");
+  size_t non_white = 0;
+  for (int y = 0; y < shot.height; ++y)
+    for (int x = 0; x < shot.width; ++x) non_white += !(shot.at(x, y) == Rgb{255, 255, 255});
+  EXPECT_GT(non_white, static_cast<size_t>(shot.width * shot.height / 100));
+}
+
+}  // namespace
+}  // namespace fibertwin::render

@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -136,6 +137,7 @@ struct Renderer::Impl {
   float z_scale = 1;
   double mm_per_pixel = 1;
   std::vector<Instance> instances;
+  std::vector<uint8_t> readback;
   std::vector<char> highlighted;
   // Layer heights: the lowest and the highest envelope layer.
   const EnvelopeLayer* lower = nullptr;
@@ -298,8 +300,12 @@ struct Renderer::Impl {
     }
   }
 
-  void add(Vec2 a, Vec2 b, double radius, double z0, double z1, Rgb c, bool lit) {
-    instances.push_back({static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(b.x()),
+  // Drawing order, lowest first: the top view paints in this order without a depth test.
+  enum Kind { kHighlight, kBase, kTarget, kAlphaArm, kLink, kLowerLayer, kUpperLayer, kFiber, kKinds };
+  std::array<std::vector<Instance>, kKinds> buckets;
+
+  void add(Kind kind, Vec2 a, Vec2 b, double radius, double z0, double z1, Rgb c, bool lit) {
+    buckets[kind].push_back({static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(b.x()),
                          static_cast<float>(b.y()), static_cast<float>(radius), static_cast<float>(z0),
                          static_cast<float>(z1), 0, c.r / 255.0f, c.g / 255.0f, c.b / 255.0f, lit ? 1.0f : 0.0f});
   }
@@ -309,7 +315,7 @@ struct Renderer::Impl {
   }
 
   void build_instances(const Snapshot& s) {
-    instances.clear();
+    for (auto& b : buckets) b.clear();
     const double px = mm_per_pixel;
     const double fiber_r = std::max(0.5, 1.5 * px), target_r = std::max(0.8, 2.0 * px);
     const double z_low = lower ? lower->z_min_mm : 2, z_low_top = lower ? lower->z_max_mm : 5;
@@ -319,26 +325,28 @@ struct Renderer::Impl {
       const Arm& arm = scene.arms[i];
       const JointPose pose = i < s.poses.size() ? s.poses[i] : scene.start[i];
       const Rgb c = i < s.status.size() ? status_colour(s.status[i]) : status_colour(Status::kIdle);
-      if (highlighted[i]) add(arm.base, arm.base, base_radius + std::max(1.5, 3 * px), -0.3, -0.1, highlight_colour(), false);
-      add(arm.base, arm.base, base_radius, -0.2, 0.0, base_c, false);
+      if (highlighted[i]) add(kHighlight, arm.base, arm.base, base_radius + std::max(1.5, 3 * px), -0.3, -0.1, highlight_colour(), false);
+      add(kBase, arm.base, arm.base, base_radius, -0.2, 0.0, base_c, false);
       if (const int t = scene.target_of[i]; t >= 0) {
         const Vec2 p = scene.targets.targets[static_cast<size_t>(t)].position;
-        add(p, p, target_r, 0.0, 0.2, target_colour(), false);
+        add(kTarget, p, p, target_r, 0.0, 0.2, target_colour(), false);
       }
       const Vec2 elbow = elbow_position(arm, pose.alpha);
       const Vec2 fiber = fiber_position(arm, pose);
-      add(arm.base, elbow, alpha_radius, 0.2, z_low, scaled(c, 0.55), true);
+      add(kAlphaArm, arm.base, elbow, alpha_radius, 0.2, z_low, scaled(c, 0.55), true);
       // The beta arm: a thin link at the lower height rising to the upper one, and the
       // envelope capsule of each layer at its height band.
-      add(elbow, fiber, 0.6 * alpha_radius, z_low, z_up, scaled(c, 0.7), true);
+      add(kLink, elbow, fiber, 0.6 * alpha_radius, z_low, z_up, scaled(c, 0.7), true);
       for (const EnvelopeLayer& layer : scene.model.layers) {
         const Capsule cap = layer_capsule(arm, layer, pose);
         const bool is_upper = &layer == upper;
-        add(cap.a, cap.b, cap.radius, layer.z_min_mm, layer.z_max_mm, is_upper ? c : scaled(c, 0.8), true);
+        add(is_upper ? kUpperLayer : kLowerLayer, cap.a, cap.b, cap.radius, layer.z_min_mm, layer.z_max_mm, is_upper ? c : scaled(c, 0.8), true);
       }
-      add(fiber, fiber, fiber_r, z_top, z_top + 0.3, fiber_colour(), false);
+      add(kFiber, fiber, fiber, fiber_r, z_top, z_top + 0.3, fiber_colour(), false);
       (void)z_low_top;
     }
+    instances.clear();
+    for (const auto& b : buckets) instances.insert(instances.end(), b.begin(), b.end());
   }
 
   Image draw(const Snapshot& s) {
@@ -351,13 +359,19 @@ struct Renderer::Impl {
     const Rgb bg = background_colour();
     glClearColor(bg.r / 255.0f, bg.g / 255.0f, bg.b / 255.0f, 1);
     glClearDepth(1);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    const bool top = view.kind == ViewKind::kTop;
+    // Seen from straight above, painting in height order is exact: no depth buffer traffic.
+    if (top) {
+      glDisable(GL_DEPTH_TEST);
+      glClear(GL_COLOR_BUFFER_BIT);
+    } else {
+      glEnable(GL_DEPTH_TEST);
+      glDepthFunc(GL_LESS);
+      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    }
     glUseProgram(program);
     glUniformMatrix4fv(glGetUniformLocation(program, "mvp"), 1, GL_FALSE, mvp.data());
     glUniform1f(glGetUniformLocation(program, "z_scale"), z_scale);
-    const bool top = view.kind == ViewKind::kTop;
     const Vec3f light = top ? Vec3f(0, 0, 1) : Vec3f(-0.35f, -0.6f, 0.75f).normalized();
     glUniform3f(glGetUniformLocation(program, "light"), light.x(), light.y(), light.z());
     glUniform1f(glGetUniformLocation(program, "ambient"), top ? 0.4f : 0.35f);
@@ -371,14 +385,17 @@ struct Renderer::Impl {
     glBlitFramebuffer(0, 0, ss_width, ss_height, 0, 0, view.width, view.height, GL_COLOR_BUFFER_BIT,
                       ss_width == view.width ? GL_NEAREST : GL_LINEAR);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, out_fbo);
+    // RGBA matches the renderbuffer, so Mesa copies instead of converting pixel by pixel; the
+    // rows come bottom-up and are flipped while dropping alpha.
     Image image(view.width, view.height);
-    std::vector<uint8_t> flipped(image.rgb.size());
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, view.width, view.height, GL_RGB, GL_UNSIGNED_BYTE, flipped.data());
-    const size_t row = static_cast<size_t>(view.width) * 3;
-    for (int y = 0; y < view.height; ++y)
-      std::copy_n(flipped.data() + static_cast<size_t>(view.height - 1 - y) * row, row,
-                  image.rgb.data() + static_cast<size_t>(y) * row);
+    readback.resize(static_cast<size_t>(view.width) * view.height * 4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, view.width, view.height, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
+    for (int y = 0; y < view.height; ++y) {
+      const uint8_t* src = readback.data() + static_cast<size_t>(view.height - 1 - y) * view.width * 4;
+      uint8_t* dst = image.rgb.data() + static_cast<size_t>(y) * view.width * 3;
+      for (int x = 0; x < view.width; ++x, src += 4, dst += 3) dst[0] = src[0], dst[1] = src[1], dst[2] = src[2];
+    }
     FIBERTWIN_DEMAND(glGetError() == GL_NO_ERROR, "GL: an error occurred while drawing a frame");
     if (view.overlay) draw_overlay(image, s);
     return image;

@@ -287,10 +287,10 @@ struct Renderer::Impl {
       // From the south, 40 degrees above the plane; heights exaggerated on large regions so
       // that the two layers stay visible.
       const double radius = std::max(half_w, half_h);
-      z_scale = static_cast<float>(std::max(1.0, radius / 120.0));
+      z_scale = static_cast<float>(std::max(1.0, radius / 250.0));
       const double elevation = 40.0 * std::numbers::pi / 180.0;
       const double fov = 35.0 * std::numbers::pi / 180.0;
-      const double distance = 1.15 * std::max(hx, hy) / std::tan(fov / 2) * std::max(1.0, 1.0 / aspect);
+      const double distance = 0.9 * std::max(hx, hy) / std::tan(fov / 2) * std::max(1.0, 1.0 / aspect);
       const Vec3f centre(static_cast<float>(cx), static_cast<float>(cy), 0);
       const Vec3f eye = centre + static_cast<float>(distance) *
                                      Vec3f(0, static_cast<float>(-std::cos(elevation)), static_cast<float>(std::sin(elevation)));

@@ -303,7 +303,8 @@ TEST(Render, HtmlReportLoadsInHeadlessChromium) {
   EXPECT_NE(dom.find("<polyline"), std::string::npos) << "the plot has no curve";
   EXPECT_NE(dom.find("<video"), std::string::npos) << "no video element";
   EXPECT_NE(dom.find("src=\"data:video/mp4;base64,"), std::string::npos) << "the video has no data source";
-  EXPECT_EQ(dom.find("data-video=\"error\""), std::string::npos) << "the browser could not decode the video";
+  // The page's script marks the body once the browser has decoded the first video frame.
+  EXPECT_NE(dom.find("data-video=\"loaded\""), std::string::npos) << "the browser did not decode the video";
   // A screenshot of the page is not blank.
   std::string ignored;
   ASSERT_EQ(run(chromium + "--window-size=900,1200 --screenshot=" + dir + "/shot.png file://" + dir +

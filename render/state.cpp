@@ -40,11 +40,17 @@ std::vector<Contact> read_contacts(const std::string& path) {
   if (!list) return out;
   for (const auto& e : *list) {
     if (!e.is_object()) continue;
-    const nlohmann::json* t = number_field(e, {"t_s", "t", "time_s", "begin_t_s"});
-    if (!t) continue;
+    const nlohmann::json* t = number_field(e, {"t_s", "t", "time_s"});
+    const nlohmann::json* first = number_field(e, {"first_s", "begin_s", "t_start_s"});
+    const nlohmann::json* last = number_field(e, {"last_s", "end_s", "t_end_s"});
+    if (!first) first = t;
+    if (!last) last = first;
+    if (!first) continue;
     Contact c;
-    c.t_s = t->get<double>();
-    if (!std::isfinite(c.t_s)) continue;
+    c.first_s = first->get<double>();
+    c.last_s = last->get<double>();
+    if (!std::isfinite(c.first_s) || !std::isfinite(c.last_s)) continue;
+    if (c.last_s < c.first_s) std::swap(c.first_s, c.last_s);
     if (auto it = e.find("ids"); it != e.end() && it->is_array()) {
       for (const auto& id : *it)
         if (id.is_number_integer()) c.ids.push_back(id.get<int>());
@@ -95,7 +101,7 @@ Snapshot snapshot_at(const Scene& scene, const Trajectory& tr, double t_s,
   for (size_t i = 0; i < n; ++i) index_of[scene.layout.positioners[i].id] = i;
   std::vector<char> in_contact(n, 0);
   for (const Contact& c : contacts)
-    if (std::abs(c.t_s - t_s) <= contact_window_s)
+    if (t_s >= c.first_s - contact_window_s && t_s <= c.last_s + contact_window_s)
       for (int id : c.ids)
         if (auto it = index_of.find(id); it != index_of.end()) in_contact[it->second] = 1;
 

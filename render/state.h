@@ -21,15 +21,17 @@ enum class Status {
   kContact,     ///< in contact at this instant, as reported by the twin
 };
 
-/// A contact reported by the twin: the positioner ids touching at time t_s.
+/// A contact reported by the twin: the positioner ids touching from first_s to last_s (an
+/// instant when both are equal).
 struct Contact {
-  double t_s = 0;
+  double first_s = 0, last_s = 0;
   std::vector<int> ids;
 };
 
-/// Reads the `contacts` array of a twin report JSON. Tolerant: takes the time from `t_s`
-/// (or `t`, `time_s`, `begin_t_s`), the ids from `ids` (or `id_a`/`id_b`), and skips entries
-/// without both. Throws InputError only when the file cannot be read or is not JSON.
+/// Reads the `contacts` array of a twin report JSON. Tolerant: takes the interval from
+/// `first_s`/`last_s` (the twin's contact episodes) or the instant from `t_s` (or `t`,
+/// `time_s`), the ids from `ids` (or `id_a`/`id_b`), and skips entries without a time or ids.
+/// Throws InputError only when the file cannot be read or is not JSON.
 std::vector<Contact> read_contacts(const std::string& path);
 
 /// Poses and states of every positioner at one instant.
@@ -46,8 +48,8 @@ struct Snapshot {
 /// the final sample time.
 std::vector<double> frame_times(const Trajectory& trajectory, double fps);
 
-/// The snapshot at time `t_s` (clamped to the trajectory). Contacts within `contact_window_s`
-/// of t_s mark their positioners as in contact.
+/// The snapshot at time `t_s` (clamped to the trajectory). Contacts whose interval comes within
+/// `contact_window_s` of t_s mark their positioners as in contact.
 Snapshot snapshot_at(const Scene& scene, const Trajectory& trajectory, double t_s,
                      const std::vector<Contact>& contacts = {}, double contact_window_s = 0);
 

@@ -232,7 +232,7 @@ TEST(Render, ContactsAreReadTolerantlyAndColoured) {
   const std::string path = fibertwin::testing::temp_dir() + "/twin.json";
   fibertwin::testing::write_text(path, R"({"contacts": [
       {"t_s": 1.0, "ids": [3, 4], "layer": "upper", "depth_mm": 0.1},
-      {"t": 1.5, "id_a": 5, "id_b": 6},
+      {"id_a": 5, "id_b": 6, "layer": "lower", "first_s": 0.9, "last_s": 1.3, "t_s": 1.2},
       {"note": "no time, skipped", "ids": [7]},
       "not an object"], "other": 1})");
   const std::vector<Contact> contacts = read_contacts(path);
@@ -241,7 +241,10 @@ TEST(Render, ContactsAreReadTolerantlyAndColoured) {
   const Snapshot snap = snapshot_at(s.scene, s.trajectory, 1.0, contacts, 0.1);
   EXPECT_EQ(snap.status[2], Status::kContact);  // ids 3 and 4 are indices 2 and 3
   EXPECT_EQ(snap.status[3], Status::kContact);
-  EXPECT_EQ(snap.status[4], Status::kIdle);
+  EXPECT_EQ(snap.status[4], Status::kContact);  // the episode 0.9 .. 1.3 s holds t = 1
+  EXPECT_EQ(snap.status[6], Status::kIdle);
+  const Snapshot later = snapshot_at(s.scene, s.trajectory, 1.6, contacts, 0.1);
+  EXPECT_EQ(later.status[4], Status::kIdle);
 }
 
 std::string plan_report_json() {

@@ -323,3 +323,40 @@ TEST(Render, HtmlReportLoadsInHeadlessChromium) {
 
 }  // namespace
 }  // namespace fibertwin::render
+
+namespace fibertwin::render {
+namespace {
+
+// The commands end to end: plan a small field, render it, report it.
+TEST(RenderCommand, RenderAndReportWriteTheirFiles) {
+  using fibertwin::testing::run_fibertwin;
+  const std::string dir = fibertwin::testing::temp_dir();
+  const std::string scene = "--hex 7 --random-targets 3 ";
+  std::string out;
+  ASSERT_EQ(run_fibertwin("plan " + scene + "--quiet --out " + dir + "/t.csv --report " + dir + "/plan.json", &out), 0)
+      << out;
+  ASSERT_EQ(run_fibertwin("render " + scene + "--traj " + dir + "/t.csv --size 128x96 --fps 2 --png " + dir +
+                              "/frames --mp4 " + dir + "/v.mp4 --still " + dir + "/s.png --highlight 1,2 "
+                              "--region 0,0,40 --view perspective",
+                          &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("video: "), std::string::npos) << out;
+  EXPECT_EQ(read_png(dir + "/s.png").width, 128);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/frames/frame_00000.png"));
+  ASSERT_EQ(run_fibertwin("report " + scene + "--traj " + dir + "/t.csv --plan-report " + dir +
+                              "/plan.json --video " + dir + "/v.mp4 --out " + dir + "/run.html",
+                          &out),
+            0)
+      << out;
+  const std::string html = fibertwin::testing::read_text(dir + "/run.html");
+  EXPECT_NE(html.find("<video"), std::string::npos);
+  // Bad input is a usage error that says what to change.
+  EXPECT_EQ(run_fibertwin("render " + scene + "--traj " + dir + "/t.csv --size 12 --still " + dir + "/x.png", &out),
+            static_cast<int>(ExitCode::kUsage));
+  EXPECT_NE(out.find("WxH"), std::string::npos) << out;
+  EXPECT_EQ(run_fibertwin("render " + scene + "--traj " + dir + "/t.csv", &out), static_cast<int>(ExitCode::kUsage));
+}
+
+}  // namespace
+}  // namespace fibertwin::render

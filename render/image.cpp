@@ -36,8 +36,9 @@ std::string encode_png(const Image& image) {
     throw InternalError("libpng: encoding failed");
   }
   png_set_write_fn(png, &out, append_bytes, no_flush);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
+               static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   // Fast compression: frames are written by the hundred.
   png_set_compression_level(png, 3);
   png_write_info(png, info);
@@ -50,7 +51,8 @@ std::string encode_png(const Image& image) {
 
 void write_png(const std::string& path, const Image& image) {
   const std::string bytes = encode_png(image);
-  write_file_atomically(path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<long>(bytes.size())); });
+  write_file_atomically(
+      path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<long>(bytes.size())); });
 }
 
 Image read_png(const std::string& path) {

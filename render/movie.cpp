@@ -48,8 +48,10 @@ MovieStats render_movie(const Scene& scene, const Trajectory& tr, const MovieOpt
     if (video) video->finish();
   }
   if (!o.still.empty())
-    write_png(o.still, renderer.render(snapshot_at(scene, tr, tr.times.back(), o.contacts, window)));
-  stats.render_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    write_png(o.still,
+              renderer.render(snapshot_at(scene, tr, tr.times.back(), o.contacts, window)));
+  stats.render_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return stats;
 }
 

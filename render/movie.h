@@ -12,12 +12,12 @@ namespace fibertwin::render {
 
 struct MovieOptions {
   ViewOptions view;
-  double fps = 0;          ///< frames per second of move time; <= 0: one frame per sample
-  double video_fps = 25;   ///< playback rate of the MP4 when fps <= 0 (otherwise fps)
+  double fps = 0;         ///< frames per second of move time; <= 0: one frame per sample
+  double video_fps = 25;  ///< playback rate of the MP4 when fps <= 0 (otherwise fps)
   std::vector<Contact> contacts;
-  std::string png_dir;     ///< when set: frame_00000.png, ... (the directory is created)
-  std::string mp4;         ///< when set: the video
-  std::string still;       ///< when set: a PNG of the final state
+  std::string png_dir;  ///< when set: frame_00000.png, ... (the directory is created)
+  std::string mp4;      ///< when set: the video
+  std::string still;    ///< when set: a PNG of the final state
 };
 
 struct MovieStats {
@@ -27,7 +27,8 @@ struct MovieStats {
 };
 
 /// Renders the frames that the options ask for; writes every output atomically.
-MovieStats render_movie(const Scene& scene, const Trajectory& trajectory, const MovieOptions& options);
+MovieStats render_movie(const Scene& scene, const Trajectory& trajectory,
+                        const MovieOptions& options);
 
 /// Half the spacing of the frames: a contact shows on the frame nearest to it.
 double contact_window(const Trajectory& trajectory, double fps);

@@ -105,19 +105,33 @@ Mat4 perspective(float fov_y, float aspect, float near, float far) {
 
 Rgb status_colour(Status s) {
   switch (s) {
-    case Status::kIdle: return rgb(140, 140, 150);
-    case Status::kMoving: return rgb(60, 130, 255);
-    case Status::kConverged: return rgb(50, 200, 80);
-    case Status::kStalled: return rgb(255, 160, 30);
-    case Status::kDeadlocked: return rgb(230, 40, 40);
-    case Status::kContact: return rgb(255, 50, 230);
+    case Status::kIdle:
+      return rgb(140, 140, 150);
+    case Status::kMoving:
+      return rgb(60, 130, 255);
+    case Status::kConverged:
+      return rgb(50, 200, 80);
+    case Status::kStalled:
+      return rgb(255, 160, 30);
+    case Status::kDeadlocked:
+      return rgb(230, 40, 40);
+    case Status::kContact:
+      return rgb(255, 50, 230);
   }
   return rgb(255, 255, 255);
 }
-Rgb fiber_colour() { return rgb(255, 255, 255); }
-Rgb target_colour() { return rgb(255, 230, 60); }
-Rgb highlight_colour() { return rgb(40, 230, 255); }
-Rgb background_colour() { return rgb(18, 20, 28); }
+Rgb fiber_colour() {
+  return rgb(255, 255, 255);
+}
+Rgb target_colour() {
+  return rgb(255, 230, 60);
+}
+Rgb highlight_colour() {
+  return rgb(40, 230, 255);
+}
+Rgb background_colour() {
+  return rgb(18, 20, 28);
+}
 
 ViewKind parse_view(const std::string& text) {
   if (text == "top") return ViewKind::kTop;
@@ -145,14 +159,18 @@ struct Renderer::Impl {
   double base_radius = 1, alpha_radius = 0.5;
 
   Impl(const Scene& s, const ViewOptions& v)
-      : scene(s), view(v), ss_width(v.width * std::max(1, v.supersample)),
-        ss_height(v.height * std::max(1, v.supersample)), context(v.width, v.height) {
+      : scene(s),
+        view(v),
+        ss_width(v.width * std::max(1, v.supersample)),
+        ss_height(v.height * std::max(1, v.supersample)),
+        context(v.width, v.height) {
     setup_geometry();
     setup_framebuffers();
     setup_camera();
     std::unordered_set<int> ids(view.highlight.begin(), view.highlight.end());
     highlighted.resize(s.layout.positioners.size());
-    for (size_t i = 0; i < highlighted.size(); ++i) highlighted[i] = ids.count(s.layout.positioners[i].id) > 0;
+    for (size_t i = 0; i < highlighted.size(); ++i)
+      highlighted[i] = ids.count(s.layout.positioners[i].id) > 0;
   }
 
   ~Impl() {
@@ -171,8 +189,10 @@ struct Renderer::Impl {
     // The capsule outline, counter-clockwise: half circle around b, then around a.
     std::vector<std::array<float, 2>> outline;
     const float pi = std::numbers::pi_v<float>;
-    for (int k = 0; k <= kArcSegments; ++k) outline.push_back({1.0f, -pi / 2 + pi * static_cast<float>(k) / kArcSegments});
-    for (int k = 0; k <= kArcSegments; ++k) outline.push_back({0.0f, pi / 2 + pi * static_cast<float>(k) / kArcSegments});
+    for (int k = 0; k <= kArcSegments; ++k)
+      outline.push_back({1.0f, -pi / 2 + pi * static_cast<float>(k) / kArcSegments});
+    for (int k = 0; k <= kArcSegments; ++k)
+      outline.push_back({0.0f, pi / 2 + pi * static_cast<float>(k) / kArcSegments});
     const auto m = static_cast<GLushort>(outline.size());
     std::vector<float> shape;
     auto add = [&](const std::array<float, 2>& o, float height, float cap) {
@@ -182,7 +202,8 @@ struct Renderer::Impl {
     for (const auto& o : outline) add(o, 0, 0);  // side, bottom: m .. 2m-1
     for (const auto& o : outline) add(o, 1, 0);  // side, top: 2m .. 3m-1
     std::vector<GLushort> index;
-    for (GLushort k = 1; k + 1 < m; ++k) index.insert(index.end(), {0, k, static_cast<GLushort>(k + 1)});
+    for (GLushort k = 1; k + 1 < m; ++k)
+      index.insert(index.end(), {0, k, static_cast<GLushort>(k + 1)});
     cap_indices = static_cast<GLsizei>(index.size());
     for (GLushort k = 0; k < m; ++k) {
       const auto k1 = static_cast<GLushort>((k + 1) % m);
@@ -196,19 +217,21 @@ struct Renderer::Impl {
     glBindVertexArray(vao);
     glGenBuffers(1, &shape_vbo);
     glBindBuffer(GL_ARRAY_BUFFER, shape_vbo);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(shape.size() * sizeof(float)), shape.data(), GL_STATIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(shape.size() * sizeof(float)),
+                 shape.data(), GL_STATIC_DRAW);
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
     glGenBuffers(1, &index_vbo);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, index_vbo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(index.size() * sizeof(GLushort)), index.data(),
-                 GL_STATIC_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(index.size() * sizeof(GLushort)),
+                 index.data(), GL_STATIC_DRAW);
     glGenBuffers(1, &instance_vbo);
     glBindBuffer(GL_ARRAY_BUFFER, instance_vbo);
     for (GLuint a = 1; a <= 3; ++a) {
       glEnableVertexAttribArray(a);
-      glVertexAttribPointer(a, 4, GL_FLOAT, GL_FALSE, sizeof(Instance),
-                            reinterpret_cast<const void*>(static_cast<uintptr_t>((a - 1) * 4 * sizeof(float))));
+      glVertexAttribPointer(
+          a, 4, GL_FLOAT, GL_FALSE, sizeof(Instance),
+          reinterpret_cast<const void*>(static_cast<uintptr_t>((a - 1) * 4 * sizeof(float))));
       glVertexAttribDivisor(a, 1);
     }
   }
@@ -218,8 +241,10 @@ struct Renderer::Impl {
       GLuint rb = 0;
       glGenRenderbuffers(1, &rb);
       glBindRenderbuffer(GL_RENDERBUFFER, rb);
-      if (samples > 1) glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, w, h);
-      else glRenderbufferStorage(GL_RENDERBUFFER, format, w, h);
+      if (samples > 1)
+        glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, w, h);
+      else
+        glRenderbufferStorage(GL_RENDERBUFFER, format, w, h);
       return rb;
     };
     GLint max_samples = 1;
@@ -252,7 +277,8 @@ struct Renderer::Impl {
     alpha_radius = std::max(0.15 * l1, 0.3);
 
     // The region: given, or every base with its reach.
-    double cx = view.region_x_mm, cy = view.region_y_mm, hx = view.region_r_mm, hy = view.region_r_mm;
+    double cx = view.region_x_mm, cy = view.region_y_mm, hx = view.region_r_mm,
+           hy = view.region_r_mm;
     if (!view.has_region) {
       double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
       for (const Arm& a : scene.arms) {
@@ -290,28 +316,42 @@ struct Renderer::Impl {
       z_scale = static_cast<float>(std::max(1.0, radius / 250.0));
       const double elevation = 40.0 * std::numbers::pi / 180.0;
       const double fov = 35.0 * std::numbers::pi / 180.0;
-      const double distance = 0.9 * std::max(hx, hy) / std::tan(fov / 2) * std::max(1.0, 1.0 / aspect);
+      const double distance =
+          0.9 * std::max(hx, hy) / std::tan(fov / 2) * std::max(1.0, 1.0 / aspect);
       const Vec3f centre(static_cast<float>(cx), static_cast<float>(cy), 0);
-      const Vec3f eye = centre + static_cast<float>(distance) *
-                                     Vec3f(0, static_cast<float>(-std::cos(elevation)), static_cast<float>(std::sin(elevation)));
-      mvp = perspective(static_cast<float>(fov), static_cast<float>(aspect), static_cast<float>(distance * 0.2),
-                        static_cast<float>(distance * 3)) *
+      const Vec3f eye =
+          centre + static_cast<float>(distance) * Vec3f(0, static_cast<float>(-std::cos(elevation)),
+                                                        static_cast<float>(std::sin(elevation)));
+      mvp = perspective(static_cast<float>(fov), static_cast<float>(aspect),
+                        static_cast<float>(distance * 0.2), static_cast<float>(distance * 3)) *
             look_at(eye, centre, Vec3f(0, 0, 1));
     }
   }
 
   // Drawing order, lowest first: the top view paints in this order without a depth test.
-  enum Kind { kHighlight, kBase, kTarget, kAlphaArm, kLink, kLowerLayer, kUpperLayer, kFiber, kKinds };
+  enum Kind {
+    kHighlight,
+    kBase,
+    kTarget,
+    kAlphaArm,
+    kLink,
+    kLowerLayer,
+    kUpperLayer,
+    kFiber,
+    kKinds
+  };
   std::array<std::vector<Instance>, kKinds> buckets;
 
   void add(Kind kind, Vec2 a, Vec2 b, double radius, double z0, double z1, Rgb c, bool lit) {
-    buckets[kind].push_back({static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(b.x()),
-                         static_cast<float>(b.y()), static_cast<float>(radius), static_cast<float>(z0),
-                         static_cast<float>(z1), 0, c.r / 255.0f, c.g / 255.0f, c.b / 255.0f, lit ? 1.0f : 0.0f});
+    buckets[kind].push_back(
+        {static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(b.x()),
+         static_cast<float>(b.y()), static_cast<float>(radius), static_cast<float>(z0),
+         static_cast<float>(z1), 0, c.r / 255.0f, c.g / 255.0f, c.b / 255.0f, lit ? 1.0f : 0.0f});
   }
 
   static Rgb scaled(Rgb c, double k) {
-    return {static_cast<uint8_t>(c.r * k), static_cast<uint8_t>(c.g * k), static_cast<uint8_t>(c.b * k)};
+    return {static_cast<uint8_t>(c.r * k), static_cast<uint8_t>(c.g * k),
+            static_cast<uint8_t>(c.b * k)};
   }
 
   void build_instances(const Snapshot& s) {
@@ -325,7 +365,9 @@ struct Renderer::Impl {
       const Arm& arm = scene.arms[i];
       const JointPose pose = i < s.poses.size() ? s.poses[i] : scene.start[i];
       const Rgb c = i < s.status.size() ? status_colour(s.status[i]) : status_colour(Status::kIdle);
-      if (highlighted[i]) add(kHighlight, arm.base, arm.base, base_radius + std::max(1.5, 3 * px), -0.3, -0.1, highlight_colour(), false);
+      if (highlighted[i])
+        add(kHighlight, arm.base, arm.base, base_radius + std::max(1.5, 3 * px), -0.3, -0.1,
+            highlight_colour(), false);
       add(kBase, arm.base, arm.base, base_radius, -0.2, 0.0, base_c, false);
       if (const int t = scene.target_of[i]; t >= 0) {
         const Vec2 p = scene.targets.targets[static_cast<size_t>(t)].position;
@@ -340,7 +382,8 @@ struct Renderer::Impl {
       for (const EnvelopeLayer& layer : scene.model.layers) {
         const Capsule cap = layer_capsule(arm, layer, pose);
         const bool is_upper = &layer == upper;
-        add(is_upper ? kUpperLayer : kLowerLayer, cap.a, cap.b, cap.radius, layer.z_min_mm, layer.z_max_mm, is_upper ? c : scaled(c, 0.8), true);
+        add(is_upper ? kUpperLayer : kLowerLayer, cap.a, cap.b, cap.radius, layer.z_min_mm,
+            layer.z_max_mm, is_upper ? c : scaled(c, 0.8), true);
       }
       add(kFiber, fiber, fiber, fiber_r, z_top, z_top + 0.3, fiber_colour(), false);
       (void)z_low_top;
@@ -352,8 +395,8 @@ struct Renderer::Impl {
   Image draw(const Snapshot& s) {
     build_instances(s);
     glBindBuffer(GL_ARRAY_BUFFER, instance_vbo);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances.size() * sizeof(Instance)), instances.data(),
-                 GL_STREAM_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances.size() * sizeof(Instance)),
+                 instances.data(), GL_STREAM_DRAW);
     glBindFramebuffer(GL_FRAMEBUFFER, ss_fbo);
     glViewport(0, 0, ss_width, ss_height);
     const Rgb bg = background_colour();
@@ -377,8 +420,8 @@ struct Renderer::Impl {
     glUniform1f(glGetUniformLocation(program, "ambient"), top ? 0.4f : 0.35f);
     glBindVertexArray(vao);
     // Seen from straight above only the top caps are visible.
-    glDrawElementsInstanced(GL_TRIANGLES, top ? cap_indices : all_indices, GL_UNSIGNED_SHORT, nullptr,
-                            static_cast<GLsizei>(instances.size()));
+    glDrawElementsInstanced(GL_TRIANGLES, top ? cap_indices : all_indices, GL_UNSIGNED_SHORT,
+                            nullptr, static_cast<GLsizei>(instances.size()));
     // Downsample: a linear blit at half size averages each 2x2 block.
     glBindFramebuffer(GL_READ_FRAMEBUFFER, ss_fbo);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, out_fbo);
@@ -392,9 +435,11 @@ struct Renderer::Impl {
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     glReadPixels(0, 0, view.width, view.height, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
     for (int y = 0; y < view.height; ++y) {
-      const uint8_t* src = readback.data() + static_cast<size_t>(view.height - 1 - y) * view.width * 4;
+      const uint8_t* src =
+          readback.data() + static_cast<size_t>(view.height - 1 - y) * view.width * 4;
       uint8_t* dst = image.rgb.data() + static_cast<size_t>(y) * view.width * 3;
-      for (int x = 0; x < view.width; ++x, src += 4, dst += 3) dst[0] = src[0], dst[1] = src[1], dst[2] = src[2];
+      for (int x = 0; x < view.width; ++x, src += 4, dst += 3)
+        dst[0] = src[0], dst[1] = src[1], dst[2] = src[2];
     }
     FIBERTWIN_DEMAND(glGetError() == GL_NO_ERROR, "GL: an error occurred while drawing a frame");
     if (view.overlay) draw_overlay(image, s);
@@ -411,21 +456,23 @@ struct Renderer::Impl {
       deadlocked += st == Status::kDeadlocked;
       contact += st == Status::kContact;
     }
-    std::snprintf(text, sizeof text, "t = %.2f s   converged %d/%d   moving %d", s.t_s, s.converged, s.targets,
-                  s.moving);
+    std::snprintf(text, sizeof text, "t = %.2f s   converged %d/%d   moving %d", s.t_s, s.converged,
+                  s.targets, s.moving);
     std::string first = text;
     if (stalled) first += "   stalled " + std::to_string(stalled);
     if (deadlocked) first += "   deadlocked " + std::to_string(deadlocked);
     if (contact) first += "   contact " + std::to_string(contact);
     const std::string& name = scene.name;
-    const int w = std::max(internal::text_width(first, scale), internal::text_width(name, scale)) + 8 * scale;
+    const int w =
+        std::max(internal::text_width(first, scale), internal::text_width(name, scale)) + 8 * scale;
     internal::shade_rect(image, 0, 0, w, 2 * line + 4 * scale, 0.35);
     internal::draw_text(image, 4 * scale, 3 * scale, first, scale, rgb(235, 235, 235));
     internal::draw_text(image, 4 * scale, 3 * scale + line, name, scale, rgb(170, 180, 200));
     // Legend along the bottom.
-    const std::pair<const char*, Status> legend[] = {{"moving", Status::kMoving}, {"converged", Status::kConverged},
-                                                     {"stalled", Status::kStalled}, {"deadlocked", Status::kDeadlocked},
-                                                     {"contact", Status::kContact}, {"no target", Status::kIdle}};
+    const std::pair<const char*, Status> legend[] = {
+        {"moving", Status::kMoving},   {"converged", Status::kConverged},
+        {"stalled", Status::kStalled}, {"deadlocked", Status::kDeadlocked},
+        {"contact", Status::kContact}, {"no target", Status::kIdle}};
     int x = 4 * scale;
     const int y = image.height - line - 2 * scale;
     internal::shade_rect(image, 0, y - 2 * scale, image.width, line + 4 * scale, 0.35);
@@ -448,8 +495,8 @@ struct Renderer::Impl {
 
 Renderer::Renderer(const Scene& scene, const ViewOptions& view) {
   if (view.width < 16 || view.height < 16 || view.width > 8192 || view.height > 8192)
-    throw InputError("--size: expected between 16x16 and 8192x8192, got " + std::to_string(view.width) + "x" +
-                         std::to_string(view.height),
+    throw InputError("--size: expected between 16x16 and 8192x8192, got " +
+                         std::to_string(view.width) + "x" + std::to_string(view.height),
                      ExitCode::kUsage);
   if (view.has_region && !(view.region_r_mm > 0 && std::isfinite(view.region_r_mm)))
     throw InputError("--region: the radius must be a positive number of mm", ExitCode::kUsage);
@@ -458,7 +505,9 @@ Renderer::Renderer(const Scene& scene, const ViewOptions& view) {
 
 Renderer::~Renderer() = default;
 
-Image Renderer::render(const Snapshot& snapshot) { return impl_->draw(snapshot); }
+Image Renderer::render(const Snapshot& snapshot) {
+  return impl_->draw(snapshot);
+}
 
 void Renderer::project(double x_mm, double y_mm, double z_mm, double& column, double& row) const {
   impl_->project(x_mm, y_mm, z_mm, column, row);

@@ -18,13 +18,13 @@ enum class ViewKind { kTop, kPerspective };
 struct ViewOptions {
   int width = 1280, height = 720;  ///< output size in pixels
   ViewKind kind = ViewKind::kTop;
-  bool has_region = false;         ///< false: the whole focal plane
+  bool has_region = false;  ///< false: the whole focal plane
   double region_x_mm = 0, region_y_mm = 0, region_r_mm = 0;
-  std::vector<int> highlight;      ///< positioner ids drawn with a ring around the base
-  int supersample = 2;             ///< render at this multiple of the size and filter down
-  int msaa = 1;                    ///< multisample anti-aliasing samples (1 = none; slower than
-                                   ///< supersampling on llvmpipe)
-  bool overlay = true;             ///< time, counts and scene name
+  std::vector<int> highlight;  ///< positioner ids drawn with a ring around the base
+  int supersample = 2;         ///< render at this multiple of the size and filter down
+  int msaa = 1;                ///< multisample anti-aliasing samples (1 = none; slower than
+                               ///< supersampling on llvmpipe)
+  bool overlay = true;         ///< time, counts and scene name
 };
 
 /// The colours of the states and parts, so that tests and legends agree with the frames.

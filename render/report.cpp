@@ -1,5 +1,6 @@
 #include "render/report.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -7,7 +8,6 @@
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -22,8 +22,8 @@ namespace fibertwin::render {
 
 namespace {
 
-using nlohmann::ordered_json;
 using internal::escape_html;
+using nlohmann::ordered_json;
 
 std::string read_file(const std::string& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
@@ -35,7 +35,8 @@ std::string read_file(const std::string& path, const char* what) {
 
 ordered_json read_json(const std::string& path, const char* what) {
   ordered_json j = ordered_json::parse(read_file(path, what), nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw InputError(path, 0, std::string("not a JSON object: the ") + what);
+  if (j.is_discarded() || !j.is_object())
+    throw InputError(path, 0, std::string("not a JSON object: the ") + what);
   return j;
 }
 
@@ -51,27 +52,32 @@ std::string scalar_text(const ordered_json& v) {
 
 // Top-level scalars of the plan report in file order, and each object of scalars flattened
 // (min_clearance_mm.upper, ...): the table follows whatever the planner writes.
-std::string summary_table(const Scene& scene, const ordered_json& plan, const std::vector<Contact>* contacts) {
+std::string summary_table(const Scene& scene, const ordered_json& plan,
+                          const std::vector<Contact>* contacts) {
   std::string rows = "<tr><th>scene</th><td>" + escape_html(scene.name) + "</td></tr>\n";
   for (const auto& [key, v] : plan.items()) {
     if (v.is_primitive() && !v.is_null()) {
-      rows += "<tr><th>" + escape_html(key) + "</th><td>" + escape_html(scalar_text(v)) + "</td></tr>\n";
+      rows += "<tr><th>" + escape_html(key) + "</th><td>" + escape_html(scalar_text(v)) +
+              "</td></tr>\n";
     } else if (v.is_object()) {
       for (const auto& [sub, w] : v.items())
         if (w.is_primitive())
-          rows += "<tr><th>" + escape_html(key + "." + sub) + "</th><td>" + escape_html(scalar_text(w)) +
-                  "</td></tr>\n";
-    } else if (v.is_array() && (key == "deadlocked" || key == "infeasible" || key == "unreachable" ||
-                                key == "unconverged_ids")) {
-      rows += "<tr><th>" + escape_html(key) + " (count)</th><td>" + std::to_string(v.size()) + "</td></tr>\n";
+          rows += "<tr><th>" + escape_html(key + "." + sub) + "</th><td>" +
+                  escape_html(scalar_text(w)) + "</td></tr>\n";
+    } else if (v.is_array() && (key == "deadlocked" || key == "infeasible" ||
+                                key == "unreachable" || key == "unconverged_ids")) {
+      rows += "<tr><th>" + escape_html(key) + " (count)</th><td>" + std::to_string(v.size()) +
+              "</td></tr>\n";
     }
   }
-  if (contacts) rows += "<tr><th>twin contacts</th><td>" + std::to_string(contacts->size()) + "</td></tr>\n";
+  if (contacts)
+    rows += "<tr><th>twin contacts</th><td>" + std::to_string(contacts->size()) + "</td></tr>\n";
   return "<table class=\"summary\">\n" + rows + "</table>\n";
 }
 
 // Converged count against time: the plan report's curve, else computed from the trajectory.
-internal::Series converged_curve(const Scene& scene, const Trajectory& tr, const ordered_json& plan) {
+internal::Series converged_curve(const Scene& scene, const Trajectory& tr,
+                                 const ordered_json& plan) {
   internal::Series s{"converged", "#2a8", {}, {}};
   if (auto it = plan.find("converged_vs_time"); it != plan.end() && it->is_array()) {
     for (const auto& p : *it)
@@ -112,14 +118,17 @@ struct Deadlocked {
   double error_mm;
 };
 
-std::vector<Deadlocked> deadlocked_list(const Scene& scene, const Trajectory& tr, const ordered_json& plan) {
+std::vector<Deadlocked> deadlocked_list(const Scene& scene, const Trajectory& tr,
+                                        const ordered_json& plan) {
   std::vector<Deadlocked> out;
   if (auto it = plan.find("deadlocked"); it != plan.end() && it->is_array()) {
     for (const auto& d : *it) {
-      if (d.is_number_integer()) out.push_back({d.get<int>(), -1});
+      if (d.is_number_integer())
+        out.push_back({d.get<int>(), -1});
       else if (d.is_object() && d.contains("id") && d["id"].is_number_integer())
-        out.push_back({d["id"].get<int>(),
-                       d.contains("error_mm") && d["error_mm"].is_number() ? d["error_mm"].get<double>() : -1});
+        out.push_back({d["id"].get<int>(), d.contains("error_mm") && d["error_mm"].is_number()
+                                               ? d["error_mm"].get<double>()
+                                               : -1});
     }
     return out;
   }
@@ -128,12 +137,14 @@ std::vector<Deadlocked> deadlocked_list(const Scene& scene, const Trajectory& tr
   for (size_t i = 0; i < s.status.size(); ++i)
     if (s.status[i] == Status::kDeadlocked) {
       const Target& t = scene.targets.targets[static_cast<size_t>(scene.target_of[i])];
-      out.push_back({scene.layout.positioners[i].id, (fiber_position(scene.arms[i], s.poses[i]) - t.position).norm()});
+      out.push_back({scene.layout.positioners[i].id,
+                     (fiber_position(scene.arms[i], s.poses[i]) - t.position).norm()});
     }
   return out;
 }
 
-constexpr const char* kStyle = R"(body{font-family:sans-serif;margin:24px;color:#222;max-width:1100px}
+constexpr const char* kStyle =
+    R"(body{font-family:sans-serif;margin:24px;color:#222;max-width:1100px}
 h1{font-size:22px}h2{font-size:18px;margin-top:28px}
 table.summary{border-collapse:collapse}table.summary th,table.summary td{border:1px solid #ccc;padding:3px 8px;
 text-align:left;font-size:13px}table.summary th{background:#f4f4f4;font-weight:normal}
@@ -172,10 +183,12 @@ std::string html_report(const Scene& scene, const Trajectory& tr, const ReportOp
   if (!o.twin_report.empty()) contacts = read_contacts(o.twin_report);
   const std::string title = "fibertwin run report: " + scene.name;
 
-  std::string html = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
-                     escape_html(title) + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n";
+  std::string html =
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
+      escape_html(title) + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n";
   html += "<h1>" + escape_html(title) + "</h1>\n";
-  html += "<h2>Summary</h2>\n" + summary_table(scene, plan, o.twin_report.empty() ? nullptr : &contacts);
+  html += "<h2>Summary</h2>\n" +
+          summary_table(scene, plan, o.twin_report.empty() ? nullptr : &contacts);
 
   // Fig. 4: converged positioners against time, with the physical lower bound marked.
   std::vector<std::pair<double, std::string>> marks;
@@ -183,28 +196,42 @@ std::string html_report(const Scene& scene, const Trajectory& tr, const ReportOp
     marks.push_back({it->get<double>(), "lower bound"});
   if (auto it = plan.find("makespan_s"); it != plan.end() && it->is_number())
     marks.push_back({it->get<double>(), "makespan"});
-  internal::PlotStyle fig4{720, 360, "Positioners converged against time", "time (s)", "converged positioners",
+  internal::PlotStyle fig4{720,
+                           360,
+                           "Positioners converged against time",
+                           "time (s)",
+                           "converged positioners",
                            "converged-vs-time"};
-  html += "<h2>Convergence</h2>\n" + internal::line_plot({converged_curve(scene, tr, plan)}, fig4, marks);
+  html += "<h2>Convergence</h2>\n" +
+          internal::line_plot({converged_curve(scene, tr, plan)}, fig4, marks);
 
-  internal::PlotStyle hist{720, 320, "Final clearance between neighbours", "clearance (mm)", "neighbour pairs",
+  internal::PlotStyle hist{720,
+                           320,
+                           "Final clearance between neighbours",
+                           "clearance (mm)",
+                           "neighbour pairs",
                            "clearance-histogram"};
-  html += "<h2>Final clearances</h2>\n" + internal::histogram(final_clearances(scene, tr), 40, hist);
+  html +=
+      "<h2>Final clearances</h2>\n" + internal::histogram(final_clearances(scene, tr), 40, hist);
 
   // Deadlocked positioners, each with its neighbourhood at the final state.
   const std::vector<Deadlocked> dead = deadlocked_list(scene, tr, plan);
   html += "<h2>Deadlocked positioners (" + std::to_string(dead.size()) + ")</h2>\n";
   if (dead.empty()) html += "<p>None.</p>\n";
   std::map<int, size_t> index_of;
-  for (size_t i = 0; i < scene.layout.positioners.size(); ++i) index_of[scene.layout.positioners[i].id] = i;
+  for (size_t i = 0; i < scene.layout.positioners.size(); ++i)
+    index_of[scene.layout.positioners[i].id] = i;
   const double window = contact_window(tr, 0);
   const Snapshot final_state = snapshot_at(scene, tr, tr.times.back(), contacts, window);
   html += "<div class=\"stills\">\n";
   int stills = 0;
   for (const Deadlocked& d : dead) {
     char caption[96];
-    if (d.error_mm >= 0) std::snprintf(caption, sizeof caption, "positioner %d, %.3f mm from its target", d.id, d.error_mm);
-    else std::snprintf(caption, sizeof caption, "positioner %d", d.id);
+    if (d.error_mm >= 0)
+      std::snprintf(caption, sizeof caption, "positioner %d, %.3f mm from its target", d.id,
+                    d.error_mm);
+    else
+      std::snprintf(caption, sizeof caption, "positioner %d", d.id);
     auto it = index_of.find(d.id);
     if (it == index_of.end() || stills >= o.max_stills) {
       html += "<figure><figcaption>" + escape_html(caption) + "</figcaption></figure>\n";
@@ -220,10 +247,10 @@ std::string html_report(const Scene& scene, const Trajectory& tr, const ReportOp
     v.overlay = false;
     Renderer renderer(scene, v);
     const std::string png = encode_png(renderer.render(final_state));
-    html += "<figure><img alt=\"neighbourhood of positioner " + std::to_string(d.id) + "\" width=\"" +
-            std::to_string(o.still_size) + "\" height=\"" + std::to_string(o.still_size) +
-            "\" src=\"data:image/png;base64," + base64(png) + "\"><figcaption>" + escape_html(caption) +
-            "</figcaption></figure>\n";
+    html += "<figure><img alt=\"neighbourhood of positioner " + std::to_string(d.id) +
+            "\" width=\"" + std::to_string(o.still_size) + "\" height=\"" +
+            std::to_string(o.still_size) + "\" src=\"data:image/png;base64," + base64(png) +
+            "\"><figcaption>" + escape_html(caption) + "</figcaption></figure>\n";
     ++stills;
   }
   html += "</div>\n";
@@ -250,15 +277,23 @@ std::string html_report(const Scene& scene, const Trajectory& tr, const ReportOp
     }
     std::filesystem::remove(tmp);
   }
-  html += "<h2>The move</h2>\n<video id=\"move\" controls muted loop playsinline src=\"data:video/mp4;base64," +
-          base64(video_bytes) + "\"></video>\n";
+  html +=
+      "<h2>The move</h2>\n<video id=\"move\" controls muted loop playsinline "
+      "src=\"data:video/mp4;base64," +
+      base64(video_bytes) + "\"></video>\n";
   // Records whether the browser could decode the video (read by the headless test).
-  html += "<script>(function(){var v=document.getElementById('move');"
-          "v.addEventListener('loadeddata',function(){document.body.setAttribute('data-video','loaded');});"
-          "v.addEventListener('error',function(){document.body.setAttribute('data-video','error');});})();"
-          "</script>\n";
-  html += "<p style=\"font-size:12px;color:#666\">Colours: blue moving, green converged, orange stalled, red "
-          "deadlocked, magenta in contact (twin), grey no target; yellow dots are targets, white dots fibers.</p>\n";
+  html +=
+      "<script>(function(){var v=document.getElementById('move');"
+      "v.addEventListener('loadeddata',function(){document.body.setAttribute('data-video','loaded')"
+      ";});"
+      "v.addEventListener('error',function(){document.body.setAttribute('data-video','error');});})"
+      "();"
+      "</script>\n";
+  html +=
+      "<p style=\"font-size:12px;color:#666\">Colours: blue moving, green converged, orange "
+      "stalled, red "
+      "deadlocked, magenta in contact (twin), grey no target; yellow dots are targets, white dots "
+      "fibers.</p>\n";
   html += "</body>\n</html>\n";
   return html;
 }

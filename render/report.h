@@ -12,17 +12,18 @@
 namespace fibertwin::render {
 
 struct ReportOptions {
-  std::string plan_report;   ///< JSON written by `fibertwin plan --report` (required)
-  std::string twin_report;   ///< JSON written by the twin; optional, for contacts
-  std::string video;         ///< an MP4 to embed; empty: render one
+  std::string plan_report;  ///< JSON written by `fibertwin plan --report` (required)
+  std::string twin_report;  ///< JSON written by the twin; optional, for contacts
+  std::string video;        ///< an MP4 to embed; empty: render one
   int video_width = 960, video_height = 540;
-  double video_fps = 0;      ///< as MovieOptions::fps (0: one frame per sample)
-  int still_size = 360;      ///< side of each neighbourhood still, pixels
-  int max_stills = 40;       ///< deadlocked positioners beyond this are listed without a still
+  double video_fps = 0;  ///< as MovieOptions::fps (0: one frame per sample)
+  int still_size = 360;  ///< side of each neighbourhood still, pixels
+  int max_stills = 40;   ///< deadlocked positioners beyond this are listed without a still
 };
 
 /// Builds the report's HTML. Throws InputError when a report cannot be read.
-std::string html_report(const Scene& scene, const Trajectory& trajectory, const ReportOptions& options);
+std::string html_report(const Scene& scene, const Trajectory& trajectory,
+                        const ReportOptions& options);
 
 /// Standard base64 of `bytes`, for data URIs.
 std::string base64(const std::string& bytes);

@@ -16,7 +16,8 @@ namespace fibertwin::render {
 namespace {
 
 // The first of `keys` present in `j` as a number.
-const nlohmann::json* number_field(const nlohmann::json& j, std::initializer_list<const char*> keys) {
+const nlohmann::json* number_field(const nlohmann::json& j,
+                                   std::initializer_list<const char*> keys) {
   for (const char* k : keys) {
     auto it = j.find(k);
     if (it != j.end() && it->is_number()) return &*it;
@@ -32,10 +33,13 @@ std::vector<Contact> read_contacts(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
-  if (j.is_discarded()) throw InputError(path, 0, "not JSON: give the report written by `fibertwin twin`");
+  if (j.is_discarded())
+    throw InputError(path, 0, "not JSON: give the report written by `fibertwin twin`");
   const nlohmann::json* list = nullptr;
-  if (j.is_array()) list = &j;
-  else if (j.is_object() && j.contains("contacts") && j["contacts"].is_array()) list = &j["contacts"];
+  if (j.is_array())
+    list = &j;
+  else if (j.is_object() && j.contains("contacts") && j["contacts"].is_array())
+    list = &j["contacts"];
   std::vector<Contact> out;
   if (!list) return out;
   for (const auto& e : *list) {
@@ -56,7 +60,8 @@ std::vector<Contact> read_contacts(const std::string& path) {
         if (id.is_number_integer()) c.ids.push_back(id.get<int>());
     } else {
       for (const char* k : {"id_a", "id_b", "a", "b", "id"})
-        if (auto f = e.find(k); f != e.end() && f->is_number_integer()) c.ids.push_back(f->get<int>());
+        if (auto f = e.find(k); f != e.end() && f->is_number_integer())
+          c.ids.push_back(f->get<int>());
     }
     if (!c.ids.empty()) out.push_back(std::move(c));
   }
@@ -88,7 +93,8 @@ Snapshot snapshot_at(const Scene& scene, const Trajectory& tr, double t_s,
   s.t_s = t_s;
   // The sample interval [k0, k1] holding t_s; at a sample time, the interval that ends there,
   // so that "moving" means "moved to get here".
-  size_t k1 = static_cast<size_t>(std::lower_bound(tr.times.begin(), tr.times.end(), t_s) - tr.times.begin());
+  size_t k1 = static_cast<size_t>(std::lower_bound(tr.times.begin(), tr.times.end(), t_s) -
+                                  tr.times.begin());
   k1 = std::min(k1, tr.samples() - 1);
   // At t = 0 the interval that starts there: whatever leaves its start pose is moving.
   if (k1 == 0 && tr.samples() > 1) k1 = 1;
@@ -117,10 +123,13 @@ Snapshot snapshot_at(const Scene& scene, const Trajectory& tr, double t_s,
     if (t >= 0) {
       ++s.targets;
       const Vec2 fiber = fiber_position(scene.arms[i], s.poses[i]);
-      const bool converged = (fiber - scene.targets.targets[static_cast<size_t>(t)].position).norm() <= tolerance;
+      const bool converged =
+          (fiber - scene.targets.targets[static_cast<size_t>(t)].position).norm() <= tolerance;
       s.converged += converged;
-      if (converged) st = Status::kConverged;
-      else if (!moving) st = final_sample ? Status::kDeadlocked : Status::kStalled;
+      if (converged)
+        st = Status::kConverged;
+      else if (!moving)
+        st = final_sample ? Status::kDeadlocked : Status::kStalled;
     }
     if (in_contact[i]) st = Status::kContact;
     s.status[i] = st;

@@ -1,9 +1,9 @@
 #include "render/video.h"
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <unistd.h>
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -65,14 +65,17 @@ struct VideoWriter::Impl {
   }
 };
 
-VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps) : impl_(new Impl) {
+VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps)
+    : impl_(new Impl) {
   Impl& v = *impl_;
   v.path = path;
   v.width = width;
   v.height = height;
-  if (width % 2 || height % 2) v.fail("the video size must be even, got " + std::to_string(width) + "x" +
-                                      std::to_string(height) + ": pick an even --size");
-  if (!(fps > 0 && fps <= 240)) v.fail("the video frame rate must be in (0, 240] frames per second");
+  if (width % 2 || height % 2)
+    v.fail("the video size must be even, got " + std::to_string(width) + "x" +
+           std::to_string(height) + ": pick an even --size");
+  if (!(fps > 0 && fps <= 240))
+    v.fail("the video frame rate must be in (0, 240] frames per second");
   const std::filesystem::path p(path);
   // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on chained operator+.
   std::string tmp_name = ".";
@@ -98,7 +101,8 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   v.encoder->time_base = av_inv_q(rate);
   v.encoder->framerate = rate;
   v.encoder->gop_size = 50;
-  if (v.format->oformat->flags & AVFMT_GLOBALHEADER) v.encoder->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+  if (v.format->oformat->flags & AVFMT_GLOBALHEADER)
+    v.encoder->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   AVDictionary* options = nullptr;
   if (v.codec == "libx264") {
     // Fast enough to keep up with the renderer; baseline-compatible main profile plays anywhere.
@@ -111,10 +115,12 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   rc = avcodec_open2(v.encoder, codec, &options);
   av_dict_free(&options);
   if (rc < 0) v.fail("cannot open the " + v.codec + " encoder", rc);
-  if ((rc = avcodec_parameters_from_context(v.stream->codecpar, v.encoder)) < 0) v.fail("video parameters", rc);
+  if ((rc = avcodec_parameters_from_context(v.stream->codecpar, v.encoder)) < 0)
+    v.fail("video parameters", rc);
   v.stream->time_base = v.encoder->time_base;
   v.stream->avg_frame_rate = rate;
-  if ((rc = avio_open(&v.format->pb, v.tmp_path.c_str(), AVIO_FLAG_WRITE)) < 0) v.fail("cannot create the file", rc);
+  if ((rc = avio_open(&v.format->pb, v.tmp_path.c_str(), AVIO_FLAG_WRITE)) < 0)
+    v.fail("cannot create the file", rc);
   AVDictionary* mux = nullptr;
   // The index at the front, so that a browser can start playing an embedded video at once.
   av_dict_set(&mux, "movflags", "+faststart", 0);
@@ -129,8 +135,8 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   v.frame->width = width;
   v.frame->height = height;
   if ((rc = av_frame_get_buffer(v.frame, 0)) < 0) v.fail("out of memory for the video frames", rc);
-  v.sws = sws_getContext(width, height, AV_PIX_FMT_RGB24, width, height, AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr,
-                         nullptr, nullptr);
+  v.sws = sws_getContext(width, height, AV_PIX_FMT_RGB24, width, height, AV_PIX_FMT_YUV420P,
+                         SWS_BILINEAR, nullptr, nullptr, nullptr);
   if (!v.sws) v.fail("cannot set up the RGB to YUV conversion");
 }
 
@@ -139,8 +145,8 @@ VideoWriter::~VideoWriter() = default;
 void VideoWriter::add(const Image& image) {
   Impl& v = *impl_;
   if (image.width != v.width || image.height != v.height)
-    v.fail("frame of " + std::to_string(image.width) + "x" + std::to_string(image.height) + ", expected " +
-           std::to_string(v.width) + "x" + std::to_string(v.height));
+    v.fail("frame of " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+           ", expected " + std::to_string(v.width) + "x" + std::to_string(v.height));
   int rc = av_frame_make_writable(v.frame);
   if (rc < 0) v.fail("video frame", rc);
   const uint8_t* src[1] = {image.rgb.data()};
@@ -163,6 +169,8 @@ void VideoWriter::finish() {
   v.finished = true;
 }
 
-const std::string& VideoWriter::codec_name() const { return impl_->codec; }
+const std::string& VideoWriter::codec_name() const {
+  return impl_->codec;
+}
 
 }  // namespace fibertwin::render

@@ -111,8 +111,9 @@ void shade_rect(Image& image, int x, int y, int w, int h, double keep) {
   for (int yy = y0; yy < y1; ++yy)
     for (int xx = x0; xx < x1; ++xx) {
       const Rgb c = image.at(xx, yy);
-      image.set(xx, yy, {static_cast<uint8_t>(c.r * keep), static_cast<uint8_t>(c.g * keep),
-                         static_cast<uint8_t>(c.b * keep)});
+      image.set(xx, yy,
+                {static_cast<uint8_t>(c.r * keep), static_cast<uint8_t>(c.g * keep),
+                 static_cast<uint8_t>(c.b * keep)});
     }
 }
 

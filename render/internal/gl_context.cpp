@@ -5,18 +5,33 @@
 namespace fibertwin::render::internal {
 
 GlContext::GlContext(int width, int height) : buffer_(static_cast<size_t>(width) * height * 4) {
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
-                         OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 4, OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         4,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         5,
+                         0};
   context_ = OSMesaCreateContextAttribs(attribs, nullptr);
-  FIBERTWIN_DEMAND(context_ != nullptr, "OSMesa: cannot create a 4.5 core profile context (is Mesa >= 17?)");
+  FIBERTWIN_DEMAND(context_ != nullptr,
+                   "OSMesa: cannot create a 4.5 core profile context (is Mesa >= 17?)");
   if (!OSMesaMakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
     OSMesaDestroyContext(context_);
     throw InternalError("OSMesa: cannot make the context current");
   }
 }
 
-GlContext::~GlContext() { OSMesaDestroyContext(context_); }
+GlContext::~GlContext() {
+  OSMesaDestroyContext(context_);
+}
 
 namespace {
 GLuint compile(GLenum kind, const char* source) {

@@ -35,24 +35,28 @@ struct Frame {
 
 // The svg header, the axes with ticks and labels, and the title.
 std::string axes(const Frame& f, const PlotStyle& s) {
-  std::string out = "<svg xmlns=\"http://www.w3.org/2000/svg\" id=\"" + escape_html(s.id) + "\" width=\"" +
-                    std::to_string(f.w) + "\" height=\"" + std::to_string(f.h) + "\" viewBox=\"0 0 " +
-                    std::to_string(f.w) + " " + std::to_string(f.h) +
+  std::string out = "<svg xmlns=\"http://www.w3.org/2000/svg\" id=\"" + escape_html(s.id) +
+                    "\" width=\"" + std::to_string(f.w) + "\" height=\"" + std::to_string(f.h) +
+                    "\" viewBox=\"0 0 " + std::to_string(f.w) + " " + std::to_string(f.h) +
                     "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   out += "<rect width=\"100%\" height=\"100%\" fill=\"#fff\"/>\n";
-  out += "<text x=\"" + std::to_string(f.w / 2) + "\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">" +
-         escape_html(s.title) + "</text>\n";
+  out += "<text x=\"" + std::to_string(f.w / 2) +
+         "\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">" + escape_html(s.title) +
+         "</text>\n";
   const double xs = tick_step(f.x1 - f.x0, 8), ys = tick_step(f.y1 - f.y0, 6);
   for (double x = std::ceil(f.x0 / xs) * xs; x <= f.x1 + 1e-9 * xs; x += xs)
-    out += "<line x1=\"" + num(f.px(x)) + "\" y1=\"" + num(f.py(f.y0)) + "\" x2=\"" + num(f.px(x)) + "\" y2=\"" +
-           num(f.py(f.y1)) + "\" stroke=\"#eee\"/><text x=\"" + num(f.px(x)) + "\" y=\"" +
-           num(f.py(f.y0) + 16) + "\" text-anchor=\"middle\">" + num(std::abs(x) < 1e-12 ? 0 : x) + "</text>\n";
+    out += "<line x1=\"" + num(f.px(x)) + "\" y1=\"" + num(f.py(f.y0)) + "\" x2=\"" + num(f.px(x)) +
+           "\" y2=\"" + num(f.py(f.y1)) + "\" stroke=\"#eee\"/><text x=\"" + num(f.px(x)) +
+           "\" y=\"" + num(f.py(f.y0) + 16) + "\" text-anchor=\"middle\">" +
+           num(std::abs(x) < 1e-12 ? 0 : x) + "</text>\n";
   for (double y = std::ceil(f.y0 / ys) * ys; y <= f.y1 + 1e-9 * ys; y += ys)
-    out += "<line x1=\"" + num(f.px(f.x0)) + "\" y1=\"" + num(f.py(y)) + "\" x2=\"" + num(f.px(f.x1)) + "\" y2=\"" +
-           num(f.py(y)) + "\" stroke=\"#eee\"/><text x=\"" + num(f.px(f.x0) - 6) + "\" y=\"" + num(f.py(y) + 4) +
-           "\" text-anchor=\"end\">" + num(std::abs(y) < 1e-12 ? 0 : y) + "</text>\n";
-  out += "<rect x=\"" + num(f.px(f.x0)) + "\" y=\"" + num(f.py(f.y1)) + "\" width=\"" + num(f.px(f.x1) - f.px(f.x0)) +
-         "\" height=\"" + num(f.py(f.y0) - f.py(f.y1)) + "\" fill=\"none\" stroke=\"#444\"/>\n";
+    out += "<line x1=\"" + num(f.px(f.x0)) + "\" y1=\"" + num(f.py(y)) + "\" x2=\"" +
+           num(f.px(f.x1)) + "\" y2=\"" + num(f.py(y)) + "\" stroke=\"#eee\"/><text x=\"" +
+           num(f.px(f.x0) - 6) + "\" y=\"" + num(f.py(y) + 4) + "\" text-anchor=\"end\">" +
+           num(std::abs(y) < 1e-12 ? 0 : y) + "</text>\n";
+  out += "<rect x=\"" + num(f.px(f.x0)) + "\" y=\"" + num(f.py(f.y1)) + "\" width=\"" +
+         num(f.px(f.x1) - f.px(f.x0)) + "\" height=\"" + num(f.py(f.y0) - f.py(f.y1)) +
+         "\" fill=\"none\" stroke=\"#444\"/>\n";
   out += "<text x=\"" + num((f.px(f.x0) + f.px(f.x1)) / 2) + "\" y=\"" + std::to_string(f.h - 10) +
          "\" text-anchor=\"middle\">" + escape_html(s.x_label) + "</text>\n";
   out += "<text transform=\"translate(14," + num((f.py(f.y0) + f.py(f.y1)) / 2) +
@@ -66,8 +70,9 @@ std::string legend(const Frame& f, const std::vector<Series>& series) {
   for (const Series& s : series) {
     if (s.label.empty()) continue;
     const double x = f.px(f.x1) - 150;
-    out += "<rect x=\"" + num(x) + "\" y=\"" + num(y - 9) + "\" width=\"12\" height=\"10\" fill=\"" + s.colour +
-           "\"/><text x=\"" + num(x + 18) + "\" y=\"" + num(y) + "\">" + escape_html(s.label) + "</text>\n";
+    out += "<rect x=\"" + num(x) + "\" y=\"" + num(y - 9) +
+           "\" width=\"12\" height=\"10\" fill=\"" + s.colour + "\"/><text x=\"" + num(x + 18) +
+           "\" y=\"" + num(y) + "\">" + escape_html(s.label) + "</text>\n";
     y += 16;
   }
   return out;
@@ -79,11 +84,20 @@ std::string escape_html(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -109,14 +123,17 @@ std::string line_plot(const std::vector<Series>& series, const PlotStyle& style,
   std::string out = axes(f, style);
   for (const auto& [x, label] : vlines) {
     if (!std::isfinite(x)) continue;
-    out += "<line x1=\"" + num(f.px(x)) + "\" y1=\"" + num(f.py(f.y0)) + "\" x2=\"" + num(f.px(x)) + "\" y2=\"" +
-           num(f.py(f.y1)) + "\" stroke=\"#888\" stroke-dasharray=\"4 3\"/><text x=\"" + num(f.px(x) + 4) +
-           "\" y=\"" + num(f.py(f.y1) + 14) + "\" fill=\"#666\">" + escape_html(label) + "</text>\n";
+    out += "<line x1=\"" + num(f.px(x)) + "\" y1=\"" + num(f.py(f.y0)) + "\" x2=\"" + num(f.px(x)) +
+           "\" y2=\"" + num(f.py(f.y1)) +
+           "\" stroke=\"#888\" stroke-dasharray=\"4 3\"/><text x=\"" + num(f.px(x) + 4) +
+           "\" y=\"" + num(f.py(f.y1) + 14) + "\" fill=\"#666\">" + escape_html(label) +
+           "</text>\n";
   }
   for (const Series& s : series) {
     out += "<polyline fill=\"none\" stroke-width=\"2\" stroke=\"" + s.colour + "\" points=\"";
     for (size_t k = 0; k < s.x.size() && k < s.y.size(); ++k)
-      if (std::isfinite(s.x[k]) && std::isfinite(s.y[k])) out += num(f.px(s.x[k])) + "," + num(f.py(s.y[k])) + " ";
+      if (std::isfinite(s.x[k]) && std::isfinite(s.y[k]))
+        out += num(f.px(s.x[k])) + "," + num(f.py(s.y[k])) + " ";
     out += "\"/>\n";
   }
   return out + legend(f, series) + "</svg>\n";
@@ -134,7 +151,8 @@ std::string histogram(const std::vector<Series>& series, int bins, const PlotSty
     }
   if (hi <= lo) hi = lo + 1;
   const double width = (hi - lo) / bins;
-  std::vector<std::vector<int>> counts(series.size(), std::vector<int>(static_cast<size_t>(bins), 0));
+  std::vector<std::vector<int>> counts(series.size(),
+                                       std::vector<int>(static_cast<size_t>(bins), 0));
   int top = 1;
   for (size_t k = 0; k < series.size(); ++k)
     for (double v : series[k].x) {
@@ -152,8 +170,9 @@ std::string histogram(const std::vector<Series>& series, int bins, const PlotSty
       if (!c) continue;
       const double x0 = lo + b * width + static_cast<double>(k) * slot;
       out += "<rect x=\"" + num(f.px(x0)) + "\" y=\"" + num(f.py(c)) + "\" width=\"" +
-             num(std::max(1.0, f.px(x0 + slot) - f.px(x0) - 0.5)) + "\" height=\"" + num(f.py(0) - f.py(c)) +
-             "\" fill=\"" + series[k].colour + "\"><title>" + num(c) + "</title></rect>\n";
+             num(std::max(1.0, f.px(x0 + slot) - f.px(x0) - 0.5)) + "\" height=\"" +
+             num(f.py(0) - f.py(c)) + "\" fill=\"" + series[k].colour + "\"><title>" + num(c) +
+             "</title></rect>\n";
     }
   return out + legend(f, series) + "</svg>\n";
 }

@@ -1,10 +1,10 @@
 // render/: a 7-positioner scene drawn offscreen; colours read back from the pixels; the video
 // decoded again; the HTML report opened in headless Chromium.
+#include <sys/wait.h>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
-#include <sys/wait.h>
 
 #include <gtest/gtest.h>
 
@@ -40,7 +40,8 @@ struct SevenScene {
     const Arm arm0 = make_arm(model, layout.positioners[0].base, 0);
     const Arm arm1 = make_arm(model, layout.positioners[1].base, 0);
     targets.origin = "hand-made";
-    targets.targets.push_back({layout.positioners[0].id, fiber_position(arm0, converged_pose), Parity::kR, 0, 1});
+    targets.targets.push_back(
+        {layout.positioners[0].id, fiber_position(arm0, converged_pose), Parity::kR, 0, 1});
     targets.targets.push_back(
         {layout.positioners[1].id, fiber_position(arm1, {0.0, 150 * kDeg}), Parity::kR, 0, 2});
     scene = make_scene(std::move(model), std::move(layout), std::move(targets), "seven");
@@ -66,9 +67,12 @@ ViewOptions top_view(int w = 400, int h = 400) {
 }
 
 void expect_colour_near(const Rgb& got, const Rgb& want, int tolerance, const std::string& what) {
-  EXPECT_LE(std::abs(got.r - want.r), tolerance) << what << ": r " << int(got.r) << " vs " << int(want.r);
-  EXPECT_LE(std::abs(got.g - want.g), tolerance) << what << ": g " << int(got.g) << " vs " << int(want.g);
-  EXPECT_LE(std::abs(got.b - want.b), tolerance) << what << ": b " << int(got.b) << " vs " << int(want.b);
+  EXPECT_LE(std::abs(got.r - want.r), tolerance)
+      << what << ": r " << int(got.r) << " vs " << int(want.r);
+  EXPECT_LE(std::abs(got.g - want.g), tolerance)
+      << what << ": g " << int(got.g) << " vs " << int(want.g);
+  EXPECT_LE(std::abs(got.b - want.b), tolerance)
+      << what << ": b " << int(got.b) << " vs " << int(want.b);
 }
 
 Rgb pixel_at(const Renderer& r, const Image& image, Vec2 p, double z) {
@@ -98,7 +102,8 @@ TEST(Render, PixelUnderAFiberHasTheFiberColour) {
   const Snapshot snap = snapshot_at(s.scene, s.trajectory, 2);
   const Image image = renderer.render(snap);
   const Vec2 fiber = fiber_position(s.scene.arms[3], snap.poses[3]);
-  expect_colour_near(pixel_at(renderer, image, fiber, 20), fiber_colour(), 12, "fiber of positioner 4");
+  expect_colour_near(pixel_at(renderer, image, fiber, 20), fiber_colour(), 12,
+                     "fiber of positioner 4");
 }
 
 TEST(Render, ConvergedAndDeadlockedPositionersGetTheirColours) {
@@ -123,8 +128,8 @@ TEST(Render, ConvergedAndDeadlockedPositionersGetTheirColours) {
   for (size_t i : {size_t{0}, size_t{1}}) {
     const Capsule c = layer_capsule(s.scene.arms[i], *upper, snap.poses[i]);
     const Vec2 p = c.a + 0.25 * (c.b - c.a);
-    expect_colour_near(pixel_at(renderer, image, p, upper->z_max_mm), status_colour(snap.status[i]), 6,
-                       "upper capsule of index " + std::to_string(i));
+    expect_colour_near(pixel_at(renderer, image, p, upper->z_max_mm), status_colour(snap.status[i]),
+                       6, "upper capsule of index " + std::to_string(i));
   }
 }
 
@@ -214,7 +219,8 @@ TEST(Render, Mp4DecodesToTheExpectedFramesAndSize) {
   EXPECT_EQ(h, 120);
   // Nothing but the video is left in the directory (the temporary file was renamed).
   size_t files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(m.mp4).parent_path()))
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::filesystem::path(m.mp4).parent_path()))
     files += e.is_regular_file();
   EXPECT_EQ(files, 1u);
 }
@@ -266,9 +272,11 @@ TEST(Render, HtmlReportIsSelfContained) {
   EXPECT_NE(html.find("id=\"converged-vs-time\""), std::string::npos);
   EXPECT_NE(html.find("id=\"clearance-histogram\""), std::string::npos);
   EXPECT_NE(html.find("src=\"data:video/mp4;base64,"), std::string::npos);
-  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos) << "no still of the deadlocked positioner";
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos)
+      << "no still of the deadlocked positioner";
   EXPECT_NE(html.find("positioner 2, 12.500 mm"), std::string::npos);
-  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg")) << "an external resource";
+  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"))
+      << "an external resource";
   EXPECT_EQ(html.find("https://"), std::string::npos) << "an external resource";
   EXPECT_EQ(html.find("nan"), std::string::npos);
 }
@@ -285,7 +293,8 @@ int run(const std::string& command, std::string& out) {
 }
 
 TEST(Render, HtmlReportLoadsInHeadlessChromium) {
-  if (!std::filesystem::exists("/usr/bin/chromium")) GTEST_SKIP() << "/usr/bin/chromium is not installed";
+  if (!std::filesystem::exists("/usr/bin/chromium"))
+    GTEST_SKIP() << "/usr/bin/chromium is not installed";
   const SevenScene s;
   const std::string dir = fibertwin::testing::temp_dir();
   fibertwin::testing::write_text(dir + "/plan.json", plan_report_json());
@@ -295,23 +304,28 @@ TEST(Render, HtmlReportLoadsInHeadlessChromium) {
   o.video_height = 120;
   o.video_fps = 5;
   fibertwin::testing::write_text(dir + "/run.html", html_report(s.scene, s.trajectory, o));
-  const std::string chromium = "/usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic "
-                               "--no-first-run --disable-background-networking --disable-component-update "
-                               "--disable-sync --user-data-dir=" + dir + "/profile --virtual-time-budget=10000 ";
+  const std::string chromium =
+      "/usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic "
+      "--no-first-run --disable-background-networking --disable-component-update "
+      "--disable-sync --user-data-dir=" +
+      dir + "/profile --virtual-time-budget=10000 ";
   std::string dom;
-  ASSERT_EQ(run(chromium + "--dump-dom file://" + dir + "/run.html 2>" + dir + "/chromium.log", dom), 0)
+  ASSERT_EQ(
+      run(chromium + "--dump-dom file://" + dir + "/run.html 2>" + dir + "/chromium.log", dom), 0)
       << fibertwin::testing::read_text(dir + "/chromium.log");
   EXPECT_NE(dom.find("</html>"), std::string::npos) << "the page did not load";
   EXPECT_NE(dom.find("id=\"converged-vs-time\""), std::string::npos) << "no plot in the DOM";
   EXPECT_NE(dom.find("<polyline"), std::string::npos) << "the plot has no curve";
   EXPECT_NE(dom.find("<video"), std::string::npos) << "no video element";
-  EXPECT_NE(dom.find("src=\"data:video/mp4;base64,"), std::string::npos) << "the video has no data source";
+  EXPECT_NE(dom.find("src=\"data:video/mp4;base64,"), std::string::npos)
+      << "the video has no data source";
   // The page's script marks the body once the browser has decoded the first video frame.
-  EXPECT_NE(dom.find("data-video=\"loaded\""), std::string::npos) << "the browser did not decode the video";
+  EXPECT_NE(dom.find("data-video=\"loaded\""), std::string::npos)
+      << "the browser did not decode the video";
   // A screenshot of the page is not blank.
   std::string ignored;
-  ASSERT_EQ(run(chromium + "--window-size=900,1200 --screenshot=" + dir + "/shot.png file://" + dir +
-                    "/run.html 2>>" + dir + "/chromium.log",
+  ASSERT_EQ(run(chromium + "--window-size=900,1200 --screenshot=" + dir + "/shot.png file://" +
+                    dir + "/run.html 2>>" + dir + "/chromium.log",
                 ignored),
             0);
   const Image shot = read_png(dir + "/shot.png");
@@ -333,13 +347,18 @@ TEST(RenderCommand, RenderAndReportWriteTheirFiles) {
   const std::string dir = fibertwin::testing::temp_dir();
   const std::string scene = "--hex 7 --random-targets 3 ";
   std::string out;
-  ASSERT_EQ(run_fibertwin("plan " + scene + "--quiet --out " + dir + "/t.csv --report " + dir + "/plan.json", &out), 0)
+  ASSERT_EQ(
+      run_fibertwin(
+          "plan " + scene + "--quiet --out " + dir + "/t.csv --report " + dir + "/plan.json", &out),
+      0)
       << out;
-  ASSERT_EQ(run_fibertwin("render " + scene + "--traj " + dir + "/t.csv --size 128x96 --fps 2 --png " + dir +
-                              "/frames --mp4 " + dir + "/v.mp4 --still " + dir + "/s.png --highlight 1,2 "
-                              "--region 0,0,40 --view perspective",
-                          &out),
-            0)
+  ASSERT_EQ(
+      run_fibertwin("render " + scene + "--traj " + dir + "/t.csv --size 128x96 --fps 2 --png " +
+                        dir + "/frames --mp4 " + dir + "/v.mp4 --still " + dir +
+                        "/s.png --highlight 1,2 "
+                        "--region 0,0,40 --view perspective",
+                    &out),
+      0)
       << out;
   EXPECT_NE(out.find("video: "), std::string::npos) << out;
   EXPECT_EQ(read_png(dir + "/s.png").width, 128);
@@ -352,10 +371,13 @@ TEST(RenderCommand, RenderAndReportWriteTheirFiles) {
   const std::string html = fibertwin::testing::read_text(dir + "/run.html");
   EXPECT_NE(html.find("<video"), std::string::npos);
   // Bad input is a usage error that says what to change.
-  EXPECT_EQ(run_fibertwin("render " + scene + "--traj " + dir + "/t.csv --size 12 --still " + dir + "/x.png", &out),
-            static_cast<int>(ExitCode::kUsage));
+  EXPECT_EQ(
+      run_fibertwin(
+          "render " + scene + "--traj " + dir + "/t.csv --size 12 --still " + dir + "/x.png", &out),
+      static_cast<int>(ExitCode::kUsage));
   EXPECT_NE(out.find("WxH"), std::string::npos) << out;
-  EXPECT_EQ(run_fibertwin("render " + scene + "--traj " + dir + "/t.csv", &out), static_cast<int>(ExitCode::kUsage));
+  EXPECT_EQ(run_fibertwin("render " + scene + "--traj " + dir + "/t.csv", &out),
+            static_cast<int>(ExitCode::kUsage));
 }
 
 }  // namespace

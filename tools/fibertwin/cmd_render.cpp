@@ -14,7 +14,8 @@ namespace {
 
 struct RenderCommandOptions {
   SceneOptions scene;
-  std::string traj, png_dir, mp4, still, contacts, size = "1280x720", view = "top", region, highlight;
+  std::string traj, png_dir, mp4, still, contacts, size = "1280x720", view = "top", region,
+                                                   highlight;
   double fps = 0, video_fps = 25;
   int supersample = 2, msaa = 1;
   bool quiet = false;
@@ -46,7 +47,8 @@ std::vector<double> parse_numbers(const std::string& text, const char* option) {
 
 int run_render(const RenderCommandOptions& o) {
   if (o.png_dir.empty() && o.mp4.empty() && o.still.empty())
-    throw InputError("nothing to write: give --png DIR, --mp4 FILE or --still FILE", ExitCode::kUsage);
+    throw InputError("nothing to write: give --png DIR, --mp4 FILE or --still FILE",
+                     ExitCode::kUsage);
   const Scene scene = load_scene(o.scene);
   const Trajectory tr = read_trajectory(o.traj, scene.layout);
   render::MovieOptions m;
@@ -56,12 +58,14 @@ int run_render(const RenderCommandOptions& o) {
   m.view.msaa = o.msaa;
   if (!o.region.empty()) {
     const std::vector<double> r = parse_numbers(o.region, "--region");
-    if (r.size() != 3) throw InputError("--region: expected x,y,r in mm, got '" + o.region + "'", ExitCode::kUsage);
+    if (r.size() != 3)
+      throw InputError("--region: expected x,y,r in mm, got '" + o.region + "'", ExitCode::kUsage);
     m.view.has_region = true;
     m.view.region_x_mm = r[0], m.view.region_y_mm = r[1], m.view.region_r_mm = r[2];
   }
   if (!o.highlight.empty())
-    for (double id : parse_numbers(o.highlight, "--highlight")) m.view.highlight.push_back(static_cast<int>(id));
+    for (double id : parse_numbers(o.highlight, "--highlight"))
+      m.view.highlight.push_back(static_cast<int>(id));
   m.fps = o.fps;
   m.video_fps = o.video_fps;
   if (!o.contacts.empty()) m.contacts = render::read_contacts(o.contacts);
@@ -70,8 +74,8 @@ int run_render(const RenderCommandOptions& o) {
   m.still = o.still;
   const render::MovieStats s = render::render_movie(scene, tr, m);
   if (!o.quiet) {
-    std::printf("rendered %zu frames of %dx%d (%s view) in %.2f s: %.1f frames/s\n", s.frames, m.view.width,
-                m.view.height, o.view.c_str(), s.render_seconds,
+    std::printf("rendered %zu frames of %dx%d (%s view) in %.2f s: %.1f frames/s\n", s.frames,
+                m.view.width, m.view.height, o.view.c_str(), s.render_seconds,
                 s.render_seconds > 0 ? static_cast<double>(s.frames) / s.render_seconds : 0.0);
     if (!o.png_dir.empty()) std::printf("frames: %s\n", o.png_dir.c_str());
     if (!o.mp4.empty()) std::printf("video: %s (%s)\n", o.mp4.c_str(), s.codec.c_str());
@@ -84,7 +88,8 @@ int run_render(const RenderCommandOptions& o) {
 
 void add_render_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RenderCommandOptions>();
-  CLI::App* cmd = app.add_subcommand("render", "render a trajectory offscreen: PNG frames, MP4 video, a still");
+  CLI::App* cmd =
+      app.add_subcommand("render", "render a trajectory offscreen: PNG frames, MP4 video, a still");
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--traj", o->traj, "trajectory CSV to render")->required();
   cmd->add_option("--png", o->png_dir, "write frame_NNNNN.png into this directory");
@@ -92,17 +97,22 @@ void add_render_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--still", o->still, "write a PNG of the final state");
   cmd->add_option("--size", o->size, "frame size WxH (even for video)")->capture_default_str();
   cmd->add_option("--fps", o->fps, "frames per second of move time; 0 = one frame per sample")
-      ->check(CLI::Range(0.0, 240.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 240.0))
+      ->capture_default_str();
   cmd->add_option("--video-fps", o->video_fps, "playback rate of the MP4 when --fps is 0")
-      ->check(CLI::Range(1.0, 240.0))->capture_default_str();
+      ->check(CLI::Range(1.0, 240.0))
+      ->capture_default_str();
   cmd->add_option("--view", o->view, "top or perspective")->capture_default_str();
-  cmd->add_option("--region", o->region, "draw only the disc x,y,r (mm) instead of the whole focal plane");
+  cmd->add_option("--region", o->region,
+                  "draw only the disc x,y,r (mm) instead of the whole focal plane");
   cmd->add_option("--highlight", o->highlight, "positioner ids to ring, comma separated");
   cmd->add_option("--contacts", o->contacts, "twin report JSON whose contacts are coloured");
   cmd->add_option("--supersample", o->supersample, "anti-aliasing factor (1 = none)")
-      ->check(CLI::Range(1, 4))->capture_default_str();
+      ->check(CLI::Range(1, 4))
+      ->capture_default_str();
   cmd->add_option("--msaa", o->msaa, "multisample anti-aliasing samples (1 = none)")
-      ->check(CLI::Range(1, 16))->capture_default_str();
+      ->check(CLI::Range(1, 16))
+      ->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] {
     try {

@@ -54,7 +54,9 @@ std::string scalar_text(const ordered_json& v) {
 // (min_clearance_mm.upper, ...): the table follows whatever the planner writes.
 std::string summary_table(const Scene& scene, const ordered_json& plan,
                           const std::vector<Contact>* contacts) {
-  std::string rows = "<tr><th>scene</th><td>" + escape_html(scene.name) + "</td></tr>\n";
+  std::string rows;
+  if (!plan.contains("scene"))
+    rows = "<tr><th>scene</th><td>" + escape_html(scene.name) + "</td></tr>\n";
   for (const auto& [key, v] : plan.items()) {
     if (v.is_primitive() && !v.is_null()) {
       rows += "<tr><th>" + escape_html(key) + "</th><td>" + escape_html(scalar_text(v)) +

@@ -124,10 +124,12 @@ std::string line_plot(const std::vector<Series>& series, const PlotStyle& style,
   for (const auto& [x, label] : vlines) {
     if (!std::isfinite(x)) continue;
     out += "<line x1=\"" + num(f.px(x)) + "\" y1=\"" + num(f.py(f.y0)) + "\" x2=\"" + num(f.px(x)) +
-           "\" y2=\"" + num(f.py(f.y1)) +
-           "\" stroke=\"#888\" stroke-dasharray=\"4 3\"/><text x=\"" + num(f.px(x) + 4) +
-           "\" y=\"" + num(f.py(f.y1) + 14) + "\" fill=\"#666\">" + escape_html(label) +
-           "</text>\n";
+           "\" y2=\"" + num(f.py(f.y1)) + "\" stroke=\"#888\" stroke-dasharray=\"4 3\"/>";
+    // Labels of markers near the right edge go to the left of the line, inside the plot.
+    const bool right = (x - f.x0) > 0.8 * (f.x1 - f.x0);
+    out += "<text x=\"" + num(f.px(x) + (right ? -4 : 4)) + "\" y=\"" +
+           num(f.py(f.y1) + (right ? 28 : 14)) + "\" fill=\"#666\" text-anchor=\"" +
+           (right ? "end" : "start") + "\">" + escape_html(label) + "</text>\n";
   }
   for (const Series& s : series) {
     out += "<polyline fill=\"none\" stroke-width=\"2\" stroke=\"" + s.colour + "\" points=\"";

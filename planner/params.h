@@ -7,12 +7,12 @@ struct PlannerParams {
   double dt_s = 0.05;                ///< planner step = trajectory sample interval
   double repulsion_gain = 0.6;       ///< lambda2 / lambda1 of eq. (7)
   double zone_margin_mm = 0.25;      ///< the zone ellipses contain the envelope grown by this
-  double avoid_min = 1.05;           ///< smallest avoidance zone D (weighted distance, §2.4)
-  double avoid_max = 1.45;           ///< largest avoidance zone D
+  double avoid_min = 1.0;            ///< smallest avoidance zone D (weighted distance, §2.4)
+  double avoid_max = 1.3;            ///< largest avoidance zone D
   double guard_clearance_mm = 0.02;  ///< the guard keeps every sampled and swept clearance above
   double stall_time_s = 2.0;         ///< stop when no positioner got closer to its goal for this long
   double max_time_s = 0;             ///< hard cap on the move; 0: max(2 x bound, bound + 10 s)
-  double final_approach_s = 0.25;    ///< the repulsion fades out over the last this much of a move
+  double final_approach_s = 0.1;     ///< the repulsion fades out over the last this much of a move
   double escape_time_s = 1.0;        ///< no progress for this long: retract and go round
   int max_escapes = 0;               ///< retractions per positioner (measured: hurts, docs)
   int threads = 1;

@@ -223,7 +223,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   FIBERTWIN_DEMAND(dt > 0 && std::isfinite(dt), "planner: dt must be positive");
   const double max_time = p.params.max_time_s > 0 ? p.params.max_time_s
                                                   : std::max(2 * p.lower_bound_s, p.lower_bound_s + 10);
-  const long max_steps = static_cast<long>(std::ceil(max_time / dt));
+  const long max_steps = static_cast<long>(std::floor(max_time / dt + 1e-9));
   const long stall_steps = std::max(1L, static_cast<long>(std::ceil(p.params.stall_time_s / dt)));
 
   PlanResult r;

@@ -45,7 +45,9 @@ Layout read_layout(const std::string& path) {
       throw InputError(path, row.line,
                        "duplicate id " + std::to_string(e.id) + " (first on line " + std::to_string(it->second) + ")");
     e.base = Vec2(t.number(row, c_x), t.number(row, c_y));
-    if (c_a >= 0) e.start = JointPose{t.number(row, c_a) * kDeg, t.number(row, c_b) * kDeg};
+    // Both angle cells empty: the model's datum (what write_layout writes for it).
+    if (c_a >= 0 && !(t.text(row, c_a).empty() && t.text(row, c_b).empty()))
+      e.start = JointPose{t.number(row, c_a) * kDeg, t.number(row, c_b) * kDeg};
     if (c_o >= 0) e.orient = t.number(row, c_o) * kDeg;
     if (c_e >= 0) {
       const std::string& v = t.text(row, c_e);

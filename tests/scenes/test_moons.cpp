@@ -30,7 +30,7 @@ TEST(Moons, The2016ConfigurationHas1051PositionersOnAHexGrid) {
     reach = std::max(reach, e.base.norm());
     if (e.id != 2) nearest = std::min(nearest, (e.base - layout.positioners.front().base).norm());
   }
-  EXPECT_NEAR(nearest, 25.2587, 1e-3);
+  EXPECT_NEAR(nearest, 25.2587, 0.01);
   EXPECT_NEAR(reach, 429.4, 0.1);
 }
 

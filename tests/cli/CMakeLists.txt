@@ -1,0 +1,1 @@
+fibertwin_test(test_cli test_commands.cpp)

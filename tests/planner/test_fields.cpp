@@ -1,0 +1,72 @@
+// Full MOONS focal planes: zero collisions by the independent swept check, and the output does
+// not depend on the number of threads.
+#include <gtest/gtest.h>
+
+#include "planner/check.h"
+#include "planner/planner.h"
+#include "scenes/generate.h"
+#include "scenes/trajectory.h"
+#include "tests/testing/helpers.h"
+
+namespace fibertwin {
+namespace {
+
+Scene random_moons_field(int n, uint64_t seed) {
+  const Model model = load_model("moons");
+  const Layout layout = hex_layout(n, model.pitch_mm);
+  FieldOptions o;
+  o.seed = seed;
+  return make_scene(model, layout, random_field(model, layout, o), "random");
+}
+
+// Plans, checks, and returns the converged share of the targets.
+double plan_and_check(const Scene& scene, int threads = 2) {
+  PlannerParams params;
+  params.threads = threads;
+  const Problem problem = make_problem(scene, params);
+  const PlanResult r = plan(problem);
+  const CheckResult c = check_trajectory(scene, r.trajectory, threads);
+  EXPECT_TRUE(c.collisions.empty()) << scene.name << ": " << c.collisions.size() << " collisions";
+  EXPECT_TRUE(c.violations.empty()) << scene.name << ": " << c.violations.size() << " violations";
+  EXPECT_GT(c.min_clearance_mm[0], 0.0);
+  EXPECT_GT(c.min_clearance_mm[1], 0.0);
+  EXPECT_LE(r.makespan_s, 2 * problem.lower_bound_s + 1e-9) << scene.name;
+  int converged = 0;
+  for (Outcome o : r.outcome) converged += o == Outcome::kConverged;
+  EXPECT_EQ(converged, c.converged);  // the planner and the checker agree on who arrived
+  return static_cast<double>(c.converged) / c.targets;
+}
+
+TEST(Fields, RandomFullMoonsFieldIsCollisionFree) {
+  const Scene scene = random_moons_field(1051, 1);
+  ASSERT_GT(scene.targets.targets.size(), 1000u);
+  EXPECT_GE(plan_and_check(scene), 0.85);
+}
+
+class Moons2016 : public ::testing::TestWithParam<int> {};
+
+TEST_P(Moons2016, RecordedFieldIsCollisionFree) {
+  if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping";
+  const Scene scene = testing::moons_2016_scene(GetParam());
+  EXPECT_GE(plan_and_check(scene), 0.85) << scene.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Fields, Moons2016, ::testing::Range(1, 10));
+
+TEST(Fields, OutputIsBitIdenticalForOneAndTwoThreads) {
+  const Scene scene = random_moons_field(300, 9);
+  std::string text[2];
+  for (int threads : {1, 2}) {
+    PlannerParams params;
+    params.threads = threads;
+    const PlanResult r = plan(make_problem(scene, params));
+    const std::string path = testing::temp_dir() + "/traj.csv";
+    write_trajectory(path, r.trajectory, scene.layout);
+    text[threads - 1] = testing::read_text(path);
+  }
+  EXPECT_GT(text[0].size(), 10000u);
+  EXPECT_TRUE(text[0] == text[1]) << "trajectories differ between 1 and 2 threads";
+}
+
+}  // namespace
+}  // namespace fibertwin

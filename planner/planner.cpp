@@ -40,7 +40,7 @@ struct PairGradient {
   double gj[2] = {0, 0};
 };
 
-void repulsive_gradients(const Problem& p, const std::vector<JointPose>& poses,
+void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
                          std::vector<PairGradient>& out) {
   const Scene& s = *p.scene;
   const size_t layers = p.zones.size();
@@ -58,9 +58,9 @@ void repulsive_gradients(const Problem& p, const std::vector<JointPose>& poses,
       const double di = std::min(p.avoid[i], x_final), dj = std::min(p.avoid[j], x_final);
       const double reach = std::max(di, dj);
       // Cheap test first: the gradient is only needed inside the larger zone.
-      const double x2 = weighted_distance_sq(s.arms[i], poses[i], s.arms[j], poses[j], zone);
+      const double x2 = weighted_distance_sq(s.arms[i], frames[i], s.arms[j], frames[j], zone);
       if (x2 >= reach * reach) continue;
-      const WeightedDistance w = weighted_distance_with_gradient(s.arms[i], poses[i], s.arms[j], poses[j], zone);
+      const WeightedDistance w = weighted_distance_with_gradient(s.arms[i], frames[i], s.arms[j], frames[j], zone);
       double value = 0, slope = 0;
       if (mi) {
         repulsion(w.x2, di, zone.singular, &value, &slope);
@@ -152,8 +152,10 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured, 
   for (const JointPose& q : measured)
     FIBERTWIN_DEMAND(std::isfinite(q.alpha) && std::isfinite(q.beta), "DnfStepper: a measured angle is not finite");
   // 1. Every positioner's proposal from the measured poses only (synchronous update).
+  std::vector<ArmFrame> frames;
+  arm_frames(p.scene->arms, measured, p.params.threads, frames);
   std::vector<PairGradient> grads;
-  repulsive_gradients(p, measured, grads);
+  repulsive_gradients(p, frames, grads);
   std::vector<JointPose> next(n);
   const long count = static_cast<long>(n);
 #pragma omp parallel for schedule(static) num_threads(p.params.threads)

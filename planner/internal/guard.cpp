@@ -5,6 +5,7 @@
 
 #include "models/envelope.h"
 #include "models/error.h"
+#include "planner/internal/arm_frame.h"
 #include "scenes/trajectory.h"
 
 namespace fibertwin {
@@ -14,14 +15,15 @@ void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses
   const Scene& s = *problem.scene;
   const size_t layers = s.model.layers.size();
   const long pairs = static_cast<long>(problem.pairs.size());
+  std::vector<ArmFrame> frames;
+  arm_frames(s.arms, poses, problem.params.threads, frames);
   clearance.resize(problem.pairs.size() * layers);
 #pragma omp parallel for schedule(static) num_threads(problem.params.threads)
   for (long k = 0; k < pairs; ++k) {
     const auto [i, j] = problem.pairs[k];
     for (size_t l = 0; l < layers; ++l) {
       const EnvelopeLayer& layer = s.model.layers[l];
-      clearance[k * layers + l] = capsule_clearance(layer_capsule(s.arms[i], layer, poses[i]),
-                                                    layer_capsule(s.arms[j], layer, poses[j]));
+      clearance[k * layers + l] = capsule_clearance(frame_capsule(frames[i], layer), frame_capsule(frames[j], layer));
     }
   }
 }

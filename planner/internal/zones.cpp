@@ -14,12 +14,12 @@ struct ZoneFrame {
   Eigen::Matrix2d shape;  // Σ = R diag(A², B²) Rᵀ
 };
 
-ZoneFrame frame(const Arm& arm, const JointPose& pose, const Zone& zone) {
-  const double a = arm.orient + pose.alpha, phi = a + pose.beta;
-  const Vec2 ua(std::cos(a), std::sin(a)), u(std::cos(phi), std::sin(phi));
+ZoneFrame frame(const Arm& arm, const ArmFrame& af, const Zone& zone) {
+  const Vec2& ua = af.alpha_dir;
+  const Vec2& u = af.beta_dir;
   const Vec2 ua_perp(-ua.y(), ua.x()), u_perp(-u.y(), u.x());
   ZoneFrame f;
-  f.center = arm.base + arm.l1 * ua + zone.center_s_mm * u;
+  f.center = af.elbow + zone.center_s_mm * u;
   f.d_beta = zone.center_s_mm * u_perp;
   f.d_alpha = arm.l1 * ua_perp + f.d_beta;
   const double A2 = zone.semi_major_mm * zone.semi_major_mm, B2 = zone.semi_minor_mm * zone.semi_minor_mm;
@@ -49,18 +49,18 @@ std::vector<Zone> make_zones(const Model& model, double margin_mm) {
   return zones;
 }
 
-double weighted_distance_sq(const Arm& arm_i, const JointPose& pose_i, const Arm& arm_j,
-                            const JointPose& pose_j, const Zone& zone) {
-  const ZoneFrame fi = frame(arm_i, pose_i, zone), fj = frame(arm_j, pose_j, zone);
+double weighted_distance_sq(const Arm& arm_i, const ArmFrame& frame_i, const Arm& arm_j,
+                            const ArmFrame& frame_j, const Zone& zone) {
+  const ZoneFrame fi = frame(arm_i, frame_i, zone), fj = frame(arm_j, frame_j, zone);
   const Eigen::Matrix2d sigma = 2.0 * (fi.shape + fj.shape);
   const Vec2 delta = fi.center - fj.center;
   return delta.dot(solve_sym(sigma, delta));
 }
 
-WeightedDistance weighted_distance_with_gradient(const Arm& arm_i, const JointPose& pose_i,
-                                                 const Arm& arm_j, const JointPose& pose_j,
+WeightedDistance weighted_distance_with_gradient(const Arm& arm_i, const ArmFrame& frame_i,
+                                                 const Arm& arm_j, const ArmFrame& frame_j,
                                                  const Zone& zone) {
-  const ZoneFrame fi = frame(arm_i, pose_i, zone), fj = frame(arm_j, pose_j, zone);
+  const ZoneFrame fi = frame(arm_i, frame_i, zone), fj = frame(arm_j, frame_j, zone);
   const Eigen::Matrix2d sigma = 2.0 * (fi.shape + fj.shape);
   const Vec2 delta = fi.center - fj.center;
   const Vec2 m = solve_sym(sigma, delta);  // M Δ
@@ -74,6 +74,25 @@ WeightedDistance weighted_distance_with_gradient(const Arm& arm_i, const JointPo
   w.grad[2] = -2.0 * m.dot(fj.d_alpha) + turn_j;
   w.grad[3] = -2.0 * m.dot(fj.d_beta) + turn_j;
   return w;
+}
+
+double weighted_distance_sq(const Arm& arm_i, const JointPose& pose_i, const Arm& arm_j,
+                            const JointPose& pose_j, const Zone& zone) {
+  return weighted_distance_sq(arm_i, arm_frame(arm_i, pose_i), arm_j, arm_frame(arm_j, pose_j), zone);
+}
+
+WeightedDistance weighted_distance_with_gradient(const Arm& arm_i, const JointPose& pose_i,
+                                                 const Arm& arm_j, const JointPose& pose_j,
+                                                 const Zone& zone) {
+  return weighted_distance_with_gradient(arm_i, arm_frame(arm_i, pose_i), arm_j, arm_frame(arm_j, pose_j), zone);
+}
+
+void arm_frames(const std::vector<Arm>& arms, const std::vector<JointPose>& poses, int threads,
+                std::vector<ArmFrame>& out) {
+  out.resize(arms.size());
+  const long n = static_cast<long>(arms.size());
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (long i = 0; i < n; ++i) out[i] = arm_frame(arms[i], poses[i]);
 }
 
 void repulsion(double x2, double avoid, double singular, double* value, double* slope) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "models/kinematics.h"
+#include "planner/internal/arm_frame.h"
 #include "planner/problem.h"
 
 namespace fibertwin {
@@ -31,6 +32,13 @@ struct WeightedDistance {
 };
 WeightedDistance weighted_distance_with_gradient(const Arm& arm_i, const JointPose& pose_i,
                                                  const Arm& arm_j, const JointPose& pose_j,
+                                                 const Zone& zone);
+
+/// The same from frames computed once per step (the planner's hot path).
+double weighted_distance_sq(const Arm& arm_i, const ArmFrame& frame_i, const Arm& arm_j,
+                            const ArmFrame& frame_j, const Zone& zone);
+WeightedDistance weighted_distance_with_gradient(const Arm& arm_i, const ArmFrame& frame_i,
+                                                 const Arm& arm_j, const ArmFrame& frame_j,
                                                  const Zone& zone);
 
 /// φ(x²) and dφ/d(x²) for avoidance zone D and singular level d (both as weighted distances).

@@ -14,6 +14,7 @@ enum class ExitCode : int {
   kBadInput = 3,      ///< a file could not be read or parsed
   kInvalidScene = 4,  ///< readable input that cannot be planned (start collides, ...)
   kInternal = 5,      ///< an always-on invariant failed (NaN, clearance below the hard limit)
+  kTooLarge = 6,      ///< an input file or one of its lines is over the size cap
 };
 
 /// Bad user input: carries `file:line: message` so the user knows what to change.

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/input_file.h"
 #include "models/internal/builtin_models.h"
 
 namespace fibertwin {
@@ -38,7 +39,9 @@ class StrictReader {
   // Rejects keys of `object` (at `path`) that are not in `allowed`.
   void only_keys(const json& object, const std::string& path,
                  std::initializer_list<const char*> allowed) const {
-    for (const auto& [key, value] : object.items()) {
+    for (const auto& item : object.items()) {
+      // A plain local, not a structured binding: clang 14 (the fuzz build) cannot capture those.
+      const std::string& key = item.key();
       bool known = std::any_of(allowed.begin(), allowed.end(),
                                [&](const char* name) { return key == name; });
       if (!known) {
@@ -203,16 +206,16 @@ std::vector<std::string> builtin_model_names() {
 Model load_model(const std::string& name_or_path) {
   for (const BuiltinModel& b : builtin_models())
     if (name_or_path == b.name) return parse_model(b.json, "built-in model '" + b.name + "'");
-  std::ifstream in(name_or_path, std::ios::binary);
-  if (!in) {
+  std::ifstream probe(name_or_path, std::ios::binary);
+  if (!probe) {
     std::string names;
     for (const std::string& n : builtin_model_names()) names += (names.empty() ? "" : ", ") + n;
     throw InputError(name_or_path, 0,
                      "cannot open the model file (built-in models are: " + names + ")");
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_model(text.str(), name_or_path);
+  probe.close();
+  // A model is a few KiB: 16 MiB is generous and keeps a wrong file from filling memory.
+  return parse_model(read_input_file(name_or_path, std::size_t{16} << 20), name_or_path);
 }
 
 }  // namespace fibertwin

@@ -56,7 +56,40 @@ bool poses_clear(const Scene& s, size_t i, const JointPose& pi, size_t j, const 
   return true;
 }
 
+// Leaves out the neighbour pairs whose start contact --skip-invalid accepted: both units are
+// disabled, so nothing the planner does can change their clearance.
+void drop_accepted_contacts(const Scene& scene, std::vector<std::pair<int, int>>& pairs) {
+  if (scene.accepted_start_contacts.empty()) return;
+  std::erase_if(pairs, [&](const std::pair<int, int>& pr) {
+    const std::pair<int, int> key{std::min(pr.first, pr.second), std::max(pr.first, pr.second)};
+    return std::find(scene.accepted_start_contacts.begin(), scene.accepted_start_contacts.end(), key) !=
+           scene.accepted_start_contacts.end();
+  });
+}
+
 }  // namespace
+
+std::vector<std::pair<int, int>> start_collisions(const Scene& scene) {
+  std::vector<std::pair<int, int>> out;
+  for (const auto& [i, j] : neighbour_pairs(scene.arms, scene.model))
+    if (!poses_clear(scene, i, scene.start[i], j, scene.start[j], 0)) out.emplace_back(std::min(i, j), std::max(i, j));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void disable_colliding_starts(Scene& scene) {
+  for (const auto& [i, j] : start_collisions(scene)) {
+    for (const auto& [self, other] : {std::pair{i, j}, std::pair{j, i}}) {
+      LayoutEntry& e = scene.layout.positioners[self];
+      const std::string reason = "start pose collides with positioner " +
+                                 std::to_string(scene.layout.positioners[other].id) + " (disabled)";
+      scene.skipped.push_back({e.id, "positioner", reason, scene.layout.origin + ":" + std::to_string(e.line)});
+      e.enabled = false;
+      scene.target_of[self] = -1;
+    }
+    scene.accepted_start_contacts.emplace_back(i, j);
+  }
+}
 
 Problem make_problem(const Scene& scene, const PlannerParams& params) {
   Problem p;
@@ -67,6 +100,7 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
   p.kind.assign(n, GoalKind::kHold);
   p.blocked_by.assign(n, -1);
   p.pairs = neighbour_pairs(scene.arms, scene.model);
+  drop_accepted_contacts(scene, p.pairs);
   p.pairs_of.assign(n, {});
   for (size_t k = 0; k < p.pairs.size(); ++k) {
     p.pairs_of[p.pairs[k].first].push_back(static_cast<int>(k));

@@ -47,8 +47,18 @@ struct Problem {
   bool movable(size_t i) const { return kind[i] != GoalKind::kDisabled; }
 };
 
-/// Builds the problem; throws InputError (kInvalidScene) if the start poses already collide.
+/// Builds the problem; throws InputError (kInvalidScene) if the start poses already collide
+/// (except the pairs in Scene::accepted_start_contacts, which it leaves out).
 Problem make_problem(const Scene& scene, const PlannerParams& params);
+
+/// Validation, separate from planning: the neighbour pairs (layout indices, first < second)
+/// whose start poses already collide.
+std::vector<std::pair<int, int>> start_collisions(const Scene& scene);
+
+/// For --skip-invalid: disables both positioners of every pair whose start poses collide, drops
+/// their targets, accepts the contacts (Scene::accepted_start_contacts) and lists them in
+/// Scene::skipped. Neither unit of such a pair is ever commanded to move.
+void disable_colliding_starts(Scene& scene);
 
 /// The smallest ellipse (semi-axes along and across) containing a capsule of half-length `h`
 /// and radius `r` centred on its axis.

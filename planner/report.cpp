@@ -5,15 +5,19 @@
 
 #include <nlohmann/json.hpp>
 
+#include "models/error.h"
+
 namespace fibertwin {
 
 namespace {
 using nlohmann::ordered_json;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-// Rounds for the report so that it is stable text (and never prints NaN).
+// Rounds for the report so that it is stable text. A non-finite number is a bug upstream (the
+// planner demands finite states), so it stops the run rather than printing a made-up 0.
 double rounded(double v, double scale = 1e6) {
-  return std::isfinite(v) ? std::round(v * scale) / scale : 0.0;
+  FIBERTWIN_DEMAND(std::isfinite(v), "report: a non-finite number would be written");
+  return std::round(v * scale) / scale;
 }
 }  // namespace
 
@@ -95,6 +99,10 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
   for (size_t k = 0; k < r.converged_count.size(); ++k)
     curve.push_back({rounded(r.trajectory.times[k]), r.converged_count[k]});
   j["converged_vs_time"] = curve;
+  ordered_json skipped = ordered_json::array();
+  for (const Skipped& k : s.skipped)
+    skipped.push_back({{"id", k.id}, {"what", k.what}, {"reason", k.reason}, {"where", k.where}});
+  j["skipped"] = skipped;
   return j.dump(2) + "\n";
 }
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "models/error.h"
+#include "models/input_file.h"
 #include "scenes/internal/csv.h"
 #include "scenes/internal/format.h"
 
@@ -18,12 +19,9 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kNoTargetRadius = 1e5;  // mm
 
 std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string s = text.str();
-  if (s.find('\0') != std::string::npos) throw InputError(path, 0, "binary data, not a text file");
+  std::string s = read_input_file(path);
+  // Real lines are under 150 bytes; a short cap also bounds std::regex's recursion per line.
+  check_line_lengths(s, path, 4096);
   return s;
 }
 
@@ -59,6 +57,9 @@ Layout read_moons_configuration(const std::string& path, const Model& model) {
     ++number;
     std::smatch m;
     if (!std::regex_search(line, m, entry)) continue;
+    // At most 8 digits: std::stoi would throw out_of_range (a crash found in review).
+    if (m[2].length() > 8)
+      throw InputError(path, number, "positioner number '" + m[2].str() + "' is out of range");
     const int id = std::stoi(m[2].str());
     std::string value = m[4].str();
     if (value.size() >= 2 && value.front() == '"') value = value.substr(1, value.size() - 2);

@@ -9,6 +9,7 @@
 #include "scenes/internal/csv.h"
 #include "scenes/internal/format.h"
 #include "scenes/moons.h"
+#include "scenes/validate.h"
 
 namespace fibertwin {
 
@@ -113,51 +114,102 @@ void write_targets(const std::string& path, const TargetSet& targets) {
   });
 }
 
-Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name) {
+Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name, bool skip_invalid) {
   Scene s;
   s.name = std::move(name);
+  check_layout_units(layout, model);
+  auto where = [](const std::string& file, long line) { return file + ":" + std::to_string(line); };
   std::map<int, int> index;
   for (size_t i = 0; i < layout.positioners.size(); ++i) {
-    const LayoutEntry& e = layout.positioners[i];
+    LayoutEntry& e = layout.positioners[i];
     if (!index.emplace(e.id, static_cast<int>(i)).second)
       throw InputError(layout.origin, e.line, "duplicate id " + std::to_string(e.id));
     Arm arm = make_arm(model, e.base, e.orient);
     JointPose start = e.start.value_or(JointPose{model.alpha.datum, model.beta.datum});
     const double tol = 1e-9;
     if (start.alpha < arm.alpha.min - tol || start.alpha > arm.alpha.max + tol ||
-        start.beta < arm.beta.min - tol || start.beta > arm.beta.max + tol)
-      throw InputError(layout.origin, e.line,
-                       "positioner " + std::to_string(e.id) + ": start pose (" +
-                           fixed(start.alpha / kDeg, 3) + ", " + fixed(start.beta / kDeg, 3) +
-                           ") deg is outside the joint ranges of model '" + model.name + "'",
-                       ExitCode::kInvalidScene);
+        start.beta < arm.beta.min - tol || start.beta > arm.beta.max + tol) {
+      const std::string message = "positioner " + std::to_string(e.id) + ": start pose (" +
+                                  fixed(start.alpha / kDeg, 3) + ", " + fixed(start.beta / kDeg, 3) +
+                                  ") deg is outside the joint ranges of model '" + model.name + "'";
+      if (!skip_invalid) throw InputError(layout.origin, e.line, message, ExitCode::kInvalidScene);
+      // It cannot be commanded safely: it stays where it is, an obstacle for its neighbours.
+      e.enabled = false;
+      s.skipped.push_back({e.id, "positioner", "start pose outside the joint ranges (disabled)",
+                           where(layout.origin, e.line)});
+    }
     s.arms.push_back(arm);
     s.start.push_back(start);
   }
   s.target_of.assign(layout.positioners.size(), -1);
-  for (size_t k = 0; k < targets.targets.size(); ++k) {
-    const Target& t = targets.targets[k];
+  TargetSet kept;
+  kept.origin = targets.origin;
+  auto reject = [&](const Target& t, const std::string& reason, const std::string& message, ExitCode code) {
+    if (!skip_invalid) throw InputError(targets.origin, t.line, message, code);
+    s.skipped.push_back({t.id, "target", reason, where(targets.origin, t.line)});
+  };
+  for (const Target& t : targets.targets) {
     auto it = index.find(t.id);
-    if (it == index.end())
-      throw InputError(targets.origin, t.line,
-                       "unknown id " + std::to_string(t.id) + ": not in the layout " + layout.origin);
+    if (it == index.end()) {
+      reject(t, "unknown id", "unknown id " + std::to_string(t.id) + ": not in the layout " + layout.origin,
+             ExitCode::kBadInput);
+      continue;
+    }
     if (s.target_of[it->second] >= 0)
       throw InputError(targets.origin, t.line, "a second target for id " + std::to_string(t.id));
     const Arm& arm = s.arms[it->second];
     const double r = (t.position - arm.base).norm();
     const double lo = std::abs(arm.l2 - arm.l1), hi = arm.l1 + arm.l2;
-    if (r < lo - 1e-9 || r > hi + 1e-9)
-      throw InputError(targets.origin, t.line,
-                       "target of positioner " + std::to_string(t.id) + " is " + fixed(r, 3) +
-                           " mm from its base, outside the patrol annulus [" + fixed(lo, 3) + ", " +
-                           fixed(hi, 3) + "] mm (misses by " +
-                           fixed(r < lo ? lo - r : r - hi, 3) + " mm)",
-                       ExitCode::kInvalidScene);
-    s.target_of[it->second] = static_cast<int>(k);
+    if (r < lo - 1e-9 || r > hi + 1e-9) {
+      const std::string miss = fixed(r < lo ? lo - r : r - hi, 3);
+      reject(t, "outside the patrol annulus (misses by " + miss + " mm)",
+             "target of positioner " + std::to_string(t.id) + " is " + fixed(r, 3) +
+                 " mm from its base, outside the patrol annulus [" + fixed(lo, 3) + ", " + fixed(hi, 3) +
+                 "] mm (misses by " + miss + " mm)",
+             ExitCode::kInvalidScene);
+      continue;
+    }
+    if (!layout.positioners[it->second].enabled && skip_invalid) {
+      s.skipped.push_back({t.id, "target", "its positioner is disabled", where(targets.origin, t.line)});
+      continue;
+    }
+    s.target_of[it->second] = static_cast<int>(kept.targets.size());
+    kept.targets.push_back(t);
+  }
+  // Targets closer than the minimum fiber separation: the fibers (or their holders) would touch.
+  const std::vector<CloseTargets> close = close_targets(kept, model.min_fiber_separation_mm);
+  if (!close.empty() && !skip_invalid)
+    throw InputError(targets.origin, kept.targets[close.front().a].line,
+                     describe_close_targets(kept, close, model.min_fiber_separation_mm),
+                     ExitCode::kInvalidScene);
+  if (!close.empty()) {
+    // Drop one of each pair: the lower priority, then the later line; a pair whose other
+    // target is already dropped needs nothing.
+    std::vector<bool> drop(kept.targets.size(), false);
+    for (const CloseTargets& c : close) {
+      if (drop[c.a] || drop[c.b]) continue;
+      const Target& a = kept.targets[c.a];
+      const Target& b = kept.targets[c.b];
+      const bool drop_a = a.priority < b.priority || (a.priority == b.priority && a.line > b.line);
+      const size_t loser = drop_a ? c.a : c.b;
+      const Target& other = drop_a ? b : a;
+      drop[loser] = true;
+      s.skipped.push_back({kept.targets[loser].id, "target",
+                           "closer than the minimum fiber separation to the target of " +
+                               std::to_string(other.id) + " (" + fixed(c.distance_mm, 3) + " mm)",
+                           where(targets.origin, kept.targets[loser].line)});
+    }
+    TargetSet rest;
+    rest.origin = kept.origin;
+    for (size_t k = 0; k < kept.targets.size(); ++k)
+      if (!drop[k]) rest.targets.push_back(kept.targets[k]);
+    kept = std::move(rest);
+    s.target_of.assign(layout.positioners.size(), -1);
+    for (size_t k = 0; k < kept.targets.size(); ++k) s.target_of[index.at(kept.targets[k].id)] = static_cast<int>(k);
   }
   s.model = std::move(model);
   s.layout = std::move(layout);
-  s.targets = std::move(targets);
+  s.targets = std::move(kept);
   return s;
 }
 

@@ -3,6 +3,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "models/kinematics.h"
@@ -37,6 +38,14 @@ struct TargetSet {
   std::vector<Target> targets;
 };
 
+/// An invalid part of the input left out of the plan by `--skip-invalid`, for the report.
+struct Skipped {
+  int id = 0;          ///< positioner id
+  std::string what;    ///< "target" or "positioner"
+  std::string reason;  ///< "outside the patrol annulus (misses by 1.2 mm)", ...
+  std::string where;   ///< `file:line`
+};
+
 /// A layout with a model: per-positioner arms and start poses, ready for planning and checks.
 struct Scene {
   Model model;
@@ -46,6 +55,10 @@ struct Scene {
   std::vector<JointPose> start;    ///< index-aligned
   std::vector<int> target_of;      ///< per positioner: index into targets.targets, or -1
   std::string name;                ///< a short name for reports and overlays
+  std::vector<Skipped> skipped;    ///< what make_scene or the CLI left out (--skip-invalid)
+  /// Pairs of (disabled) positioners, by index, whose start poses already touch and were
+  /// accepted by --skip-invalid: neither moves, so the planner leaves the pair out.
+  std::vector<std::pair<int, int>> accepted_start_contacts;
 };
 
 /// Reads a layout CSV (`id,x_mm,y_mm` and optional `alpha_deg,beta_deg,orient_deg,enabled`).
@@ -57,10 +70,14 @@ TargetSet read_targets(const std::string& path);
 void write_layout(const std::string& path, const Layout& layout);
 void write_targets(const std::string& path, const TargetSet& targets);
 
-/// Joins model, layout and targets: checks ids (unknown or duplicate), start poses against the
-/// joint ranges, and each target against its positioner's patrol annulus; throws InputError
-/// naming the file and line.
-Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name = "");
+/// Joins model, layout and targets: checks ids (unknown or duplicate), the layout's units, start
+/// poses against the joint ranges, each target against its positioner's patrol annulus, and
+/// targets closer than the minimum fiber separation; throws InputError naming the file and line
+/// (ExitCode::kInvalidScene for a readable but unplannable scene). With `skip_invalid`, what can
+/// be left out is (a bad start pose disables the positioner; a bad target is dropped) and listed
+/// in Scene::skipped; duplicate ids and wrong units still throw.
+Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name = "",
+                 bool skip_invalid = false);
 
 /// Reads a layout in any format fibertwin knows: CSV, or a MOONS PAF configuration (`.cfg`).
 Layout read_any_layout(const std::string& path, const Model& model);

@@ -1,5 +1,6 @@
 #include "scenes/internal/csv.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -7,6 +8,7 @@
 #include <sstream>
 
 #include "models/error.h"
+#include "models/input_file.h"
 
 namespace fibertwin::csv {
 
@@ -48,18 +50,17 @@ bool parse_double(const std::string& cell, double* out) {
 }
 
 Table Table::read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), path);
+  return parse(read_input_file(path), path);
 }
 
 Table Table::parse(const std::string& text, const std::string& origin) {
   Table t;
   t.origin_ = origin;
-  if (text.find('\0') != std::string::npos)
-    throw InputError(origin, 0, "binary data, not a CSV text file");
+  if (text.size() > kMaxInputBytes) throw InputError(origin, 0, "file too large", ExitCode::kTooLarge);
+  if (const size_t nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(origin, 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n')),
+                     "binary data (a NUL byte), not a CSV text file");
+  check_line_lengths(text, origin);
   std::istringstream in(text);
   std::string line;
   long number = 0;

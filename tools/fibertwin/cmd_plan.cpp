@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "models/error.h"
 #include "planner/report.h"
 #include "scenes/atomic_file.h"
 #include "tools/fibertwin/commands.h"
@@ -28,9 +29,36 @@ void progress_bar(double t, int converged, int targets) {
   std::fflush(stderr);
 }
 
+// A target inside the patrol annulus but beyond the hard stops in every allowed parity: an
+// invalid scene, or with --skip-invalid one more skipped target (the planner holds it).
+void list_unreachable(const Problem& problem, bool skip_invalid, Scene& scene) {
+  std::string ids;
+  size_t count = 0;
+  long first_line = 0;
+  for (size_t i = 0; i < problem.size(); ++i) {
+    if (problem.kind[i] != GoalKind::kUnreachable) continue;
+    const Target& t = scene.targets.targets[scene.target_of[i]];
+    if (skip_invalid) {
+      scene.skipped.push_back({t.id, "target", "unreachable within the joint ranges in every allowed parity",
+                               scene.targets.origin + ":" + std::to_string(t.line)});
+      continue;
+    }
+    if (count++ == 0) first_line = t.line;
+    if (count <= 10) ids += " " + std::to_string(t.id);
+  }
+  if (count > 0)
+    throw InputError(scene.targets.origin, first_line,
+                     std::to_string(count) + " target(s) unreachable within the joint ranges in every allowed parity (ids" +
+                         ids + (count > 10 ? " ..." : "") +
+                         "): change their parity or position, or plan the rest with --skip-invalid",
+                     ExitCode::kInvalidScene);
+}
+
 int run_plan(const PlanOptions& o) {
-  const Scene scene = load_scene(o.scene);
+  Scene scene = load_scene(o.scene);
+  if (o.scene.skip_invalid) disable_colliding_starts(scene);
   const Problem problem = make_problem(scene, o.params);
+  list_unreachable(problem, o.scene.skip_invalid, scene);
   const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
   const PlanResult result = plan(problem, bar ? ProgressFn(progress_bar) : ProgressFn());
   if (bar) std::fprintf(stderr, "\n");
@@ -55,7 +83,9 @@ int run_plan(const PlanOptions& o) {
     std::printf("min clearance:");
     for (size_t l = 0; l < scene.model.layers.size(); ++l)
       std::printf(" %s %.3f mm", scene.model.layers[l].name.c_str(), result.min_clearance_mm[l]);
-    std::printf("\ntrajectory: %s\n", o.out.c_str());
+    std::printf("\n");
+    if (!scene.skipped.empty()) std::printf("skipped (--skip-invalid): %zu, listed in the report\n", scene.skipped.size());
+    std::printf("trajectory: %s\n", o.out.c_str());
     if (!o.report.empty()) std::printf("report: %s\n", o.report.c_str());
   }
   return 0;
@@ -71,6 +101,9 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--report", o->report, "report JSON to write");
   cmd->add_option("--threads", o->params.threads, "worker threads")->check(CLI::Range(1, 256))->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "print nothing but errors");
+  cmd->add_flag("--skip-invalid", o->scene.skip_invalid,
+                "plan what can be planned: drop invalid targets, disable units whose start is invalid; "
+                "the report lists them under 'skipped'");
   cmd->add_option("--dt", o->params.dt_s, "planner step and sample interval (s)")
       ->check(CLI::Range(1e-4, 10.0))->capture_default_str();
   cmd->add_option("--repulsion-gain", o->params.repulsion_gain, "lambda2/lambda1 of eq. (7)")
@@ -93,6 +126,7 @@ void add_plan_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0, 100))->capture_default_str();
   cmd->add_option("--zone-margin", o->params.zone_margin_mm, "zone ellipses contain the envelope grown by this (mm)")
       ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  cmd->add_flag("--escape-to-goal-alpha", o->params.escape_to_goal_alpha, "retract while turning to the goal's alpha");
   cmd->add_flag("!--no-joint-parities", o->params.joint_parities, "keep the faster parity of each target");
   cmd->add_flag("!--no-priorities", o->params.priorities, "give every positioner the same zone size");
   cmd->callback([o, &exit_code] {

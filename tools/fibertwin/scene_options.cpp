@@ -46,7 +46,7 @@ Scene load_scene(const SceneOptions& o) {
     throw InputError("no targets: give --targets FILE or --random-targets SEED", ExitCode::kUsage);
   }
   if (default_scene) name = model.name + " default (" + name + ")";
-  return make_scene(std::move(model), std::move(layout), std::move(targets), name);
+  return make_scene(std::move(model), std::move(layout), std::move(targets), name, o.skip_invalid);
 }
 
 int report_error(const std::exception& e) {

@@ -18,6 +18,7 @@ struct SceneOptions {
   int64_t random_targets = -1;  ///< generate a random field with this seed
   double fill = 1.0;
   bool open_parities = false;
+  bool skip_invalid = false;  ///< plan what can be planned, list the rest (plan only)
 };
 
 /// Adds --model, --layout, --targets, --hex, --random-targets, --fill, --open-parities.

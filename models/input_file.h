@@ -1,0 +1,25 @@
+// Reading whole input files with the limits every reader shares: a size cap (a huge file is a
+// mistake, not a field: it would exhaust memory long before it plans), a per-line length cap
+// for line-based formats, and binary (NUL) detection, each as `file:line: message`.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+namespace fibertwin {
+
+/// The largest input file any reader accepts (512 MiB; the largest real file is ~100 KiB).
+inline constexpr std::size_t kMaxInputBytes = std::size_t{512} << 20;
+/// The longest line a line-based reader accepts (CSV, PAF, target lists): 64 KiB.
+inline constexpr std::size_t kMaxLineBytes = std::size_t{64} << 10;
+
+/// Reads `path` whole. Throws InputError: cannot open, not a regular file, larger than
+/// `max_bytes` (ExitCode::kTooLarge, before reading it), or containing a NUL byte (binary).
+std::string read_input_file(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
+
+/// Throws InputError (ExitCode::kTooLarge) naming the first line of `text` longer than
+/// `max_line`; for the line-based formats.
+void check_line_lengths(const std::string& text, const std::string& origin,
+                        std::size_t max_line = kMaxLineBytes);
+
+}  // namespace fibertwin

@@ -8,7 +8,9 @@
 #include "scenes/atomic_file.h"
 #include "scenes/internal/csv.h"
 #include "scenes/internal/format.h"
+#include "scenes/desi.h"
 #include "scenes/moons.h"
+#include "scenes/sdssv.h"
 #include "scenes/validate.h"
 
 namespace fibertwin {
@@ -26,6 +28,31 @@ int read_id(const csv::Table& t, const csv::Row& row, int col) {
     throw InputError(t.origin(), row.line, "column 'id': " + std::to_string(id) + " is out of range");
   return static_cast<int>(id);
 }
+// Applies a unit's measured geometry to the model's arm; a length must be positive and a range
+// non-empty (and keep the speeds of the model: only the hard stops are per unit).
+void apply_overrides(const std::string& origin, const LayoutEntry& e, const Model& model, Arm& arm) {
+  const std::string who = "positioner " + std::to_string(e.id) + ": ";
+  auto length = [&](const std::optional<double>& v, double& into, const char* column) {
+    if (!v) return;
+    if (!(*v > 0 && *v < 1000))
+      throw InputError(origin, e.line, who + column + " " + fixed(*v, 4) + " mm: expected a length in (0, 1000)");
+    into = *v;
+  };
+  length(e.arm.alpha_length, arm.l1, "alpha_length_mm");
+  length(e.arm.beta_length, arm.l2, "beta_length_mm");
+  auto range = [&](const std::optional<double>& lo, const std::optional<double>& hi, JointLimits& j,
+                   const char* joint) {
+    if (lo) j.min = *lo;
+    if (hi) j.max = *hi;
+    if (!(j.min < j.max) || j.max - j.min > 4 * std::numbers::pi + 1e-9)
+      throw InputError(origin, e.line,
+                       who + joint + " range [" + fixed(j.min / kDeg, 3) + ", " + fixed(j.max / kDeg, 3) +
+                           "] deg: expected min < max and at most 720 deg of travel (" + joint +
+                           "_min_deg/" + joint + "_max_deg with model '" + model.name + "')");
+  };
+  range(e.arm.alpha_min, e.arm.alpha_max, arm.alpha, "alpha");
+  range(e.arm.beta_min, e.arm.beta_max, arm.beta, "beta");
+}
 }  // namespace
 
 Layout read_layout(const std::string& path) {
@@ -33,6 +60,19 @@ Layout read_layout(const std::string& path) {
   const int c_id = t.column("id", true), c_x = t.column("x_mm", true), c_y = t.column("y_mm", true);
   const int c_a = t.column("alpha_deg", false), c_b = t.column("beta_deg", false);
   const int c_o = t.column("orient_deg", false), c_e = t.column("enabled", false);
+  // Per-unit arm overrides: a column may be absent, a cell empty (the model's value).
+  struct OverrideColumn {
+    const char* name;
+    std::optional<double> ArmOverrides::*field;
+    double scale;
+  };
+  const OverrideColumn override_columns[] = {
+      {"alpha_length_mm", &ArmOverrides::alpha_length, 1.0}, {"beta_length_mm", &ArmOverrides::beta_length, 1.0},
+      {"alpha_min_deg", &ArmOverrides::alpha_min, kDeg},     {"alpha_max_deg", &ArmOverrides::alpha_max, kDeg},
+      {"beta_min_deg", &ArmOverrides::beta_min, kDeg},       {"beta_max_deg", &ArmOverrides::beta_max, kDeg}};
+  std::vector<std::pair<int, const OverrideColumn*>> overrides;
+  for (const OverrideColumn& c : override_columns)
+    if (const int k = t.column(c.name, false); k >= 0) overrides.emplace_back(k, &c);
   if ((c_a < 0) != (c_b < 0))
     throw InputError(path, t.header_line(), "give both 'alpha_deg' and 'beta_deg', or neither");
   Layout layout;
@@ -56,6 +96,8 @@ Layout read_layout(const std::string& path) {
         throw InputError(path, row.line, "column 'enabled': expected 1 or 0, got '" + v + "'");
       e.enabled = v == "1";
     }
+    for (const auto& [k, c] : overrides)
+      if (!t.text(row, k).empty()) e.arm.*(c->field) = t.number(row, k) * c->scale;
     layout.positioners.push_back(e);
   }
   if (layout.positioners.empty()) throw InputError(path, 0, "the layout has no positioners");
@@ -92,13 +134,29 @@ TargetSet read_targets(const std::string& path) {
 }
 
 void write_layout(const std::string& path, const Layout& layout) {
+  bool any_override = false;
+  for (const LayoutEntry& e : layout.positioners)
+    any_override = any_override || e.arm.alpha_length || e.arm.beta_length || e.arm.alpha_min ||
+                   e.arm.alpha_max || e.arm.beta_min || e.arm.beta_max;
+  auto cell = [](const std::optional<double>& v, double scale) {
+    std::string c(1, ',');
+    if (v) c.append(fixed(*v / scale, 6));
+    return c;
+  };
   write_file_atomically(path, [&](std::ostream& out) {
-    out << "id,x_mm,y_mm,alpha_deg,beta_deg,orient_deg,enabled\n";
+    out << "id,x_mm,y_mm,alpha_deg,beta_deg,orient_deg,enabled";
+    if (any_override)
+      out << ",alpha_length_mm,beta_length_mm,alpha_min_deg,alpha_max_deg,beta_min_deg,beta_max_deg";
+    out << '\n';
     for (const LayoutEntry& e : layout.positioners) {
       out << e.id << ',' << fixed(e.base.x(), 6) << ',' << fixed(e.base.y(), 6) << ',';
       if (e.start) out << fixed(e.start->alpha / kDeg, 6) << ',' << fixed(e.start->beta / kDeg, 6);
       else out << ',';
-      out << ',' << fixed(e.orient / kDeg, 6) << ',' << (e.enabled ? 1 : 0) << '\n';
+      out << ',' << fixed(e.orient / kDeg, 6) << ',' << (e.enabled ? 1 : 0);
+      if (any_override)
+        out << cell(e.arm.alpha_length, 1) << cell(e.arm.beta_length, 1) << cell(e.arm.alpha_min, kDeg)
+            << cell(e.arm.alpha_max, kDeg) << cell(e.arm.beta_min, kDeg) << cell(e.arm.beta_max, kDeg);
+      out << '\n';
     }
   });
 }
@@ -125,6 +183,7 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
     if (!index.emplace(e.id, static_cast<int>(i)).second)
       throw InputError(layout.origin, e.line, "duplicate id " + std::to_string(e.id));
     Arm arm = make_arm(model, e.base, e.orient);
+    apply_overrides(layout.origin, e, model, arm);
     JointPose start = e.start.value_or(JointPose{model.alpha.datum, model.beta.datum});
     const double tol = 1e-9;
     if (start.alpha < arm.alpha.min - tol || start.alpha > arm.alpha.max + tol ||
@@ -215,11 +274,16 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
 
 Layout read_any_layout(const std::string& path, const Model& model) {
   if (ends_with(path, ".cfg")) return read_moons_configuration(path, model);
+  if (const size_t plus = path.find('+'); plus != std::string::npos)
+    return read_desi_layout(path.substr(0, plus), path.substr(plus + 1));
+  if (ends_with(path, "positionerTable.csv")) return read_sdssv_layout(path);
+  if (ends_with(path, "fp-metrology.csv")) return read_desi_layout(path, "");
   return read_layout(path);
 }
 
-TargetSet read_any_targets(const std::string& path, const Layout& layout) {
+TargetSet read_any_targets(const std::string& path, const Layout& layout, const Model* model) {
   if (ends_with(path, ".csv")) return read_targets(path);
+  if (ends_with(path, ".par")) return read_sdssv_targets(path, layout, model);
   return read_moons_targets(path, layout);
 }
 

@@ -10,6 +10,14 @@
 
 namespace fibertwin {
 
+/// Per-unit overrides of the model's arm (layout columns `alpha_length_mm`, `beta_length_mm`,
+/// `alpha_min_deg`, `alpha_max_deg`, `beta_min_deg`, `beta_max_deg`); empty = the model's value.
+/// Lengths in mm, angles in rad (fibertwin's convention, design.md §1).
+struct ArmOverrides {
+  std::optional<double> alpha_length, beta_length;
+  std::optional<double> alpha_min, alpha_max, beta_min, beta_max;
+};
+
 /// One mounted positioner of a layout.
 struct LayoutEntry {
   int id = 0;
@@ -17,6 +25,7 @@ struct LayoutEntry {
   std::optional<JointPose> start;   ///< start pose; empty = the model's datum
   double orient = 0;                ///< rad, added to alpha
   bool enabled = true;              ///< a disabled positioner never moves and is an obstacle
+  ArmOverrides arm;                 ///< measured per-unit geometry, applied by make_scene
   long line = 0;                    ///< source line, for messages
 };
 
@@ -61,7 +70,8 @@ struct Scene {
   std::vector<std::pair<int, int>> accepted_start_contacts;
 };
 
-/// Reads a layout CSV (`id,x_mm,y_mm` and optional `alpha_deg,beta_deg,orient_deg,enabled`).
+/// Reads a layout CSV (`id,x_mm,y_mm` and optional `alpha_deg,beta_deg,orient_deg,enabled` and
+/// the ArmOverrides columns).
 Layout read_layout(const std::string& path);
 /// Reads a target CSV (`id,x_mm,y_mm` and optional `parity,priority`).
 TargetSet read_targets(const std::string& path);
@@ -79,9 +89,13 @@ void write_targets(const std::string& path, const TargetSet& targets);
 Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name = "",
                  bool skip_invalid = false);
 
-/// Reads a layout in any format fibertwin knows: CSV, or a MOONS PAF configuration (`.cfg`).
+/// Reads a layout in any format fibertwin knows (docs/formats.md): a MOONS PAF configuration
+/// (`.cfg`); an SDSS-V `positionerTable.csv` (joined with `wokCoords.csv` and
+/// `fiducialCoords.csv` beside it); a DESI `fp-metrology.csv`, optionally followed by
+/// `+calib.csv` for the per-unit calibration; otherwise a fibertwin layout CSV.
 Layout read_any_layout(const std::string& path, const Model& model);
-/// Reads targets in any format: CSV, or a MOONS target file (matched to `layout` by position).
-TargetSet read_any_targets(const std::string& path, const Layout& layout);
+/// Reads targets in any format: CSV; a Yanny `.par` (an SDSS-V confSummary, or a plug plate
+/// mapped onto the robots, which needs `model`); or a MOONS target file (matched by position).
+TargetSet read_any_targets(const std::string& path, const Layout& layout, const Model* model = nullptr);
 
 }  // namespace fibertwin

@@ -33,7 +33,7 @@ Scene load_scene(const SceneOptions& o) {
   std::string name = !o.layout.empty() ? o.layout : "hex " + std::to_string(layout.positioners.size());
   TargetSet targets;
   if (!o.targets.empty()) {
-    targets = read_any_targets(o.targets, layout);
+    targets = read_any_targets(o.targets, layout, &model);
     name += " / " + o.targets;
   } else if (o.random_targets >= 0 || default_scene) {
     FieldOptions field;

@@ -10,8 +10,8 @@
 #include "scenes/internal/format.h"
 #include "scenes/desi.h"
 #include "scenes/moons.h"
-#include "scenes/sdssv.h"
 #include "scenes/validate.h"
+#include "scenes/sdssv.h"
 
 namespace fibertwin {
 

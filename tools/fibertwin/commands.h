@@ -13,5 +13,6 @@ void add_render_command(CLI::App& app, int& exit_code);
 void add_report_command(CLI::App& app, int& exit_code);
 void add_validate_command(CLI::App& app, int& exit_code);
 void add_twin_command(CLI::App& app, int& exit_code);
+void add_regress_command(CLI::App& app, int& exit_code);
 
 }  // namespace fibertwin::cli

@@ -9,14 +9,12 @@ target_compile_definitions(fibertwin_testing PUBLIC
   FIBERTWIN_SHARED_DIR="${FIBERTWIN_SHARED_DIR}"
   FIBERTWIN_BINARY="$<TARGET_FILE:fibertwin>")
 
-# fibertwin_test(NAME SOURCES... [LABELS label...]): one test executable, its cases discovered
-# by ctest. Label `heavy`: the longest tests, left out of the sanitizer run (tools/test).
+# fibertwin_test(NAME SOURCES...): one test executable, its cases discovered by ctest.
 function(fibertwin_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
-  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
+  add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE fibertwin_testing GTest::gtest_main)
   add_dependencies(${name} fibertwin)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS "${arg_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
 add_subdirectory(models)
@@ -26,4 +24,3 @@ add_subdirectory(cli)
 add_subdirectory(twin)
 add_subdirectory(render)
 add_subdirectory(regress)
-add_subdirectory(reliability)

@@ -34,7 +34,6 @@ void set_planner_param(PlannerParams& p, const std::string& name, double v, cons
   else if (name == "max_escapes") integer(p.max_escapes);
   else if (name == "joint_parities") boolean(p.joint_parities);
   else if (name == "priorities") boolean(p.priorities);
-  else if (name == "escape_to_goal_alpha") boolean(p.escape_to_goal_alpha);
   else throw InputError(origin, 0, "unknown planner parameter '" + name + "' (see planner/params.h)");
 }
 

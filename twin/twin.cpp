@@ -44,6 +44,29 @@ class NearCapsule : public btCapsuleShapeX {
 
 constexpr int kAlphaLink = 0, kBetaLink = 1, kFirstLayerLink = 2;
 
+// A velocity motor with a simulation island. Bullet's joint motor takes the island of its own
+// link's collider and returns -1 for a link without one; the island solver never matches -1, so
+// such a motor is silently dropped (the arms do not move). The alpha and beta links carry no
+// collider here (only the layer links do), so side A is the island of the positioner's first
+// layer collider (btMultiBodyDynamicsWorld unites all colliders of one multibody). Side B is the
+// island of one `hub` collider shared by every motor, which unites the whole focal plane into
+// one island: Bullet's island callback scans every constraint once per island, O(islands x
+// constraints), which with one island per positioner was most of the step at 1051 positioners
+// (callgrind). Nothing else depends on islands here: nothing sleeps and contacts have no response.
+class PositionerMotor : public btMultiBodyJointMotor {
+ public:
+  PositionerMotor(btMultiBody* body, int link, btScalar max_impulse, const btCollisionObject* hub)
+      : btMultiBodyJointMotor(body, link, 0.0, max_impulse), hub_(hub) {}
+  int getIslandIdA() const override {
+    const btMultiBodyLinkCollider* c = m_bodyA->getLink(kFirstLayerLink).m_collider;
+    return c ? c->getIslandTag() : -1;
+  }
+  int getIslandIdB() const override { return hub_ ? hub_->getIslandTag() : getIslandIdA(); }
+
+ private:
+  const btCollisionObject* hub_;
+};
+
 }  // namespace
 
 // Why btMultiBody and not btRigidBody + btHingeConstraint: in reduced (joint) coordinates the
@@ -62,11 +85,7 @@ struct Twin::World {
   std::vector<std::unique_ptr<NearCapsule>> shapes;  ///< one per layer, shared by all positioners
   std::vector<std::unique_ptr<btMultiBody>> bodies;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
-  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;  ///< [index * 2 + joint]
-  // Bullet 3.24 assigns a multibody motor to the simulation island of its link's collider and
-  // drops motors on links without one (measured: the arms did not move). So the alpha and beta
-  // links carry a small collider that is in no filter group and meets nothing.
-  btSphereShape joint_shape{0.5};
+  std::vector<std::unique_ptr<PositionerMotor>> motors;  ///< [index * 2 + joint]
 
   ~World() {
     for (auto& m : motors) world.removeMultiBodyConstraint(m.get());
@@ -85,7 +104,8 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
   if (!(options.substep_s > 0) || !(options.near_margin_mm >= 0) || !(options.motor_torque > 0))
     throw InputError("twin: the substep and the motor torque must be positive, the margin >= 0",
                      ExitCode::kUsage);
-  if (layers > 30) throw InputError("twin: at most 30 envelope layers (one filter bit each)");
+  if (layers == 0 || layers > 30)
+    throw InputError("twin: expected 1 to 30 envelope layers (one filter bit each), got " + std::to_string(layers));
   World& w = *world_;
   w.world.setGravity(btVector3(0, 0, 0));  // the arms are carried by their bearings
   w.world.getSolverInfo().m_numIterations = options.solver_iterations;
@@ -123,6 +143,9 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     mb->setLinearDamping(0);
     mb->setAngularDamping(0);
     mb->setHasSelfCollision(false);  // nothing of a positioner touches itself
+    // A multibody at rest for 2 s goes to sleep, and a sleeping island ignores its motors: an
+    // arm that waits for its neighbours must still start when commanded.
+    mb->setCanSleep(false);
     mb->setJointPos(kAlphaLink, start[i].alpha);
     mb->setJointPos(kBetaLink, start[i].beta);
     w.world.addMultiBody(mb.get());
@@ -136,24 +159,17 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
       col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
       col->setUserIndex(static_cast<int>(i));
       col->setUserIndex2(static_cast<int>(l));
+      col->setActivationState(DISABLE_DEACTIVATION);
       const int bit = 1 << l;
       w.world.addCollisionObject(col.get(), bit, bit);
-      mb->getLink(link).m_collider = col.get();
-      w.colliders.push_back(std::move(col));
-    }
-    for (int link : {kAlphaLink, kBetaLink}) {
-      auto col = std::make_unique<btMultiBodyLinkCollider>(mb.get(), link);
-      col->setCollisionShape(&w.joint_shape);
-      col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
-      col->setUserIndex(static_cast<int>(i));
-      w.world.addCollisionObject(col.get(), 0, 0);
       mb->getLink(link).m_collider = col.get();
       w.colliders.push_back(std::move(col));
     }
     mb->forwardKinematics(scratch_q, scratch_v);
     mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
     for (int joint : {kAlphaLink, kBetaLink}) {
-      auto motor = std::make_unique<btMultiBodyJointMotor>(mb.get(), joint, 0.0, options.motor_torque * options.substep_s);
+      auto motor = std::make_unique<PositionerMotor>(mb.get(), joint, options.motor_torque * options.substep_s,
+                                                     w.colliders.front().get());
       w.world.addMultiBodyConstraint(motor.get());
       w.motors.push_back(std::move(motor));
     }

@@ -13,6 +13,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(FIBERTWIN_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(FIBERTWIN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FIBERTWIN_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(FIBERTWIN_FUZZ "Build the libFuzzer targets in fuzz/ (clang; implies the sanitizers)" OFF)
 set(FIBERTWIN_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder with the real data sets (read in place, never copied)")
 
@@ -29,7 +30,12 @@ add_library(fibertwin_flags INTERFACE)
 target_compile_options(fibertwin_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow
   -Wconversion -Wno-sign-conversion -Werror -ffp-contract=off)
 target_include_directories(fibertwin_flags INTERFACE ${CMAKE_SOURCE_DIR})
-if(FIBERTWIN_SANITIZE)
+if(FIBERTWIN_FUZZ)
+  # Every library is instrumented for coverage; the executables link libFuzzer's main.
+  target_compile_options(fibertwin_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(fibertwin_flags INTERFACE -fsanitize=address,undefined)
+elseif(FIBERTWIN_SANITIZE)
   target_compile_options(fibertwin_flags INTERFACE -fsanitize=address,undefined
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(fibertwin_flags INTERFACE -fsanitize=address,undefined)
@@ -41,6 +47,7 @@ add_subdirectory(planner)
 add_subdirectory(render)
 add_subdirectory(twin)
 add_subdirectory(tools)
+add_subdirectory(fuzz)
 
 if(FIBERTWIN_BUILD_TESTS)
   enable_testing()

@@ -182,8 +182,10 @@ TargetSet read_moons_targets(const std::string& path, const Layout& layout) {
       t.priority = parse(c, 5, line, "priority");
     } else if (c.size() == 5) {
       const double id = parse(c, 0, line, "id");
-      auto it = by_id.find(static_cast<int>(id));
-      if (it == by_id.end() || id != std::floor(id))
+      // Range first: casting a double beyond int is undefined (found by fuzz_moons_targets).
+      const bool integral = id == std::floor(id) && std::abs(id) < 1e9;
+      auto it = integral ? by_id.find(static_cast<int>(id)) : by_id.end();
+      if (it == by_id.end())
         throw InputError(path, line, "unknown positioner id '" + c[0] + "' (not in " + layout.origin + ")");
       index = it->second;
       t.position = polar(parse(c, 1, line, "r_target"), parse(c, 2, line, "theta_target"));

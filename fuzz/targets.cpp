@@ -1,0 +1,164 @@
+#include "fuzz/targets.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+
+#include "models/error.h"
+#include "planner/check.h"
+#include "planner/planner.h"
+#include "planner/report.h"
+#include "scenes/generate.h"
+#include "scenes/moons.h"
+#include "scenes/trajectory.h"
+
+namespace fibertwin::fuzz {
+
+namespace {
+
+// Readers take paths: one scratch file per process, rewritten for every input.
+std::string scratch_file(const std::string& suffix) {
+  const char* dir = std::getenv("TMPDIR");
+  return std::string(dir && *dir ? dir : "/tmp") + "/fibertwin-fuzz-" + std::to_string(::getpid()) + suffix;
+}
+
+std::string as_file(const uint8_t* data, size_t size, const std::string& suffix) {
+  const std::string path = scratch_file(suffix);
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data),
+                                                               static_cast<std::streamsize>(size));
+  return path;
+}
+
+[[noreturn]] void fail(const std::string& what) {
+  std::cerr << "fuzz invariant broken: " << what << "\n";
+  std::abort();
+}
+
+const Model& moons() {
+  static const Model m = load_model("moons");
+  return m;
+}
+
+// A fixed small layout the target and trajectory readers are checked against (ids 1..7).
+const Layout& small_layout() {
+  static const Layout l = hex_layout(7, moons().pitch_mm);
+  return l;
+}
+
+// Reads bytes from the fuzz input as a little decoder: zeros once the input runs out.
+struct Bytes {
+  const uint8_t* data;
+  size_t size, at = 0;
+  uint32_t u8() { return at < size ? data[at++] : 0u; }
+  double unit() { return (u8() * 256.0 + u8()) / 65536.0; }  // [0, 1)
+};
+
+// Random small scenes (2-10 positioners) decoded from the bytes, planned with a step cap, then
+// held to the planner's promises: zero collisions by the independent swept check and finite
+// numbers everywhere.
+void planner_target(const uint8_t* data, size_t size) {
+  Bytes b{data, size};
+  const Model& model = moons();
+  const int n = 2 + static_cast<int>(b.u8() % 9);
+  Layout layout = hex_layout(n, model.pitch_mm);
+  layout.origin = "fuzz layout";
+  for (LayoutEntry& e : layout.positioners) {
+    e.base += Vec2(b.unit() - 0.5, b.unit() - 0.5) * 4.0;
+    const uint32_t flags = b.u8();
+    e.enabled = flags % 8 != 0;
+    if (flags & 0x10)
+      e.start = JointPose{model.alpha.min + b.unit() * (model.alpha.max - model.alpha.min),
+                          model.beta.min + b.unit() * (model.beta.max - model.beta.min)};
+  }
+  TargetSet targets;
+  targets.origin = "fuzz targets";
+  for (const LayoutEntry& e : layout.positioners) {
+    if (b.u8() % 4 == 0) continue;
+    const double r = model.patrol_inner_mm() + b.unit() * (model.patrol_outer_mm() - model.patrol_inner_mm());
+    const double th = b.unit() * 2 * 3.14159265358979323846;
+    Target t;
+    t.id = e.id;
+    t.position = e.base + Vec2(r * std::cos(th), r * std::sin(th));
+    const uint32_t p = b.u8() % 3;
+    if (p == 1) t.parity = Parity::kR;
+    if (p == 2) t.parity = Parity::kL;
+    targets.targets.push_back(t);
+  }
+  PlannerParams params;
+  params.max_time_s = 1.0 + 4.0 * b.unit();  // the step cap: at most 100 steps of 0.05 s
+  params.threads = 1;
+  const bool skip = b.u8() % 2 == 0;
+  try {
+    Scene scene = make_scene(model, layout, targets, "fuzz", skip);
+    if (skip) disable_colliding_starts(scene);
+    const Problem problem = make_problem(scene, params);
+    const PlanResult result = plan(problem);
+    for (size_t k = 0; k < result.trajectory.alpha.size(); ++k)
+      if (!std::isfinite(result.trajectory.alpha[k]) || !std::isfinite(result.trajectory.beta[k]))
+        fail("a non-finite angle in the trajectory");
+    const CheckResult check = check_trajectory(scene, result.trajectory);
+    // Accepted start contacts (both units disabled, never moving) are the only collisions allowed.
+    for (const auto& c : check.collisions) {
+      bool accepted = false;
+      for (const auto& [i, j] : scene.accepted_start_contacts) {
+        const int a = scene.layout.positioners[i].id, bb = scene.layout.positioners[j].id;
+        accepted |= (c.id_a == a && c.id_b == bb) || (c.id_a == bb && c.id_b == a);
+      }
+      if (!accepted) fail("a collision between " + std::to_string(c.id_a) + " and " + std::to_string(c.id_b));
+    }
+    const std::string report = plan_report_json(problem, result);
+    if (report.find("nan") != std::string::npos || report.find("inf") != std::string::npos)
+      fail("a non-finite number in the report");
+  } catch (const InputError&) {
+    // An invalid scene (start poses colliding, ...) is a clean refusal.
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& target_names() {
+  static const std::vector<std::string> names = {"layout", "targets", "trajectory", "model",
+                                                 "moons_paf", "moons_targets", "planner"};
+  return names;
+}
+
+void run_one(const std::string& target, const uint8_t* data, size_t size) {
+  try {
+    if (target == "layout") {
+      const Layout l = read_layout(as_file(data, size, ".csv"));
+      (void)make_scene(moons(), l, TargetSet{}, "", true);
+    } else if (target == "targets") {
+      TargetSet t = read_targets(as_file(data, size, ".csv"));
+      (void)make_scene(moons(), small_layout(), std::move(t), "", true);
+    } else if (target == "trajectory") {
+      const Trajectory tr = read_trajectory(as_file(data, size, ".csv"), small_layout());
+      const Scene scene = make_scene(moons(), small_layout(), TargetSet{});
+      (void)check_trajectory(scene, tr);
+    } else if (target == "model") {
+      const Model m = parse_model(std::string(reinterpret_cast<const char*>(data), size), "fuzz model");
+      // A model that loads must give a plannable geometry: a 7-unit hex layout builds and plans.
+      const Scene scene = make_scene(m, hex_layout(7, m.pitch_mm > 0 ? m.pitch_mm : 25.0), TargetSet{});
+      PlannerParams params;
+      params.max_time_s = 0.5;
+      (void)plan(make_problem(scene, params));
+    } else if (target == "moons_paf") {
+      (void)read_moons_configuration(as_file(data, size, ".cfg"), moons());
+    } else if (target == "moons_targets") {
+      // Both line forms: by position against the 2016-like hex layout, and by id.
+      TargetSet t = read_moons_targets(as_file(data, size, ".txt"), small_layout());
+      (void)make_scene(moons(), small_layout(), std::move(t), "", true);
+    } else if (target == "planner") {
+      planner_target(data, size);
+    } else {
+      fail("unknown fuzz target '" + target + "'");
+    }
+  } catch (const InputError&) {
+    // A clean `file:line: message`: the expected end of bad input.
+  }
+}
+
+}  // namespace fibertwin::fuzz

@@ -14,7 +14,8 @@ struct PlannerParams {
   double max_time_s = 0;             ///< hard cap on the move; 0: max(2 x bound, bound + 10 s)
   double final_approach_s = 0.1;     ///< the repulsion fades out over the last this much of a move
   double escape_time_s = 1.0;        ///< no progress for this long: retract and go round
-  int max_escapes = 0;               ///< retractions per positioner (measured: hurts, docs)
+  bool escape_to_goal_alpha = true;  ///< retract while turning to the goal's alpha (else in place)
+  int max_escapes = 1;               ///< retractions per positioner
   int threads = 1;
   bool joint_parities = true;        ///< choose open parities jointly over neighbour pairs
   bool priorities = true;            ///< different zone sizes by priority (paper §2.4)

@@ -131,7 +131,7 @@ JointPose propose(const Problem& p, size_t i, const JointPose& pose, const Joint
 JointPose retracted(const Problem& p, size_t i, const JointPose& now) {
   const Arm& arm = p.scene->arms[i];
   const double folded = std::clamp(std::numbers::pi, arm.beta.min, arm.beta.max);
-  return {now.alpha, quantize_angle(folded)};
+  return {p.params.escape_to_goal_alpha ? p.goal[i].alpha : now.alpha, quantize_angle(folded)};
 }
 
 }  // namespace

@@ -16,12 +16,7 @@ constexpr double kDeg = std::numbers::pi / 180;
 constexpr double kPitch = 25.2587;
 
 LayoutEntry unit(int id, Vec2 base, std::optional<JointPose> start = std::nullopt, bool enabled = true) {
-  LayoutEntry e;
-  e.id = id;
-  e.base = base;
-  e.start = start;
-  e.enabled = enabled;
-  return e;
+  return testing::layout_entry(id, base, start, enabled);
 }
 
 Target target(int id, Vec2 p, std::optional<Parity> parity = std::nullopt) {

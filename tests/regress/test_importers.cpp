@@ -73,7 +73,7 @@ TEST(Yanny, BrokenCopiesNameTheLine) {
   FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_yanny("a 1\nb \"open\n", "x.par"), InputError, "x.par:2: unterminated string");
   // A bad number in a member the importer reads.
   const std::string dir = testing::temp_dir();
-  testing::write_text(dir + "/conf.par", break_once(text, "196.77864 89.31218", "196.77864 beta?"));
+  testing::write_text(dir + "/conf.par", break_once(text, "-16.52309413812584 196.77864 89.31218", "-16.52309413812584 196.77864 beta?"));
   const Layout layout = read_sdssv_layout(testing::shared_data(kApo + "positionerTable.csv"));
   const Model model = load_model("sdssv");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_sdssv_targets(dir + "/conf.par", layout, &model), InputError,
@@ -98,11 +98,16 @@ TEST(Sdssv, RobotsJoinTheirHolesAndFiducialsAreObstacles) {
   EXPECT_EQ(robots, 500);
   EXPECT_EQ(fiducials, 60);
   // Robot 3 sits in hole R-1C14 at (11.2, -19.399) plus its (dx, dy) in the hole frame.
-  for (const LayoutEntry& e : layout.positioners)
-    if (e.id == 3) EXPECT_NEAR((e.base - Vec2(11.2, -19.399)).norm(), 0.184, 0.01);
+  for (const LayoutEntry& e : layout.positioners) {
+    if (e.id == 3) {
+      EXPECT_NEAR((e.base - Vec2(11.2, -19.399)).norm(), 0.184, 0.01);
+    }
+  }
   const Model model = load_model("sdssv");
   const TargetSet conf = read_sdssv_targets(testing::shared_data(kConf), layout, &model);
-  EXPECT_EQ(conf.targets.size(), 500u);
+  // 40 of the 500 are dropped: robots absent from the current calibration, or closer than the
+  // minimum separation to an earlier target.
+  EXPECT_EQ(conf.targets.size(), 460u);
 }
 
 TEST(Sdssv, BrokenPositionerTableNamesTheLine) {

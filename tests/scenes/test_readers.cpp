@@ -86,8 +86,8 @@ TEST(Readers, SceneChecksIdsRangesAndAnnulus) {
 TEST(Readers, LayoutsAndTargetsRoundTrip) {
   Layout l;
   l.origin = "mem";
-  l.positioners.push_back({3, Vec2(1.25, -2.5), JointPose{0.5, 3.0}, 0.1, false, 0});
-  l.positioners.push_back({4, Vec2(30, 0), std::nullopt, 0, true, 0});
+  l.positioners.push_back(testing::layout_entry(3, Vec2(1.25, -2.5), JointPose{0.5, 3.0}, false, 0.1));
+  l.positioners.push_back(testing::layout_entry(4, Vec2(30, 0)));
   const std::string dir = temp_dir();
   write_layout(dir + "/l.csv", l);
   const Layout back = read_layout(dir + "/l.csv");
@@ -107,8 +107,8 @@ TEST(Readers, LayoutsAndTargetsRoundTrip) {
 TEST(Readers, TrajectoryRoundTripIsExact) {
   Layout l;
   l.origin = "mem";
-  l.positioners.push_back({2, Vec2(0, 0), std::nullopt, 0, true, 0});
-  l.positioners.push_back({1, Vec2(25, 0), std::nullopt, 0, true, 0});
+  l.positioners.push_back(testing::layout_entry(2, Vec2(0, 0)));
+  l.positioners.push_back(testing::layout_entry(1, Vec2(25, 0)));
   Trajectory tr;
   tr.positioners = 2;
   tr.times = {0, 0.05, 0.1};
@@ -131,8 +131,8 @@ TEST(Readers, TrajectoryRoundTripIsExact) {
 TEST(Readers, TrajectoryErrors) {
   Layout l;
   l.origin = "layout.csv";
-  l.positioners.push_back({1, Vec2(0, 0), std::nullopt, 0, true, 0});
-  l.positioners.push_back({2, Vec2(25, 0), std::nullopt, 0, true, 0});
+  l.positioners.push_back(testing::layout_entry(1, Vec2(0, 0)));
+  l.positioners.push_back(testing::layout_entry(2, Vec2(25, 0)));
   std::string p = file("id,t_s,alpha_deg,beta_deg\n1,0,0,180\n1,0.1,0,180\n2,0,0,180\n");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_trajectory(p, l), InputError, "positioner 2 has 1 samples, expected 2");
   p = file("id,t_s,alpha_deg,beta_deg\n1,0,0,180\n2,0,0,180\n1,0.1,0,180\n");

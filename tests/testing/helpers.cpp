@@ -63,6 +63,18 @@ int run_fibertwin(const std::string& args, std::string* output) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+LayoutEntry layout_entry(int id, Vec2 base, std::optional<JointPose> start, bool enabled, double orient,
+                         long line) {
+  LayoutEntry e;
+  e.id = id;
+  e.base = base;
+  e.start = start;
+  e.enabled = enabled;
+  e.orient = orient;
+  e.line = line;
+  return e;
+}
+
 Scene moons_2016_scene(int k) {
   const std::string dir = shared_data("moons/from_Stefano/1006Pos/");
   if (dir.empty()) return Scene{};

@@ -24,6 +24,10 @@ std::string read_text(const std::string& path);
 /// Runs the fibertwin binary with `args`; returns its exit code, stdout+stderr in `output`.
 int run_fibertwin(const std::string& args, std::string* output = nullptr);
 
+/// A layout entry (aggregate initialisation breaks whenever LayoutEntry grows a field).
+LayoutEntry layout_entry(int id, Vec2 base, std::optional<JointPose> start = std::nullopt,
+                         bool enabled = true, double orient = 0, long line = 0);
+
 /// The MOONS 2016 scene with target set k (1..9); empty name when the data is absent.
 Scene moons_2016_scene(int k);
 

@@ -11,6 +11,7 @@
 #include "planner/check.h"
 #include "planner/planner.h"
 #include "scenes/generate.h"
+#include "tests/testing/helpers.h"
 #include "twin/closed_loop.h"
 #include "twin/twin.h"
 
@@ -25,8 +26,8 @@ constexpr double kDeg = kPi / 180;
 Scene pair_scene(Vec2 a, Vec2 b) {
   Layout layout;
   layout.origin = "test";
-  layout.positioners.push_back({1, a, std::nullopt, 0, true, 1});
-  layout.positioners.push_back({2, b, std::nullopt, 0, true, 2});
+  layout.positioners.push_back(testing::layout_entry(1, a, std::nullopt, true, 0, 1));
+  layout.positioners.push_back(testing::layout_entry(2, b, std::nullopt, true, 0, 2));
   return make_scene(load_model("moons"), layout, TargetSet{"test", {}}, "pair");
 }
 

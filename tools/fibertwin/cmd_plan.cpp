@@ -126,7 +126,7 @@ void add_plan_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0, 100))->capture_default_str();
   cmd->add_option("--zone-margin", o->params.zone_margin_mm, "zone ellipses contain the envelope grown by this (mm)")
       ->check(CLI::Range(0.0, 10.0))->capture_default_str();
-  cmd->add_flag("--escape-to-goal-alpha", o->params.escape_to_goal_alpha, "retract while turning to the goal's alpha");
+  cmd->add_flag("!--escape-in-place", o->params.escape_to_goal_alpha, "retract without turning to the goal's alpha");
   cmd->add_flag("!--no-joint-parities", o->params.joint_parities, "keep the faster parity of each target");
   cmd->add_flag("!--no-priorities", o->params.priorities, "give every positioner the same zone size");
   cmd->callback([o, &exit_code] {

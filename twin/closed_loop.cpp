@@ -18,6 +18,16 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
+// The recorded trajectory is the contract with the motor electronics (design.md §2): after
+// rounding to the file's grid every sample-to-sample move must be within the speed limit
+// (planner/check.h allows two grid steps of slack). The planner may ask for exactly the limit,
+// and what a joint then executes exceeds the command by the motors' solver residual (measured up
+// to 3e-6 degrees per 1.125-degree step, about 3e-6 relative, before this margin) while the
+// rounding of both ends adds up to one grid step. So each step's command stays below the limit
+// by one grid step plus 1e-5 of the step: a 0.001% slower top speed, never a violation.
+constexpr double kGrid = 1e-6 * kDeg;
+double speed_margin(double max_step) { return kGrid + 1e-5 * max_step; }
+
 int parse_joint(const std::string& s, const std::string& where) {
   if (s == "alpha" || s == "0") return 0;
   if (s == "beta" || s == "1") return 1;
@@ -205,9 +215,15 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
   for (long step = 1; step <= max_steps; ++step) {
     for (size_t i = 0; i < n; ++i) measured[i] = measure(i);
     next = stepper.step(measured, frozen);
-    // Hardware-like: one velocity command per joint for the whole step.
-    for (size_t i = 0; i < n; ++i)
-      twin.command(i, (next[i].alpha - measured[i].alpha) / dt, (next[i].beta - measured[i].beta) / dt);
+    // Hardware-like: one velocity command per joint for the whole step, below the speed limit
+    // by the margin of the written file (speed_margin).
+    for (size_t i = 0; i < n; ++i) {
+      const Arm& arm = s.arms[i];
+      const double cap_alpha = arm.alpha.max_speed * dt - speed_margin(arm.alpha.max_speed * dt);
+      const double cap_beta = arm.beta.max_speed * dt - speed_margin(arm.beta.max_speed * dt);
+      twin.command(i, std::clamp(next[i].alpha - measured[i].alpha, -cap_alpha, cap_alpha) / dt,
+                   std::clamp(next[i].beta - measured[i].beta, -cap_beta, cap_beta) / dt);
+    }
     std::vector<JointPose> before(n);
     for (size_t i = 0; i < n; ++i) before[i] = twin.pose(i);
     for (int k = 0; k < o.substeps_per_step; ++k) {

@@ -176,6 +176,7 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     w.bodies.push_back(std::move(mb));
   }
   faults_.assign(2 * n, MotorFault{});
+  commanded_.assign(2 * n, 0.0);
 }
 
 Twin::~Twin() = default;
@@ -194,14 +195,27 @@ void Twin::command(size_t index, double alpha_speed, double beta_speed) {
     double v = std::isfinite(speed[j]) ? std::clamp(speed[j], -limit[j], limit[j]) : 0.0;
     if (!enabled || (f.stuck_from_s >= 0 && time_ >= f.stuck_from_s - 1e-12)) v = 0;
     v *= f.speed_fraction;
-    world_->motors[index * 2 + j]->setVelocityTarget(v);
+    commanded_[index * 2 + j] = v;
   }
 }
 
 void Twin::step(double h) {
   FIBERTWIN_DEMAND(h > 0 && std::isfinite(h), "twin: the step must be positive");
   World& w = *world_;
-  for (auto& m : w.motors) m->setMaxAppliedImpulse(options_.motor_torque * h);
+  // The motor controllers stop at the ends of travel: no command takes a joint past its range
+  // within this step, whatever the planner measured (noise) or asked for.
+  for (size_t i = 0; i < w.bodies.size(); ++i) {
+    const Arm& arm = scene_.arms[i];
+    const JointLimits* range[2] = {&arm.alpha, &arm.beta};
+    for (int j = 0; j < 2; ++j) {
+      const double q = w.bodies[i]->getJointPos(j == 0 ? kAlphaLink : kBetaLink);
+      const double v = std::clamp(commanded_[i * 2 + j], std::min(0.0, (range[j]->min - q) / h),
+                                  std::max(0.0, (range[j]->max - q) / h));
+      PositionerMotor& m = *w.motors[i * 2 + j];
+      m.setVelocityTarget(v);
+      m.setMaxAppliedImpulse(options_.motor_torque * h);
+    }
+  }
   const double t = time_;
   // maxSubSteps = 0: exactly one internal step of h. Bullet finds the contacts of the poses at
   // the start of the step, then solves and integrates, so the manifolds read below belong to t.

@@ -45,7 +45,8 @@ class Twin {
   Twin(const Twin&) = delete;
   Twin& operator=(const Twin&) = delete;
 
-  /// Sets the target joint velocities (rad/s) for the next steps; capped at the speed limits.
+  /// Sets the target joint velocities (rad/s) for the next steps; capped at the speed limits,
+  /// and in every step at the ends of the joint ranges (the controller's travel limits).
   /// Disabled positioners (layout enabled = 0) ignore it and hold.
   void command(size_t index, double alpha_speed, double beta_speed);
   /// Per-joint faults (joint 0 = alpha, 1 = beta), applied by `command`.
@@ -69,6 +70,7 @@ class Twin {
   TwinOptions options_;
   std::unique_ptr<World> world_;
   std::vector<MotorFault> faults_;  ///< [index * 2 + joint]
+  std::vector<double> commanded_;   ///< target velocities after caps and faults, [index * 2 + joint]
   std::vector<ContactEvent> events_;
   double time_ = 0;
 };

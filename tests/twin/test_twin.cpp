@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "models/envelope.h"
 #include "models/error.h"
@@ -198,6 +199,135 @@ TEST(Twin, StuckJointInClosedLoopIsDetectedAndAvoided) {
   EXPECT_NE(report.find("\"id\": 1"), std::string::npos);
   // The recorded trajectory is clean for the swept checker too.
   EXPECT_TRUE(check_trajectory(f.scene, r.trajectory).collisions.empty());
+}
+
+TEST(Twin, ArmThatWaitsLongerThanBulletsSleepTimeoutStillFollowsItsCommands) {
+  // Positioner 1 holds 3 s (Bullet puts a body at rest for 2 s to sleep), then unfolds its beta.
+  const Scene s = pair_scene({0, 0}, {100, 0});
+  Trajectory tr = linear_move({{0, kPi}, {0, kPi}}, {{0, kPi}, {0, kPi}}, 3.0, 0.05);
+  const Trajectory move = linear_move({{0, kPi}, {0, kPi}}, {{0, 1.5 * kPi}, {0, kPi}}, 5.0, 0.05);
+  for (size_t k = 1; k < move.samples(); ++k) {
+    tr.times.push_back(tr.times.back() + 0.05);
+    for (size_t i = 0; i < 2; ++i) tr.alpha.push_back(move.pose(k, i).alpha), tr.beta.push_back(move.pose(k, i).beta);
+  }
+  const ReplayResult r = replay(s, tr, TwinOptions{});
+  EXPECT_LT(r.max_tracking_error_rad, 0.01 * kDeg);
+  EXPECT_NEAR(r.final_pose[0].beta, 1.5 * kPi, 0.01 * kDeg);
+}
+
+// The 37-positioner field on which the closed loop first wrote a speed violation (22.50006 deg/s,
+// positioner 8 at 7.45 s, with any fault): the motors' residual plus the file's rounding.
+const Problem& problem37() {
+  static const Scene scene = [] {
+    const Model model = load_model("moons");
+    const Layout layout = hex_layout(37, model.pitch_mm);
+    FieldOptions fo;
+    fo.seed = 3;
+    return make_scene(model, layout, random_field(model, layout, fo), "hex37");
+  }();
+  static const Problem problem = make_problem(scene, PlannerParams{});
+  return problem;
+}
+
+struct FaultCase {
+  const char* name;
+  std::vector<Fault> faults;
+  double noise_deg = 0;
+};
+
+class ClosedLoopFault : public ::testing::TestWithParam<FaultCase> {};
+
+TEST_P(ClosedLoopFault, WrittenTrajectoryPassesTheCheckerAndNeighboursStayClear) {
+  const Problem& p = problem37();
+  const Scene& s = *p.scene;
+  ClosedLoopOptions o;
+  o.faults = GetParam().faults;
+  o.noise_deg = GetParam().noise_deg;
+  const ClosedLoopResult r = run_closed_loop(p, o);
+  EXPECT_TRUE(r.contacts.empty());
+  // The trajectory goes through the file (the 1e-6 degree grid), as the electronics would get it.
+  const std::string path = testing::temp_dir() + "/loop.csv";
+  write_trajectory(path, r.trajectory, s.layout);
+  const CheckResult c = check_trajectory(s, read_trajectory(path, s.layout));
+  EXPECT_TRUE(c.collisions.empty());
+  for (const auto& v : c.violations)
+    ADD_FAILURE() << "positioner " << v.id << ": " << v.what << " at " << v.t_s << " s: " << v.value << " vs "
+                  << v.limit;
+  // The report names every fault and what became of it.
+  const nlohmann::json report = nlohmann::json::parse(closed_loop_report_json(p, r, o));
+  ASSERT_EQ(report["faults"].size(), o.faults.size());
+  for (size_t k = 0; k < o.faults.size(); ++k) {
+    EXPECT_EQ(report["faults"][k]["kind"], fault_kind_name(o.faults[k].kind));
+    EXPECT_EQ(report["faults"][k]["id"], o.faults[k].id);
+    EXPECT_FALSE(report["faults"][k]["what_happened"].get<std::string>().empty());
+  }
+  EXPECT_DOUBLE_EQ(report["noise_deg"].get<double>(), o.noise_deg);
+  // What each fault does to its positioner, seen in the written trajectory.
+  for (const Fault& f : o.faults) {
+    size_t i = 0;
+    while (s.layout.positioners[i].id != f.id) ++i;
+    const Arm& arm = s.arms[i];
+    const JointPose first = r.trajectory.pose(0, i);
+    for (size_t k = 1; k < r.trajectory.samples(); ++k) {
+      const JointPose q = r.trajectory.pose(k, i), prev = r.trajectory.pose(k - 1, i);
+      const double dt = r.trajectory.times[k] - r.trajectory.times[k - 1];
+      switch (f.kind) {
+        case Fault::Kind::kDisabled:
+          EXPECT_EQ(q.alpha, first.alpha);
+          EXPECT_EQ(q.beta, first.beta);
+          break;
+        case Fault::Kind::kSlow:
+          EXPECT_LE(std::abs(q.alpha - prev.alpha), f.fraction * arm.alpha.max_speed * dt + 2e-6 * kDeg);
+          EXPECT_LE(std::abs(q.beta - prev.beta), f.fraction * arm.beta.max_speed * dt + 2e-6 * kDeg);
+          break;
+        case Fault::Kind::kStuck:
+          // A stuck joint is held at zero speed by its motor: the other joint's reaction moves
+          // it by the solver's residual only.
+          if (r.trajectory.times[k - 1] >= f.t_s) {
+            EXPECT_NEAR(f.joint == 0 ? q.alpha : q.beta, f.joint == 0 ? prev.alpha : prev.beta, 1e-4 * kDeg);
+          }
+          break;
+      }
+    }
+  }
+}
+
+Fault make_fault(Fault::Kind kind, const std::string& text) { return parse_fault_flag(kind, text); }
+
+INSTANTIATE_TEST_SUITE_P(
+    Kinds, ClosedLoopFault,
+    ::testing::Values(FaultCase{"stuck", {make_fault(Fault::Kind::kStuck, "1:beta:0.5")}},
+                      FaultCase{"disabled", {make_fault(Fault::Kind::kDisabled, "1")}},
+                      FaultCase{"slow", {make_fault(Fault::Kind::kSlow, "1:0.3")}},
+                      FaultCase{"noise", {}, 0.02},
+                      FaultCase{"all",
+                                {make_fault(Fault::Kind::kStuck, "2:alpha:1"), make_fault(Fault::Kind::kDisabled, "1"),
+                                 make_fault(Fault::Kind::kSlow, "5:0.5")},
+                                0.01}),
+    [](const ::testing::TestParamInfo<FaultCase>& param) { return std::string(param.param.name); });
+
+TEST(Twin, RealMoons2016FieldPlanValidatesWithoutContactAndAgreesWithTheChecker) {
+  const Scene s = testing::moons_2016_scene(1);
+  if (s.arms.empty()) GTEST_SKIP() << "shared/data/moons is absent";
+  const PlanResult planned = plan(make_problem(s, PlannerParams{}));
+  const CheckResult c = check_trajectory(s, planned.trajectory);
+  ASSERT_TRUE(c.collisions.empty());
+  const TwinOptions options;  // the default substep
+  const ReplayResult r = replay(s, planned.trajectory, options);
+  EXPECT_TRUE(r.contacts.empty());
+  EXPECT_LT(r.max_tracking_error_rad, 0.01 * kDeg);
+  // Agreement: the swept minimum bounds every distance the twin sees from below, and on a layer
+  // whose swept clearance exceeds the margin the twin reports no near contact.
+  for (const ContactEpisode& ep : r.near_contacts)
+    for (size_t l = 0; l < c.layer_names.size(); ++l)
+      if (c.layer_names[l] == s.model.layers[ep.layer].name) {
+        EXPECT_GE(ep.deepest.distance_mm, c.min_clearance_mm[l] - 2e-4) << c.layer_names[l];
+        EXPECT_LT(c.min_clearance_mm[l], options.near_margin_mm) << c.layer_names[l];
+      }
+  for (size_t i = 0; i < s.arms.size(); ++i)
+    if (planned.outcome[i] == Outcome::kConverged) {
+      EXPECT_LE(r.final_error_mm[i], s.model.positioning_tolerance_mm) << "positioner " << i;
+    }
 }
 
 TEST(Twin, FaultFlagsAreParsedStrictly) {

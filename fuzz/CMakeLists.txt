@@ -2,7 +2,7 @@
 # inputs of tests/fuzz_regressions/ through it), and with -DFIBERTWIN_FUZZ=ON (clang only) one
 # libFuzzer executable per target, fuzz_<target>. tools/fuzz builds and runs them.
 add_library(fibertwin_fuzz_targets STATIC targets.cpp)
-target_link_libraries(fibertwin_fuzz_targets PUBLIC fibertwin_planner)
+target_link_libraries(fibertwin_fuzz_targets PUBLIC fibertwin_planner PRIVATE nlohmann_json::nlohmann_json)
 
 if(FIBERTWIN_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "models/error.h"
 #include "planner/check.h"
 #include "planner/planner.h"
@@ -31,6 +33,15 @@ std::string as_file(const uint8_t* data, size_t size, const std::string& suffix)
   std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data),
                                                                static_cast<std::streamsize>(size));
   return path;
+}
+
+bool finite_json(const nlohmann::json& j) {
+  if (j.is_null()) return false;
+  if (j.is_number_float()) return std::isfinite(j.get<double>());
+  if (j.is_structured())
+    for (const auto& item : j)
+      if (!finite_json(item)) return false;
+  return true;
 }
 
 [[noreturn]] void fail(const std::string& what) {
@@ -110,9 +121,9 @@ void planner_target(const uint8_t* data, size_t size) {
       }
       if (!accepted) fail("a collision between " + std::to_string(c.id_a) + " and " + std::to_string(c.id_b));
     }
-    const std::string report = plan_report_json(problem, result);
-    if (report.find("nan") != std::string::npos || report.find("inf") != std::string::npos)
-      fail("a non-finite number in the report");
+    // nlohmann writes a non-finite double as null: the report must have neither.
+    if (!finite_json(nlohmann::json::parse(plan_report_json(problem, result))))
+      fail("a non-finite number (or null) in the report");
   } catch (const InputError&) {
     // An invalid scene (start poses colliding, ...) is a clean refusal.
   }

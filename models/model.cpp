@@ -132,7 +132,8 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
   json root;
   try {
     root = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // Not only parse_error: a number such as 1e999 throws out_of_range (found by test_bad_input).
     throw InputError(origin, 0, std::string("not valid JSON: ") + e.what());
   }
   StrictReader r(root, origin);

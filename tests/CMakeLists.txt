@@ -9,12 +9,14 @@ target_compile_definitions(fibertwin_testing PUBLIC
   FIBERTWIN_SHARED_DIR="${FIBERTWIN_SHARED_DIR}"
   FIBERTWIN_BINARY="$<TARGET_FILE:fibertwin>")
 
-# fibertwin_test(NAME SOURCES...): one test executable, its cases discovered by ctest.
+# fibertwin_test(NAME SOURCES... [LABELS label...]): one test executable, its cases discovered
+# by ctest. Label `heavy`: the longest tests, left out of the sanitizer run (tools/test).
 function(fibertwin_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE fibertwin_testing GTest::gtest_main)
   add_dependencies(${name} fibertwin)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS "${arg_LABELS}")
 endfunction()
 
 add_subdirectory(models)
@@ -23,4 +25,4 @@ add_subdirectory(planner)
 add_subdirectory(cli)
 add_subdirectory(twin)
 add_subdirectory(render)
-add_subdirectory(regress)
+add_subdirectory(reliability)

@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
     // Real layouts and fields as CSV: the MOONS test cases and the 2016 focal plane.
     const fs::path root = data / "moons/from_Stefano";
     int k = 0;
-    for (const char* cfg : {"20Pos/20Positioners.cfg", "60Pos/60Positioner.cfg", "1006Pos/mpmcfgINSfps_2016_07_25.cfg"}) {
+    for (const char* cfg : {"20Pos/20Positioners.cfg", "60Pos/60Positioner.cfg",
+                            "1006Pos/mpmcfgINSfps_2016_07_25.cfg"}) {
       if (!fs::exists(root / cfg)) continue;
       const Layout layout = read_moons_configuration((root / cfg).string(), moons);
       write_layout((out / "layout" / ("moons" + std::to_string(++k) + ".csv")).string(), layout);
@@ -36,10 +37,12 @@ int main(int argc, char** argv) {
       FieldOptions field;
       field.seed = seed;
       const TargetSet targets = random_field(moons, small, field);
-      write_targets((out / "targets" / ("hex7-" + std::to_string(seed) + ".csv")).string(), targets);
+      write_targets((out / "targets" / ("hex7-" + std::to_string(seed) + ".csv")).string(),
+                    targets);
       const Scene scene = make_scene(moons, small, targets);
       const PlanResult r = plan(make_problem(scene, PlannerParams{}));
-      write_trajectory((out / "trajectory" / ("hex7-" + std::to_string(seed) + ".csv")).string(), r.trajectory, small);
+      write_trajectory((out / "trajectory" / ("hex7-" + std::to_string(seed) + ".csv")).string(),
+                       r.trajectory, small);
     }
   } catch (const std::exception& e) {
     std::cerr << "fuzz_seeds: " << e.what() << "\n";

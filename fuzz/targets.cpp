@@ -25,13 +25,14 @@ namespace {
 // Readers take paths: one scratch file per process, rewritten for every input.
 std::string scratch_file(const std::string& suffix) {
   const char* dir = std::getenv("TMPDIR");
-  return std::string(dir && *dir ? dir : "/tmp") + "/fibertwin-fuzz-" + std::to_string(::getpid()) + suffix;
+  return std::string(dir && *dir ? dir : "/tmp") + "/fibertwin-fuzz-" + std::to_string(::getpid()) +
+         suffix;
 }
 
 std::string as_file(const uint8_t* data, size_t size, const std::string& suffix) {
   const std::string path = scratch_file(suffix);
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data),
-                                                               static_cast<std::streamsize>(size));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;
 }
 
@@ -89,7 +90,8 @@ void planner_target(const uint8_t* data, size_t size) {
   targets.origin = "fuzz targets";
   for (const LayoutEntry& e : layout.positioners) {
     if (b.u8() % 4 == 0) continue;
-    const double r = model.patrol_inner_mm() + b.unit() * (model.patrol_outer_mm() - model.patrol_inner_mm());
+    const double r =
+        model.patrol_inner_mm() + b.unit() * (model.patrol_outer_mm() - model.patrol_inner_mm());
     const double th = b.unit() * 2 * 3.14159265358979323846;
     Target t;
     t.id = e.id;
@@ -119,7 +121,8 @@ void planner_target(const uint8_t* data, size_t size) {
         const int a = scene.layout.positioners[i].id, bb = scene.layout.positioners[j].id;
         accepted |= (c.id_a == a && c.id_b == bb) || (c.id_a == bb && c.id_b == a);
       }
-      if (!accepted) fail("a collision between " + std::to_string(c.id_a) + " and " + std::to_string(c.id_b));
+      if (!accepted)
+        fail("a collision between " + std::to_string(c.id_a) + " and " + std::to_string(c.id_b));
     }
     // nlohmann writes a non-finite double as null: the report must have neither.
     if (!finite_json(nlohmann::json::parse(plan_report_json(problem, result))))
@@ -132,8 +135,8 @@ void planner_target(const uint8_t* data, size_t size) {
 }  // namespace
 
 const std::vector<std::string>& target_names() {
-  static const std::vector<std::string> names = {"layout", "targets", "trajectory", "model",
-                                                 "moons_paf", "moons_targets", "planner"};
+  static const std::vector<std::string> names = {
+      "layout", "targets", "trajectory", "model", "moons_paf", "moons_targets", "planner"};
   return names;
 }
 
@@ -150,9 +153,11 @@ void run_one(const std::string& target, const uint8_t* data, size_t size) {
       const Scene scene = make_scene(moons(), small_layout(), TargetSet{});
       (void)check_trajectory(scene, tr);
     } else if (target == "model") {
-      const Model m = parse_model(std::string(reinterpret_cast<const char*>(data), size), "fuzz model");
+      const Model m =
+          parse_model(std::string(reinterpret_cast<const char*>(data), size), "fuzz model");
       // A model that loads must give a plannable geometry: a 7-unit hex layout builds and plans.
-      const Scene scene = make_scene(m, hex_layout(7, m.pitch_mm > 0 ? m.pitch_mm : 25.0), TargetSet{});
+      const Scene scene =
+          make_scene(m, hex_layout(7, m.pitch_mm > 0 ? m.pitch_mm : 25.0), TargetSet{});
       PlannerParams params;
       params.max_time_s = 0.5;
       (void)plan(make_problem(scene, params));

@@ -32,7 +32,8 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes) {
   if (s.size() > max_bytes)  // the file grew while we read it
     throw InputError(path, 0, "file too large", ExitCode::kTooLarge);
   if (const size_t nul = s.find('\0'); nul != std::string::npos) {
-    const long line = 1 + static_cast<long>(std::count(s.begin(), s.begin() + static_cast<long>(nul), '\n'));
+    const long line =
+        1 + static_cast<long>(std::count(s.begin(), s.begin() + static_cast<long>(nul), '\n'));
     throw InputError(path, line, "binary data (a NUL byte), not a text file");
   }
   return s;

@@ -76,7 +76,8 @@ std::vector<CloseTargets> close_targets(const TargetSet& targets, double min_sep
 
 std::string describe_close_targets(const TargetSet& targets, const std::vector<CloseTargets>& pairs,
                                    double min_separation_mm, size_t max_listed) {
-  std::string s = std::to_string(pairs.size()) + " pair(s) of targets closer than the minimum fiber separation " +
+  std::string s = std::to_string(pairs.size()) +
+                  " pair(s) of targets closer than the minimum fiber separation " +
                   fixed(min_separation_mm, 3) + " mm:";
   for (size_t k = 0; k < pairs.size() && k < max_listed; ++k) {
     const Target& a = targets.targets[pairs[k].a];
@@ -85,7 +86,8 @@ std::string describe_close_targets(const TargetSet& targets, const std::vector<C
          fixed(pairs[k].distance_mm, 3) + " mm (lines " + std::to_string(a.line) + ", " +
          std::to_string(b.line) + ");";
   }
-  if (pairs.size() > max_listed) s += " and " + std::to_string(pairs.size() - max_listed) + " more;";
+  if (pairs.size() > max_listed)
+    s += " and " + std::to_string(pairs.size() - max_listed) + " more;";
   s += " move or drop one target of each pair, or plan the rest with --skip-invalid";
   return s;
 }

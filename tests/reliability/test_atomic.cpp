@@ -37,7 +37,9 @@ pid_t spawn_plan(const std::vector<std::string>& args) {
 }
 
 // The temporary file of writer `pid` for `path`, if any.
-std::string temporary_of(const std::string& path, pid_t pid) { return path + ".tmp" + std::to_string(pid); }
+std::string temporary_of(const std::string& path, pid_t pid) {
+  return path + ".tmp" + std::to_string(pid);
+}
 
 TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
   const std::string dir = testing::temp_dir();
@@ -45,8 +47,16 @@ TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
   // A large plan whose write takes a noticeable time (~2 million rows), capped to stay quick.
   const int n = 5000;
   auto args = [&](int seed) {
-    return std::vector<std::string>{"plan", "--hex", std::to_string(n), "--random-targets", std::to_string(seed),
-                                    "--max-time", "4", "--quiet", "--out", out};
+    return std::vector<std::string>{"plan",
+                                    "--hex",
+                                    std::to_string(n),
+                                    "--random-targets",
+                                    std::to_string(seed),
+                                    "--max-time",
+                                    "4",
+                                    "--quiet",
+                                    "--out",
+                                    out};
   };
   const Layout layout = hex_layout(n, load_model("moons").pitch_mm);
   // The old file: a complete plan of another field.
@@ -61,8 +71,12 @@ TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
 
   // Kill moments: fixed delays, and as soon as the temporary file appears or has grown (the
   // write itself).
-  struct Moment { int delay_ms; size_t tmp_bytes; };  // tmp_bytes > 0: wait for the temporary
-  const std::vector<Moment> moments = {{0, 0}, {50, 0}, {300, 0}, {0, 1}, {0, 1 << 20}, {0, 8 << 20}};
+  struct Moment {
+    int delay_ms;
+    size_t tmp_bytes;
+  };  // tmp_bytes > 0: wait for the temporary
+  const std::vector<Moment> moments = {{0, 0}, {50, 0},      {300, 0},
+                                       {0, 1}, {0, 1 << 20}, {0, 8 << 20}};
   int during_write = 0, replaced = 0;
   for (const Moment& m : moments) {
     const pid_t pid = spawn_plan(args(1));
@@ -88,7 +102,8 @@ TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
     ++replaced;
     ASSERT_FALSE(now.empty());
     EXPECT_EQ(now.back(), '\n');
-    EXPECT_NO_THROW(read_trajectory(out, layout)) << "moment " << m.delay_ms << " ms / " << m.tmp_bytes << " B";
+    EXPECT_NO_THROW(read_trajectory(out, layout))
+        << "moment " << m.delay_ms << " ms / " << m.tmp_bytes << " B";
   }
   EXPECT_GT(during_write, 0) << "no kill landed while the temporary was being written";
 
@@ -104,7 +119,8 @@ TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   EXPECT_NO_THROW(read_trajectory(out, layout));
   std::vector<std::string> left;
-  for (const auto& entry : fs::directory_iterator(dir)) left.push_back(entry.path().filename().string());
+  for (const auto& entry : fs::directory_iterator(dir))
+    left.push_back(entry.path().filename().string());
   EXPECT_EQ(left, std::vector<std::string>{"traj.csv"});
   (void)replaced;
 }

@@ -3,8 +3,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <filesystem>
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <map>
 
@@ -25,7 +25,8 @@ constexpr int kInvalidScene = static_cast<int>(ExitCode::kInvalidScene);
 constexpr int kTooLarge = static_cast<int>(ExitCode::kTooLarge);
 
 // Runs `args` and expects `code` and `message` in the output, and no trajectory written.
-void expect_failure(const std::string& args, int code, const std::string& message, const std::string& out_file) {
+void expect_failure(const std::string& args, int code, const std::string& message,
+                    const std::string& out_file) {
   std::string out;
   EXPECT_EQ(run_fibertwin(args, &out), code) << args << "\n" << out;
   EXPECT_NE(out.find(message), std::string::npos) << "expected \"" << message << "\" in:\n" << out;
@@ -43,7 +44,8 @@ class BadInput : public ::testing::Test {
   }
   // `plan` with this layout and these targets (files under dir).
   std::string plan(const std::string& layout, const std::string& targets) const {
-    return "plan --layout " + dir + "/" + layout + " --targets " + dir + "/" + targets + " --out " + out();
+    return "plan --layout " + dir + "/" + layout + " --targets " + dir + "/" + targets + " --out " +
+           out();
   }
   std::string out() const { return dir + "/out.csv"; }
   std::string dir;
@@ -59,17 +61,23 @@ TEST_F(BadInput, LayoutCsvClasses) {
   write_text(dir + "/a.csv", "id,x_mm\n1,0\n");
   expect_failure(plan("a.csv", t), kBadInput, dir + "/a.csv:1: missing column 'y_mm'", out());
   write_text(dir + "/a.csv", "id,x_mm,y_mm\n1,0,0,7\n");
-  expect_failure(plan("a.csv", t), kBadInput, dir + "/a.csv:2: expected 3 cells as in the header, got 4", out());
+  expect_failure(plan("a.csv", t), kBadInput,
+                 dir + "/a.csv:2: expected 3 cells as in the header, got 4", out());
   write_text(dir + "/a.csv", "id,x_mm,y_mm\n1,0\n");
-  expect_failure(plan("a.csv", t), kBadInput, dir + "/a.csv:2: expected 3 cells as in the header, got 2", out());
+  expect_failure(plan("a.csv", t), kBadInput,
+                 dir + "/a.csv:2: expected 3 cells as in the header, got 2", out());
   write_text(dir + "/a.csv", "id,x_mm,y_mm\n1,zero,0\n");
-  expect_failure(plan("a.csv", t), kBadInput, dir + "/a.csv:2: column 'x_mm': expected a finite number, got 'zero'", out());
+  expect_failure(plan("a.csv", t), kBadInput,
+                 dir + "/a.csv:2: column 'x_mm': expected a finite number, got 'zero'", out());
   write_text(dir + "/a.csv", "id,x_mm,y_mm\n1,nan,0\n");
-  expect_failure(plan("a.csv", t), kBadInput, "a.csv:2: column 'x_mm': expected a finite number, got 'nan'", out());
+  expect_failure(plan("a.csv", t), kBadInput,
+                 "a.csv:2: column 'x_mm': expected a finite number, got 'nan'", out());
   write_text(dir + "/a.csv", "id,x_mm,y_mm\n1,0,-inf\n");
-  expect_failure(plan("a.csv", t), kBadInput, "a.csv:2: column 'y_mm': expected a finite number, got '-inf'", out());
+  expect_failure(plan("a.csv", t), kBadInput,
+                 "a.csv:2: column 'y_mm': expected a finite number, got '-inf'", out());
   write_text(dir + "/a.csv", "id,x_mm,y_mm\n1,0,1e999\n");
-  expect_failure(plan("a.csv", t), kBadInput, "a.csv:2: column 'y_mm': expected a finite number, got '1e999'", out());
+  expect_failure(plan("a.csv", t), kBadInput,
+                 "a.csv:2: column 'y_mm': expected a finite number, got '1e999'", out());
   write_text(dir + "/a.csv", "id,x_mm,y_mm\n1,0,0\n1,30,0\n");
   expect_failure(plan("a.csv", t), kBadInput, "a.csv:3: duplicate id 1 (first on line 2)", out());
   write_text(dir + "/a.csv", "");
@@ -87,15 +95,18 @@ TEST_F(BadInput, HugeFilesAndLinesAreRefusedBeforeReading) {
   const std::string huge = dir + "/huge.csv";
   { std::ofstream(huge) << "id,x_mm,y_mm\n"; }
   ASSERT_EQ(::truncate(huge.c_str(), off_t{600} << 20), 0);
-  expect_failure(plan("huge.csv", "t.csv"), kTooLarge, "huge.csv: file too large: 600 MiB, the limit is 512 MiB", out());
+  expect_failure(plan("huge.csv", "t.csv"), kTooLarge,
+                 "huge.csv: file too large: 600 MiB, the limit is 512 MiB", out());
   expect_failure(plan("l.csv", "huge.csv"), kTooLarge, "file too large", out());
   write_text(dir + "/long.csv", "id,x_mm,y_mm\n1,0," + std::string(70000, '0') + "\n");
-  expect_failure(plan("long.csv", "t.csv"), kTooLarge, "long.csv:2: line too long: 70004 bytes, the limit is 65536", out());
+  expect_failure(plan("long.csv", "t.csv"), kTooLarge,
+                 "long.csv:2: line too long: 70004 bytes, the limit is 65536", out());
 }
 
 TEST_F(BadInput, LayoutInMetresGetsAHint) {
   write_text(dir + "/m.csv", "id,x_mm,y_mm\n1,0,0\n2,0.0252587,0\n3,0.0126,0.0218\n");
-  expect_failure(plan("m.csv", "t.csv"), kInvalidScene, "is the layout in metres? (multiply x_mm and y_mm by 1000)", out());
+  expect_failure(plan("m.csv", "t.csv"), kInvalidScene,
+                 "is the layout in metres? (multiply x_mm and y_mm by 1000)", out());
 }
 
 TEST_F(BadInput, TargetCsvClasses) {
@@ -103,15 +114,19 @@ TEST_F(BadInput, TargetCsvClasses) {
   write_text(dir + "/b.csv", "id,y_mm\n1,0\n");
   expect_failure(plan(l, "b.csv"), kBadInput, "b.csv:1: missing column 'x_mm'", out());
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n1,0,10,3\n");
-  expect_failure(plan(l, "b.csv"), kBadInput, "b.csv:2: expected 3 cells as in the header, got 4", out());
+  expect_failure(plan(l, "b.csv"), kBadInput, "b.csv:2: expected 3 cells as in the header, got 4",
+                 out());
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n1,0,ten\n");
-  expect_failure(plan(l, "b.csv"), kBadInput, "b.csv:2: column 'y_mm': expected a finite number, got 'ten'", out());
+  expect_failure(plan(l, "b.csv"), kBadInput,
+                 "b.csv:2: column 'y_mm': expected a finite number, got 'ten'", out());
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n1,NaN,10\n");
-  expect_failure(plan(l, "b.csv"), kBadInput, "b.csv:2: column 'x_mm': expected a finite number, got 'NaN'", out());
+  expect_failure(plan(l, "b.csv"), kBadInput,
+                 "b.csv:2: column 'x_mm': expected a finite number, got 'NaN'", out());
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n1,inf,10\n");
   expect_failure(plan(l, "b.csv"), kBadInput, "got 'inf'", out());
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n1,0,10\n1,0,12\n");
-  expect_failure(plan(l, "b.csv"), kBadInput, "b.csv:3: a second target for id 1 (first on line 2)", out());
+  expect_failure(plan(l, "b.csv"), kBadInput, "b.csv:3: a second target for id 1 (first on line 2)",
+                 out());
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n7,0,10\n");
   expect_failure(plan(l, "b.csv"), kBadInput, "b.csv:2: unknown id 7: not in the layout", out());
   write_text(dir + "/b.csv", "");
@@ -119,25 +134,35 @@ TEST_F(BadInput, TargetCsvClasses) {
   write_text(dir + "/b.csv", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16));
   expect_failure(plan(l, "b.csv"), kBadInput, "binary data", out());
   write_text(dir + "/b.csv", "id,x_mm,y_mm,parity\n1,0,10,X\n");
-  expect_failure(plan(l, "b.csv"), kBadInput, "b.csv:2: column 'parity': expected L, R or empty, got 'X'", out());
+  expect_failure(plan(l, "b.csv"), kBadInput,
+                 "b.csv:2: column 'parity': expected L, R or empty, got 'X'", out());
 }
 
 TEST_F(BadInput, InvalidScenesAreListed) {
   const std::string l = "l.csv";
   // Outside the annulus, with the miss distance.
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n1,0,30\n");
-  expect_failure(plan(l, "b.csv"), kInvalidScene, "b.csv:2: target of positioner 1 is 30.000 mm from its base, outside the patrol annulus [9.000, 25.000] mm (misses by 5.000 mm)", out());
+  expect_failure(plan(l, "b.csv"), kInvalidScene,
+                 "b.csv:2: target of positioner 1 is 30.000 mm from its base, outside the patrol "
+                 "annulus [9.000, 25.000] mm (misses by 5.000 mm)",
+                 out());
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n1,0,3\n");
   expect_failure(plan(l, "b.csv"), kInvalidScene, "(misses by 6.000 mm)", out());
   // Closer than the minimum fiber separation (MOONS: 4 mm), both ids and the distance.
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n1,12.6,0\n2,15.6,0\n");
-  expect_failure(plan(l, "b.csv"), kInvalidScene, "b.csv:2: 1 pair(s) of targets closer than the minimum fiber separation 4.000 mm: ids 1 and 2 at 3.000 mm (lines 2, 3);", out());
+  expect_failure(plan(l, "b.csv"), kInvalidScene,
+                 "b.csv:2: 1 pair(s) of targets closer than the minimum fiber separation 4.000 mm: "
+                 "ids 1 and 2 at 3.000 mm (lines 2, 3);",
+                 out());
   // Start poses that collide, and out of the joint ranges.
   write_text(dir + "/s.csv", "id,x_mm,y_mm,alpha_deg,beta_deg\n1,0,0,0,360\n2,25.2587,0,180,360\n");
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n");
-  expect_failure(plan("s.csv", "b.csv"), kInvalidScene, "s.csv:2: positioners 1 and 2 already collide in their start poses", out());
+  expect_failure(plan("s.csv", "b.csv"), kInvalidScene,
+                 "s.csv:2: positioners 1 and 2 already collide in their start poses", out());
   write_text(dir + "/s.csv", "id,x_mm,y_mm,alpha_deg,beta_deg\n1,0,0,0,400\n");
-  expect_failure(plan("s.csv", "b.csv"), kInvalidScene, "s.csv:2: positioner 1: start pose (0.000, 400.000) deg is outside the joint ranges", out());
+  expect_failure(
+      plan("s.csv", "b.csv"), kInvalidScene,
+      "s.csv:2: positioner 1: start pose (0.000, 400.000) deg is outside the joint ranges", out());
 }
 
 TEST_F(BadInput, SkipInvalidPlansTheRestAndListsWhatItSkipped) {
@@ -145,19 +170,30 @@ TEST_F(BadInput, SkipInvalidPlansTheRestAndListsWhatItSkipped) {
   // dropped, the later line); 7: start pose out of range (disabled); 3: plannable.
   write_text(dir + "/s.csv",
              "id,x_mm,y_mm,alpha_deg,beta_deg\n"
-             "1,0,0,0,360\n2,25.2587,0,180,360\n3,0,60,,\n4,60,0,,\n5,-60,0,,\n6,-85.26,0,,\n7,0,-60,0,400\n");
+             "1,0,0,0,360\n2,25.2587,0,180,360\n3,0,60,,\n4,60,0,,\n5,-60,0,,\n6,-85.26,0,,\n7,0,-"
+             "60,0,400\n");
   write_text(dir + "/b.csv", "id,x_mm,y_mm\n1,0,10\n3,10,60\n4,60,40\n5,-72,0\n6,-74,0\n7,0,-45\n");
   std::string text;
-  ASSERT_EQ(run_fibertwin(plan("s.csv", "b.csv") + " --skip-invalid --report " + dir + "/r.json", &text), 0) << text;
+  ASSERT_EQ(
+      run_fibertwin(plan("s.csv", "b.csv") + " --skip-invalid --report " + dir + "/r.json", &text),
+      0)
+      << text;
   EXPECT_NE(text.find("skipped (--skip-invalid): 6"), std::string::npos) << text;
   const auto report = nlohmann::json::parse(testing::read_text(dir + "/r.json"));
   std::map<int, std::string> reasons;
-  for (const auto& k : report["skipped"]) reasons[k["id"].get<int>()] += k["reason"].get<std::string>() + ";";
-  EXPECT_NE(reasons[1].find("start pose collides with positioner 2"), std::string::npos) << reasons[1];
-  EXPECT_NE(reasons[2].find("start pose collides with positioner 1"), std::string::npos) << reasons[2];
-  EXPECT_NE(reasons[4].find("outside the patrol annulus (misses by"), std::string::npos) << reasons[4];
-  EXPECT_NE(reasons[6].find("closer than the minimum fiber separation to the target of 5"), std::string::npos) << reasons[6];
-  EXPECT_NE(reasons[7].find("start pose outside the joint ranges"), std::string::npos) << reasons[7];
+  for (const auto& k : report["skipped"])
+    reasons[k["id"].get<int>()] += k["reason"].get<std::string>() + ";";
+  EXPECT_NE(reasons[1].find("start pose collides with positioner 2"), std::string::npos)
+      << reasons[1];
+  EXPECT_NE(reasons[2].find("start pose collides with positioner 1"), std::string::npos)
+      << reasons[2];
+  EXPECT_NE(reasons[4].find("outside the patrol annulus (misses by"), std::string::npos)
+      << reasons[4];
+  EXPECT_NE(reasons[6].find("closer than the minimum fiber separation to the target of 5"),
+            std::string::npos)
+      << reasons[6];
+  EXPECT_NE(reasons[7].find("start pose outside the joint ranges"), std::string::npos)
+      << reasons[7];
   EXPECT_EQ(reasons.count(3), 0u);
   EXPECT_EQ(reasons.count(5), 0u);
   const auto& converged = report["converged_ids"];
@@ -165,16 +201,19 @@ TEST_F(BadInput, SkipInvalidPlansTheRestAndListsWhatItSkipped) {
 }
 
 TEST_F(BadInput, TrajectoryCsvClasses) {
-  const std::string scene = "check --layout " + dir + "/l.csv --targets " + dir + "/t.csv --traj " + dir + "/x.csv";
+  const std::string scene =
+      "check --layout " + dir + "/l.csv --targets " + dir + "/t.csv --traj " + dir + "/x.csv";
   const std::string header = "id,t_s,alpha_deg,beta_deg\n";
   write_text(dir + "/x.csv", "id,t_s,alpha_deg\n1,0,0\n");
   expect_failure(scene, kBadInput, "x.csv:1: missing column 'beta_deg'", "");
   write_text(dir + "/x.csv", header + "1,0,0,180,5\n");
   expect_failure(scene, kBadInput, "x.csv:2: expected 4 cells as in the header, got 5", "");
   write_text(dir + "/x.csv", header + "1,0,zero,180\n");
-  expect_failure(scene, kBadInput, "x.csv:2: column 'alpha_deg': expected a finite number, got 'zero'", "");
+  expect_failure(scene, kBadInput,
+                 "x.csv:2: column 'alpha_deg': expected a finite number, got 'zero'", "");
   write_text(dir + "/x.csv", header + "1,0,0,nan\n2,0,0,180\n");
-  expect_failure(scene, kBadInput, "x.csv:2: column 'beta_deg': expected a finite number, got 'nan'", "");
+  expect_failure(scene, kBadInput,
+                 "x.csv:2: column 'beta_deg': expected a finite number, got 'nan'", "");
   write_text(dir + "/x.csv", header + "1,0,inf,180\n");
   expect_failure(scene, kBadInput, "got 'inf'", "");
   write_text(dir + "/x.csv", header + "1,0,0,180\n1,0,0,180\n2,0,0,180\n");
@@ -190,7 +229,8 @@ TEST_F(BadInput, TrajectoryCsvClasses) {
 }
 
 TEST_F(BadInput, ModelJsonClasses) {
-  const std::string args = "plan --hex 7 --random-targets 1 --out " + out() + " --model " + dir + "/m.json";
+  const std::string args =
+      "plan --hex 7 --random-targets 1 --out " + out() + " --model " + dir + "/m.json";
   write_text(dir + "/m.json", "");
   expect_failure(args, kBadInput, "m.json: not valid JSON", out());
   write_text(dir + "/m.json", "{\"name\": \"x\",");

@@ -61,7 +61,8 @@ TEST(Numerics, EqualArmsTargetOnTheBaseAndOnTheOuterBoundary) {
   TargetSet t;
   t.origin = "targets";
   t.targets.push_back({1, Vec2(0, 0), {}, 0, 2});
-  t.targets.push_back({2, Vec2(desi.pitch_mm + desi.patrol_outer_mm(), 0), {}, 0, 3});  // r = l1 + l2 exactly
+  t.targets.push_back(
+      {2, Vec2(desi.pitch_mm + desi.patrol_outer_mm(), 0), {}, 0, 3});  // r = l1 + l2 exactly
   expect_finite_plan(make_scene(desi, two_units(desi.pitch_mm), t));
 }
 
@@ -82,7 +83,8 @@ TEST(Numerics, ZeroLengthCapsulesAndArmsAreFiniteOrRefused) {
   // model loader refuses them, or the plan is finite.
   for (const char* edit : {"capsule", "alpha", "radius"}) {
     nlohmann::json m = builtin_json("moons");
-    if (std::string(edit) == "capsule") m["envelope"][0]["s0_mm"]["value"] = m["envelope"][0]["s1_mm"]["value"];
+    if (std::string(edit) == "capsule")
+      m["envelope"][0]["s0_mm"]["value"] = m["envelope"][0]["s1_mm"]["value"];
     if (std::string(edit) == "alpha") m["alpha_length_mm"]["value"] = 0.0;
     if (std::string(edit) == "radius") m["envelope"][1]["radius_mm"]["value"] = 0.0;
     SCOPED_TRACE(edit);

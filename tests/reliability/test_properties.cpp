@@ -51,10 +51,12 @@ TEST(Properties, RandomSmallScenesAreSafeAndDeterministic) {
       beta[threads - 1] = r.trajectory.beta;
       if (threads == 2) continue;
       const CheckResult c = check_trajectory(scene, r.trajectory);
-      EXPECT_TRUE(c.collisions.empty()) << c.collisions.size() << " collisions, first ids "
-                                        << c.collisions.front().id_a << " " << c.collisions.front().id_b;
-      EXPECT_TRUE(c.violations.empty()) << c.violations.size() << " violations, first: "
-                                        << c.violations.front().what << " of " << c.violations.front().id;
+      EXPECT_TRUE(c.collisions.empty())
+          << c.collisions.size() << " collisions, first ids " << c.collisions.front().id_a << " "
+          << c.collisions.front().id_b;
+      EXPECT_TRUE(c.violations.empty())
+          << c.violations.size() << " violations, first: " << c.violations.front().what << " of "
+          << c.violations.front().id;
       ++planned;
     }
     EXPECT_EQ(alpha[0], alpha[1]) << "the trajectory depends on the number of threads";

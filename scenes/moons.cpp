@@ -123,13 +123,16 @@ TargetSet read_moons_targets(const std::string& path, const Layout& layout) {
     by_id[layout.positioners[i].id] = static_cast<int>(i);
   }
   auto find_by_base = [&](const Vec2& base, long line) {
-    const auto [cx, cy] = key(base);
+    // Beyond a kilometre no positioner can match; and the grid key (and key + 1) must not
+    // overflow a long (a UBSan report from fuzz_moons_targets).
+    const bool near = std::abs(base.x()) < 1e6 && std::abs(base.y()) < 1e6;
+    const auto [cx, cy] = near ? key(base) : std::make_pair(0L, 0L);
     int best = -1;
     double best_d = 0.05;  // mm: the files round r and theta to 5 digits
     for (long dx = -1; dx <= 1; ++dx)
       for (long dy = -1; dy <= 1; ++dy) {
         auto it = by_cell.find({cx + dx, cy + dy});
-        if (it == by_cell.end()) continue;
+        if (!near || it == by_cell.end()) continue;
         for (int i : it->second) {
           const double d = (layout.positioners[i].base - base).norm();
           if (d < best_d) best_d = d, best = i;

@@ -79,26 +79,23 @@ Layout read_moons_configuration(const std::string& path, const Model& model) {
     e.base = polar(paf_number(path, p, id, "POS.RFOCAL"), paf_number(path, p, id, "POS.THFOCAL"));
     if (p.values.count("POS.ORIENT")) e.orient = paf_number(path, p, id, "POS.ORIENT") * kDeg;
     if (auto it = p.values.find("POS.LOCK"); it != p.values.end()) e.enabled = it->second != "T";
-    // The default fibre position must be the model's datum (or the unit is somewhere else). The
-    // 2016 file gives it in focal-plane coordinates; the 2015 test-case files relative to the base.
-    if (p.values.count("FIBRE.RFOCAL")) {
+    // INS.FIBREn is the "default or locked" fibre position: a locked unit sits there (and never
+    // moves); an unlocked one starts at the model's datum. (The 2015 test-case files give
+    // unlocked units default positions that belong to other units, e.g. FIBRE1 of the 19-unit
+    // grid is unit 2's.) Given in focal-plane coordinates (2016) or relative to the base (2015).
+    if (!e.enabled && p.values.count("FIBRE.RFOCAL")) {
       const Vec2 given = polar(paf_number(path, p, id, "FIBRE.RFOCAL"), paf_number(path, p, id, "FIBRE.THFOCAL"));
       const Arm arm = make_arm(model, e.base, e.orient);
       const JointPose datum{model.alpha.datum, model.beta.datum};
-      const Vec2 at_datum = fiber_position(arm, datum);
       const Vec2 relative = e.base + given;
       std::optional<JointPose> pose;
-      for (const Vec2& fibre : {given, relative}) {
-        if ((at_datum - fibre).norm() <= 0.01) {
-          pose = datum;
-          break;
-        }
-      }
+      for (const Vec2& fibre : {given, relative})
+        if (!pose && (fiber_position(arm, datum) - fibre).norm() <= 0.01) pose = datum;
       for (const Vec2& fibre : {given, relative})
         if (!pose) pose = inverse_kinematics(arm, fibre, Parity::kR, datum.alpha);
       if (!pose)
         throw InputError(path, p.lines.at("FIBRE.RFOCAL"),
-                         "positioner " + std::to_string(id) + ": the default fibre position is outside its patrol annulus");
+                         "positioner " + std::to_string(id) + ": the locked fibre position is outside its patrol annulus");
       if (pose->alpha != datum.alpha || pose->beta != datum.beta) e.start = *pose;
     }
     layout.positioners.push_back(e);

@@ -10,8 +10,8 @@ namespace fibertwin {
 
 /// Reads the positioners of a MOONS PAF configuration (`INS.POSn.RFOCAL/THFOCAL/ORIENT/LOCK`).
 /// ORIENT (deg) becomes orient_deg; a positioner with LOCK "T" is disabled (see docs/formats.md:
-/// the file's comment says the opposite, and every positioner of the 2016 file has "F"). The
-/// start pose is the model's datum, checked against INS.FIBREn (the default fibre position).
+/// the file's comment says the opposite, and every positioner of the 2016 file has "F"). A locked
+/// unit starts (and stays) at its INS.FIBREn position; the others start at the model's datum.
 Layout read_moons_configuration(const std::string& path, const Model& model);
 
 /// Reads a MOONS target list and matches each line to the layout's positioner, by base position

@@ -88,7 +88,9 @@ bool swept_clear(const Motion& a, const Motion& b, const EnvelopeLayer& layer, d
   if (c0 < threshold || c1 < threshold) return false;
   if (interval_lower_bound(c0, c1, sweep, 1) >= threshold) return true;
   // Bisect the intervals whose bound does not yet prove the threshold (explicit stack, bounded).
-  struct Interval { double t0, t1, c0, c1; };
+  struct Interval {
+    double t0, t1, c0, c1;
+  };
   Interval stack[64];
   int top = 0;
   stack[top++] = {0, 1, c0, c1};
@@ -115,7 +117,9 @@ SweptClearance swept_min_clearance(const Motion& a, const Motion& b, const Envel
   best.at = 0;
   if (c1 < best.value) best = {c1, 0, 1};
   best.lower = best.value;
-  struct Interval { double t0, t1, c0, c1; };
+  struct Interval {
+    double t0, t1, c0, c1;
+  };
   std::vector<Interval> work{{0, 1, c0, c1}};
   double lower = best.value;
   while (!work.empty()) {

@@ -36,9 +36,9 @@ class InternalError : public std::runtime_error {
 };
 
 /// Throws InternalError with `what` when `condition` is false, in every build type.
-#define FIBERTWIN_DEMAND(condition, what)                          \
-  do {                                                             \
-    if (!(condition)) throw ::fibertwin::InternalError(what);      \
+#define FIBERTWIN_DEMAND(condition, what)                     \
+  do {                                                        \
+    if (!(condition)) throw ::fibertwin::InternalError(what); \
   } while (0)
 
 }  // namespace fibertwin

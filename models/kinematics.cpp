@@ -9,7 +9,9 @@ namespace fibertwin {
 namespace {
 constexpr double kTwoPi = 2 * std::numbers::pi;
 
-Vec2 unit(double angle) { return Vec2(std::cos(angle), std::sin(angle)); }
+Vec2 unit(double angle) {
+  return Vec2(std::cos(angle), std::sin(angle));
+}
 
 // Of the angles `angle + k·2π` inside [lo, hi], the one closest to `near`; empty if none.
 std::optional<double> wrap_into(double angle, double lo, double hi, double near) {
@@ -36,9 +38,13 @@ Arm make_arm(const Model& model, Vec2 base, double orient) {
   return arm;
 }
 
-char parity_letter(Parity p) { return p == Parity::kR ? 'R' : 'L'; }
+char parity_letter(Parity p) {
+  return p == Parity::kR ? 'R' : 'L';
+}
 
-Parity parity_of(double beta) { return std::sin(beta) < 0 ? Parity::kL : Parity::kR; }
+Parity parity_of(double beta) {
+  return std::sin(beta) < 0 ? Parity::kL : Parity::kR;
+}
 
 Vec2 elbow_position(const Arm& arm, double alpha) {
   return arm.base + arm.l1 * unit(arm.orient + alpha);

@@ -102,7 +102,8 @@ JointLimits read_joint(const StrictReader& r, const char* name) {
   limits.max = r.number(j, name, "max_deg") * kDegToRad;
   limits.datum = r.number(j, name, "datum_deg") * kDegToRad;
   limits.max_speed = r.number(j, name, "max_speed_deg_s") * kDegToRad;
-  limits.min_speed = j.contains("min_speed_deg_s") ? r.number(j, name, "min_speed_deg_s") * kDegToRad : 0;
+  limits.min_speed =
+      j.contains("min_speed_deg_s") ? r.number(j, name, "min_speed_deg_s") * kDegToRad : 0;
   const std::string n = name;
   if (!(limits.min < limits.max)) r.fail(n + ".min_deg", "must be below max_deg");
   if (limits.max - limits.min > 4 * std::numbers::pi)
@@ -120,13 +121,18 @@ JointLimits read_joint(const StrictReader& r, const char* name) {
 double Model::reach_mm() const {
   double reach = 0;
   for (const EnvelopeLayer& layer : layers)
-    reach = std::max(reach, alpha_length_mm + std::max(std::abs(layer.s0_mm), std::abs(layer.s1_mm)) +
-                                layer.radius_mm);
+    reach =
+        std::max(reach, alpha_length_mm + std::max(std::abs(layer.s0_mm), std::abs(layer.s1_mm)) +
+                            layer.radius_mm);
   return reach;
 }
 
-double Model::patrol_inner_mm() const { return std::abs(beta_length_mm - alpha_length_mm); }
-double Model::patrol_outer_mm() const { return beta_length_mm + alpha_length_mm; }
+double Model::patrol_inner_mm() const {
+  return std::abs(beta_length_mm - alpha_length_mm);
+}
+double Model::patrol_outer_mm() const {
+  return beta_length_mm + alpha_length_mm;
+}
 
 Model parse_model(const std::string& json_text, const std::string& origin) {
   json root;
@@ -140,9 +146,8 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
   r.only_keys(root, "",
               {"format", "name", "description", "sources", "alpha_length_mm", "beta_length_mm",
                "alpha", "beta", "instrument_alpha_offset_deg", "instrument_beta_offset_deg",
-               "instrument_alpha_sign", "instrument_beta_sign",
-               "max_relative_speed_change", "positioning_tolerance_mm", "min_fiber_separation_mm",
-               "pitch_mm", "envelope"});
+               "instrument_alpha_sign", "instrument_beta_sign", "max_relative_speed_change",
+               "positioning_tolerance_mm", "min_fiber_separation_mm", "pitch_mm", "envelope"});
   if (r.text(root, "", "format") != "fibertwin-model/1")
     r.fail("format", "expected \"fibertwin-model/1\"");
 
@@ -189,7 +194,8 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
     layer.radius_mm = r.number(item, path, "radius_mm");
     layer.z_min_mm = r.number(item, path, "z_min_mm");
     layer.z_max_mm = r.number(item, path, "z_max_mm");
-    if (!names.insert(layer.name).second) r.fail(path + ".layer", "duplicate layer '" + layer.name + "'");
+    if (!names.insert(layer.name).second)
+      r.fail(path + ".layer", "duplicate layer '" + layer.name + "'");
     if (!(layer.s0_mm <= layer.s1_mm)) r.fail(path + ".s1_mm", "must be >= s0_mm");
     if (!(layer.radius_mm > 0)) r.fail(path + ".radius_mm", "must be positive");
     if (!(layer.z_min_mm < layer.z_max_mm)) r.fail(path + ".z_max_mm", "must be above z_min_mm");

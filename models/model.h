@@ -9,9 +9,9 @@ namespace fibertwin {
 
 /// One capsule of the reference collision envelope, along the beta arm.
 struct EnvelopeLayer {
-  std::string name;   ///< "upper" (fiber holder), "lower" (beta arm body), ...
-  double s0_mm = 0;   ///< start of the capsule axis, from the beta joint along the arm
-  double s1_mm = 0;   ///< end of the capsule axis
+  std::string name;  ///< "upper" (fiber holder), "lower" (beta arm body), ...
+  double s0_mm = 0;  ///< start of the capsule axis, from the beta joint along the arm
+  double s1_mm = 0;  ///< end of the capsule axis
   double radius_mm = 0;
   double z_min_mm = 0;  ///< height band of the layer, for the twin and the renderer
   double z_max_mm = 0;
@@ -19,10 +19,10 @@ struct EnvelopeLayer {
 
 /// Limits of one joint, in radians and radians per second (fibertwin's convention).
 struct JointLimits {
-  double min = 0, max = 0;    ///< hard stops
-  double datum = 0;           ///< the default (start) angle
-  double max_speed = 0;       ///< > 0
-  double min_speed = 0;       ///< 0 when the motor has none
+  double min = 0, max = 0;  ///< hard stops
+  double datum = 0;         ///< the default (start) angle
+  double max_speed = 0;     ///< > 0
+  double min_speed = 0;     ///< 0 when the motor has none
 };
 
 /// An instrument model. Angles follow design.md §1: alpha from the focal-plane x axis (plus the
@@ -41,7 +41,7 @@ struct Model {
   double max_relative_speed_change = 0;  ///< per step, 0 when unlimited
   double positioning_tolerance_mm = 0;
   double min_fiber_separation_mm = 0;
-  double pitch_mm = 0;  ///< nominal hex pitch, for the layout generator
+  double pitch_mm = 0;                ///< nominal hex pitch, for the layout generator
   std::vector<EnvelopeLayer> layers;  ///< the reference envelope, one capsule per layer
 
   /// Largest distance from the base that any envelope capsule can reach.

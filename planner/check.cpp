@@ -12,7 +12,7 @@ namespace fibertwin {
 
 namespace {
 constexpr double kAngleSlack = 2e-6 * std::numbers::pi / 180.0;  // the file's 1e-6 degree grid
-constexpr double kResolution = 1e-4;                              // mm
+constexpr double kResolution = 1e-4;                             // mm
 constexpr double kInterest = 1.0;  // mm: clearances above are not refined further
 }  // namespace
 
@@ -35,29 +35,38 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
     for (size_t k = 0; k < tr.samples(); ++k) {
       const JointPose q = tr.pose(k, i);
       if (q.alpha < arm.alpha.min - kAngleSlack || q.alpha > arm.alpha.max + kAngleSlack)
-        r.violations.push_back({id, "alpha range", tr.times[k], q.alpha, q.alpha < arm.alpha.min ? arm.alpha.min : arm.alpha.max});
+        r.violations.push_back({id, "alpha range", tr.times[k], q.alpha,
+                                q.alpha < arm.alpha.min ? arm.alpha.min : arm.alpha.max});
       if (q.beta < arm.beta.min - kAngleSlack || q.beta > arm.beta.max + kAngleSlack)
-        r.violations.push_back({id, "beta range", tr.times[k], q.beta, q.beta < arm.beta.min ? arm.beta.min : arm.beta.max});
+        r.violations.push_back({id, "beta range", tr.times[k], q.beta,
+                                q.beta < arm.beta.min ? arm.beta.min : arm.beta.max});
       if (k == 0) continue;
       const JointPose p = tr.pose(k - 1, i);
       const double dt = tr.times[k] - tr.times[k - 1];
       if (!scene.layout.positioners[i].enabled && (q.alpha != p.alpha || q.beta != p.beta))
         r.violations.push_back({id, "disabled positioner moves", tr.times[k], 0, 0});
       if (std::abs(q.alpha - p.alpha) > arm.alpha.max_speed * dt + kAngleSlack)
-        r.violations.push_back({id, "alpha speed", tr.times[k], std::abs(q.alpha - p.alpha) / dt, arm.alpha.max_speed});
+        r.violations.push_back({id, "alpha speed", tr.times[k], std::abs(q.alpha - p.alpha) / dt,
+                                arm.alpha.max_speed});
       if (std::abs(q.beta - p.beta) > arm.beta.max_speed * dt + kAngleSlack)
-        r.violations.push_back({id, "beta speed", tr.times[k], std::abs(q.beta - p.beta) / dt, arm.beta.max_speed});
+        r.violations.push_back(
+            {id, "beta speed", tr.times[k], std::abs(q.beta - p.beta) / dt, arm.beta.max_speed});
     }
     if (scene.target_of[i] >= 0) {
       ++r.targets;
-      if (fiber_on_target(scene, i, tr.pose(tr.samples() - 1, i))) ++r.converged;
-      else r.unconverged_ids.push_back(id);
+      if (fiber_on_target(scene, i, tr.pose(tr.samples() - 1, i)))
+        ++r.converged;
+      else
+        r.unconverged_ids.push_back(id);
     }
   }
 
   // Per neighbour pair and layer: the swept minimum over every interval.
   const auto pairs = neighbour_pairs(scene.arms, scene.model);
-  struct PairResult { double min = kInterest; double t = 0; };
+  struct PairResult {
+    double min = kInterest;
+    double t = 0;
+  };
   std::vector<PairResult> result(pairs.size() * layers);
   const long count = static_cast<long>(pairs.size());
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
@@ -71,9 +80,11 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
         const Motion mi{&scene.arms[i], tr.pose(s, i), tr.pose(e, i)};
         const Motion mj{&scene.arms[j], tr.pose(s, j), tr.pose(e, j)};
         // Skip intervals that provably stay above the interest level.
-        const double c0 = capsule_clearance(layer_capsule(*mi.arm, layer, mi.from), layer_capsule(*mj.arm, layer, mj.from));
-        const double reach = sweep_bound(*mi.arm, layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
-                             sweep_bound(*mj.arm, layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
+        const double c0 = capsule_clearance(layer_capsule(*mi.arm, layer, mi.from),
+                                            layer_capsule(*mj.arm, layer, mj.from));
+        const double reach =
+            sweep_bound(*mi.arm, layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
+            sweep_bound(*mj.arm, layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
         if (c0 - reach >= out.min) continue;
         const SweptClearance c = swept_min_clearance(mi, mj, layer, kResolution);
         if (c.value < out.min) {
@@ -89,7 +100,8 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
       r.min_clearance_mm[l] = std::min(r.min_clearance_mm[l], pr.min);
       if (pr.min < 0)
         r.collisions.push_back({scene.layout.positioners[pairs[k].first].id,
-                                scene.layout.positioners[pairs[k].second].id, r.layer_names[l], pr.t, pr.min});
+                                scene.layout.positioners[pairs[k].second].id, r.layer_names[l],
+                                pr.t, pr.min});
     }
   return r;
 }

@@ -23,10 +23,10 @@ struct CheckResult {
     double t_s = 0;
     double value = 0, limit = 0;
   };
-  std::vector<Collision> collisions;      ///< one per colliding pair and layer
+  std::vector<Collision> collisions;  ///< one per colliding pair and layer
   std::vector<Violation> violations;
   std::vector<std::string> layer_names;
-  std::vector<double> min_clearance_mm;   ///< per layer, swept, to within 1e-4 mm
+  std::vector<double> min_clearance_mm;  ///< per layer, swept, to within 1e-4 mm
   int targets = 0, converged = 0;
   std::vector<int> unconverged_ids;
   double makespan_s = 0;

@@ -10,15 +10,15 @@ struct PlannerParams {
   double avoid_min = 1.0;            ///< smallest avoidance zone D (weighted distance, §2.4)
   double avoid_max = 1.3;            ///< largest avoidance zone D
   double guard_clearance_mm = 0.02;  ///< the guard keeps every sampled and swept clearance above
-  double stall_time_s = 2.0;         ///< stop when no positioner got closer to its goal for this long
-  double max_time_s = 0;             ///< hard cap on the move; 0: max(2 x bound, bound + 10 s)
-  double final_approach_s = 0.1;     ///< the repulsion fades out over the last this much of a move
-  double escape_time_s = 1.0;        ///< no progress for this long: retract and go round
+  double stall_time_s = 2.0;      ///< stop when no positioner got closer to its goal for this long
+  double max_time_s = 0;          ///< hard cap on the move; 0: max(2 x bound, bound + 10 s)
+  double final_approach_s = 0.1;  ///< the repulsion fades out over the last this much of a move
+  double escape_time_s = 1.0;     ///< no progress for this long: retract and go round
   bool escape_to_goal_alpha = true;  ///< retract while turning to the goal's alpha (else in place)
   int max_escapes = 1;               ///< retractions per positioner
   int threads = 1;
-  bool joint_parities = true;        ///< choose open parities jointly over neighbour pairs
-  bool priorities = true;            ///< different zone sizes by priority (paper §2.4)
+  bool joint_parities = true;  ///< choose open parities jointly over neighbour pairs
+  bool priorities = true;      ///< different zone sizes by priority (paper §2.4)
 };
 
 }  // namespace fibertwin

@@ -14,12 +14,18 @@ namespace fibertwin {
 
 const char* outcome_name(Outcome outcome) {
   switch (outcome) {
-    case Outcome::kConverged: return "converged";
-    case Outcome::kDeadlocked: return "deadlocked";
-    case Outcome::kHeld: return "held";
-    case Outcome::kDisabled: return "disabled";
-    case Outcome::kUnreachable: return "unreachable";
-    case Outcome::kInfeasible: return "infeasible";
+    case Outcome::kConverged:
+      return "converged";
+    case Outcome::kDeadlocked:
+      return "deadlocked";
+    case Outcome::kHeld:
+      return "held";
+    case Outcome::kDisabled:
+      return "disabled";
+    case Outcome::kUnreachable:
+      return "unreachable";
+    case Outcome::kInfeasible:
+      return "infeasible";
   }
   return "?";
 }
@@ -60,7 +66,8 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
       // Cheap test first: the gradient is only needed inside the larger zone.
       const double x2 = weighted_distance_sq(s.arms[i], frames[i], s.arms[j], frames[j], zone);
       if (x2 >= reach * reach) continue;
-      const WeightedDistance w = weighted_distance_with_gradient(s.arms[i], frames[i], s.arms[j], frames[j], zone);
+      const WeightedDistance w =
+          weighted_distance_with_gradient(s.arms[i], frames[i], s.arms[j], frames[j], zone);
       double value = 0, slope = 0;
       if (mi) {
         repulsion(w.x2, di, zone.singular, &value, &slope);
@@ -90,7 +97,8 @@ double step_on_grid(double from, double step, const JointLimits& limits, double 
   }
   if (next > limits.max) next = quantize_angle(limits.max - 0.5 * kMicroDeg);
   if (next < limits.min) next = quantize_angle(limits.min + 0.5 * kMicroDeg);
-  if (next > limits.max || next < limits.min || std::abs(next - from) > limits.max_speed * dt) next = from;
+  if (next > limits.max || next < limits.min || std::abs(next - from) > limits.max_speed * dt)
+    next = from;
   return next;
 }
 
@@ -110,8 +118,10 @@ JointPose propose(const Problem& p, size_t i, const JointPose& pose, const Joint
   double ga = 0, gb = 0;
   for (int k : p.pairs_of[i]) {
     const PairGradient& g = grads[k];
-    if (p.pairs[k].first == static_cast<int>(i)) ga += g.gi[0], gb += g.gi[1];
-    else ga += g.gj[0], gb += g.gj[1];
+    if (p.pairs[k].first == static_cast<int>(i))
+      ga += g.gi[0], gb += g.gi[1];
+    else
+      ga += g.gj[0], gb += g.gj[1];
   }
   // Final approach: the repulsion fades out over the last `final_approach_s` before the goal,
   // so a neighbour's zone cannot hold a positioner a fraction of a millimetre off its target
@@ -123,7 +133,8 @@ JointPose propose(const Problem& p, size_t i, const JointPose& pose, const Joint
   ub -= gain * wb * gb;
   const double norm = std::max(std::abs(ua), std::abs(ub));
   if (norm > 1) ua /= norm, ub /= norm;
-  return {step_on_grid(pose.alpha, ua * wa * dt, arm.alpha, dt), step_on_grid(pose.beta, ub * wb * dt, arm.beta, dt)};
+  return {step_on_grid(pose.alpha, ua * wa * dt, arm.alpha, dt),
+          step_on_grid(pose.beta, ub * wb * dt, arm.beta, dt)};
 }
 
 // The retracted waypoint of an escape: beta folded (the fiber nearest the base), alpha at the
@@ -145,12 +156,14 @@ DnfStepper::DnfStepper(const Problem& problem) : problem_(problem) {
   best_.assign(n, 1e300);
 }
 
-std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured, const std::vector<bool>& frozen) {
+std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
+                                        const std::vector<bool>& frozen) {
   const Problem& p = problem_;
   const size_t n = p.size();
   FIBERTWIN_DEMAND(measured.size() == n, "DnfStepper: one measured pose per positioner");
   for (const JointPose& q : measured)
-    FIBERTWIN_DEMAND(std::isfinite(q.alpha) && std::isfinite(q.beta), "DnfStepper: a measured angle is not finite");
+    FIBERTWIN_DEMAND(std::isfinite(q.alpha) && std::isfinite(q.beta),
+                     "DnfStepper: a measured angle is not finite");
   // 1. Every positioner's proposal from the measured poses only (synchronous update).
   std::vector<ArmFrame> frames;
   arm_frames(p.scene->arms, measured, p.params.threads, frames);
@@ -223,15 +236,17 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   const size_t n = p.size(), layers = s.model.layers.size();
   const double dt = p.params.dt_s;
   FIBERTWIN_DEMAND(dt > 0 && std::isfinite(dt), "planner: dt must be positive");
-  const double max_time = p.params.max_time_s > 0 ? p.params.max_time_s
-                                                  : std::max(2 * p.lower_bound_s, p.lower_bound_s + 10);
+  const double max_time = p.params.max_time_s > 0
+                              ? p.params.max_time_s
+                              : std::max(2 * p.lower_bound_s, p.lower_bound_s + 10);
   const long max_steps = static_cast<long>(std::floor(max_time / dt + 1e-9));
   const long stall_steps = std::max(1L, static_cast<long>(std::ceil(p.params.stall_time_s / dt)));
 
   PlanResult r;
   r.trajectory.positioners = n;
   std::vector<JointPose> pose(n), next(n);
-  for (size_t i = 0; i < n; ++i) pose[i] = {quantize_angle(s.start[i].alpha), quantize_angle(s.start[i].beta)};
+  for (size_t i = 0; i < n; ++i)
+    pose[i] = {quantize_angle(s.start[i].alpha), quantize_angle(s.start[i].beta)};
   auto record = [&](double t) {
     r.trajectory.times.push_back(t);
     for (size_t i = 0; i < n; ++i) {
@@ -270,7 +285,8 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       if (next[i].alpha != pose[i].alpha || next[i].beta != pose[i].beta) moved = true;
       pose[i] = next[i];
     }
-    for (double c : stepper.clearance()) FIBERTWIN_DEMAND(c > 0, "planner: two reference envelopes touch");
+    for (double c : stepper.clearance())
+      FIBERTWIN_DEMAND(c > 0, "planner: two reference envelopes touch");
     track_clearance(stepper.clearance());
     record(static_cast<double>(step) * dt);
     const int converged = count_converged();
@@ -282,7 +298,8 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
 
     bool all_home = true;
     for (size_t i = 0; i < n && all_home; ++i)
-      all_home = !p.movable(i) || (pose[i].alpha == p.goal[i].alpha && pose[i].beta == p.goal[i].beta);
+      all_home =
+          !p.movable(i) || (pose[i].alpha == p.goal[i].alpha && pose[i].beta == p.goal[i].beta);
     if (all_home) {
       r.stop_reason = "converged";
       break;
@@ -309,20 +326,31 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     const JointPose final_pose = r.trajectory.pose(r.trajectory.samples() - 1, i);
     if (s.target_of[i] >= 0)
       r.final_error_mm[i] =
-          (fiber_position(s.arms[i], final_pose) - s.targets.targets[s.target_of[i]].position).norm();
+          (fiber_position(s.arms[i], final_pose) - s.targets.targets[s.target_of[i]].position)
+              .norm();
     switch (p.kind[i]) {
-      case GoalKind::kDisabled: r.outcome[i] = Outcome::kDisabled; break;
-      case GoalKind::kUnreachable: r.outcome[i] = Outcome::kUnreachable; break;
-      case GoalKind::kInfeasible: r.outcome[i] = Outcome::kInfeasible; break;
-      case GoalKind::kHold: r.outcome[i] = Outcome::kHeld; break;
+      case GoalKind::kDisabled:
+        r.outcome[i] = Outcome::kDisabled;
+        break;
+      case GoalKind::kUnreachable:
+        r.outcome[i] = Outcome::kUnreachable;
+        break;
+      case GoalKind::kInfeasible:
+        r.outcome[i] = Outcome::kInfeasible;
+        break;
+      case GoalKind::kHold:
+        r.outcome[i] = Outcome::kHeld;
+        break;
       case GoalKind::kTarget:
-        r.outcome[i] = fiber_on_target(s, i, final_pose) ? Outcome::kConverged : Outcome::kDeadlocked;
+        r.outcome[i] =
+            fiber_on_target(s, i, final_pose) ? Outcome::kConverged : Outcome::kDeadlocked;
         break;
     }
   }
   for (double& c : r.min_clearance_mm)
     if (c > 1e299) c = 0;
-  r.plan_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  r.plan_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return r;
 }
 

@@ -21,16 +21,16 @@ const char* outcome_name(Outcome outcome);
 
 struct PlanResult {
   Trajectory trajectory;
-  std::vector<Outcome> outcome;             ///< per positioner
-  std::vector<double> final_error_mm;       ///< fiber to target at the end (targeted ones)
-  std::vector<double> min_clearance_mm;     ///< per layer, over all samples
-  std::vector<int> converged_count;         ///< per sample: positioners within tolerance
+  std::vector<Outcome> outcome;          ///< per positioner
+  std::vector<double> final_error_mm;    ///< fiber to target at the end (targeted ones)
+  std::vector<double> min_clearance_mm;  ///< per layer, over all samples
+  std::vector<int> converged_count;      ///< per sample: positioners within tolerance
   int steps = 0;
-  int guard_holds = 0;                      ///< moves the guard shortened or held
-  int escapes = 0;                          ///< retractions of stalled positioners
+  int guard_holds = 0;  ///< moves the guard shortened or held
+  int escapes = 0;      ///< retractions of stalled positioners
   double makespan_s = 0;
   double plan_seconds = 0;
-  std::string stop_reason;                  ///< "converged", "stalled" or "time limit"
+  std::string stop_reason;  ///< "converged", "stalled" or "time limit"
 };
 
 /// Called after each step with (time, converged, targets); for progress display.
@@ -64,7 +64,7 @@ class DnfStepper {
   const Problem& problem_;
   std::vector<double> clearance_;
   std::vector<JointPose> last_next_;
-  std::vector<JointPose> heading_;   // the goal, or the retracted waypoint while escaping
+  std::vector<JointPose> heading_;  // the goal, or the retracted waypoint while escaping
   std::vector<uint8_t> escaping_;
   std::vector<int> escapes_;
   std::vector<int> stalled_steps_;

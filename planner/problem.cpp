@@ -15,11 +15,16 @@ namespace fibertwin {
 
 const char* goal_kind_name(GoalKind kind) {
   switch (kind) {
-    case GoalKind::kTarget: return "target";
-    case GoalKind::kHold: return "hold";
-    case GoalKind::kDisabled: return "disabled";
-    case GoalKind::kUnreachable: return "unreachable";
-    case GoalKind::kInfeasible: return "infeasible";
+    case GoalKind::kTarget:
+      return "target";
+    case GoalKind::kHold:
+      return "hold";
+    case GoalKind::kDisabled:
+      return "disabled";
+    case GoalKind::kUnreachable:
+      return "unreachable";
+    case GoalKind::kInfeasible:
+      return "infeasible";
   }
   return "?";
 }
@@ -35,7 +40,10 @@ void containing_ellipse(double h, double r, double* semi_major, double* semi_min
       const double t = m * (3.14159265358979323846 / 360.0);
       const double x = h + r * std::cos(t), y = r * std::sin(t);
       const double rest = 1.0 - (x * x) / (a * a);
-      if (rest <= 0) { b2 = 1e300; break; }
+      if (rest <= 0) {
+        b2 = 1e300;
+        break;
+      }
       b2 = std::max(b2, y * y / rest);
     }
     const double b = std::sqrt(b2) * (1.0 + 1e-6);
@@ -50,8 +58,8 @@ namespace {
 bool poses_clear(const Scene& s, size_t i, const JointPose& pi, size_t j, const JointPose& pj,
                  double threshold) {
   for (const EnvelopeLayer& layer : s.model.layers)
-    if (capsule_clearance(layer_capsule(s.arms[i], layer, pi), layer_capsule(s.arms[j], layer, pj)) <
-        threshold)
+    if (capsule_clearance(layer_capsule(s.arms[i], layer, pi),
+                          layer_capsule(s.arms[j], layer, pj)) < threshold)
       return false;
   return true;
 }
@@ -62,8 +70,8 @@ void drop_accepted_contacts(const Scene& scene, std::vector<std::pair<int, int>>
   if (scene.accepted_start_contacts.empty()) return;
   std::erase_if(pairs, [&](const std::pair<int, int>& pr) {
     const std::pair<int, int> key{std::min(pr.first, pr.second), std::max(pr.first, pr.second)};
-    return std::find(scene.accepted_start_contacts.begin(), scene.accepted_start_contacts.end(), key) !=
-           scene.accepted_start_contacts.end();
+    return std::find(scene.accepted_start_contacts.begin(), scene.accepted_start_contacts.end(),
+                     key) != scene.accepted_start_contacts.end();
   });
 }
 
@@ -72,7 +80,8 @@ void drop_accepted_contacts(const Scene& scene, std::vector<std::pair<int, int>>
 std::vector<std::pair<int, int>> start_collisions(const Scene& scene) {
   std::vector<std::pair<int, int>> out;
   for (const auto& [i, j] : neighbour_pairs(scene.arms, scene.model))
-    if (!poses_clear(scene, i, scene.start[i], j, scene.start[j], 0)) out.emplace_back(std::min(i, j), std::max(i, j));
+    if (!poses_clear(scene, i, scene.start[i], j, scene.start[j], 0))
+      out.emplace_back(std::min(i, j), std::max(i, j));
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -83,7 +92,8 @@ void disable_colliding_starts(Scene& scene) {
       LayoutEntry& e = scene.layout.positioners[self];
       const std::string reason = "start pose collides with positioner " +
                                  std::to_string(scene.layout.positioners[other].id) + " (disabled)";
-      scene.skipped.push_back({e.id, "positioner", reason, scene.layout.origin + ":" + std::to_string(e.line)});
+      scene.skipped.push_back(
+          {e.id, "positioner", reason, scene.layout.origin + ":" + std::to_string(e.line)});
       e.enabled = false;
       scene.target_of[self] = -1;
     }
@@ -133,14 +143,17 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
         options[i].push_back(JointPose{quantize_angle(pose->alpha), quantize_angle(pose->beta)});
     }
     // Faster first: the default of paper §2.1.
-    std::stable_sort(options[i].begin(), options[i].end(), [&](const JointPose& a, const JointPose& b) {
-      return move_time(scene.arms[i], scene.start[i], a) < move_time(scene.arms[i], scene.start[i], b);
-    });
+    std::stable_sort(options[i].begin(), options[i].end(),
+                     [&](const JointPose& a, const JointPose& b) {
+                       return move_time(scene.arms[i], scene.start[i], a) <
+                              move_time(scene.arms[i], scene.start[i], b);
+                     });
     if (options[i].empty()) {
       p.kind[i] = GoalKind::kUnreachable;
     } else {
       p.kind[i] = GoalKind::kTarget;
-      p.lower_bound_s = std::max(p.lower_bound_s, move_time(scene.arms[i], scene.start[i], options[i][0]));
+      p.lower_bound_s =
+          std::max(p.lower_bound_s, move_time(scene.arms[i], scene.start[i], options[i][0]));
     }
   }
 
@@ -154,7 +167,8 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
   auto conflicts = [&](size_t i, int c) {
     int count = 0;
     for (int k : p.pairs_of[i]) {
-      const size_t j = p.pairs[k].first == static_cast<int>(i) ? p.pairs[k].second : p.pairs[k].first;
+      const size_t j =
+          p.pairs[k].first == static_cast<int>(i) ? p.pairs[k].second : p.pairs[k].first;
       if (p.kind[j] == GoalKind::kUnreachable) continue;
       if (!poses_clear(scene, i, pose_of(i, c), j, pose_of(j, choice[j]), final_threshold)) ++count;
     }
@@ -188,7 +202,8 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
     if (p.kind[i] == GoalKind::kUnreachable || p.kind[j] == GoalKind::kUnreachable) continue;
     if (poses_clear(scene, i, p.goal[i], j, p.goal[j], final_threshold)) continue;
     size_t loser = j, winner = i;
-    if (p.kind[i] != GoalKind::kTarget || (p.kind[j] == GoalKind::kTarget && priority[i] < priority[j]))
+    if (p.kind[i] != GoalKind::kTarget ||
+        (p.kind[j] == GoalKind::kTarget && priority[i] < priority[j]))
       std::swap(loser, winner);
     if (p.kind[loser] != GoalKind::kTarget) continue;  // a hold or disabled neighbour is in the way
     p.kind[loser] = GoalKind::kInfeasible;
@@ -212,8 +227,9 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
   for (size_t r = 0; r < n; ++r) {
     p.rank[order[r]] = static_cast<int>(r);
     const double f = n > 1 ? static_cast<double>(r) / static_cast<double>(n - 1) : 0.0;
-    p.avoid[order[r]] = params.priorities ? params.avoid_min + (params.avoid_max - params.avoid_min) * f
-                                          : params.avoid_max;
+    p.avoid[order[r]] = params.priorities
+                            ? params.avoid_min + (params.avoid_max - params.avoid_min) * f
+                            : params.avoid_max;
   }
 
   // Zones and, per pair and layer, the weighted distance at both goals: the repulsion of a pair
@@ -224,8 +240,8 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
   for (size_t k = 0; k < p.pairs.size(); ++k) {
     const auto [i, j] = p.pairs[k];
     for (size_t l = 0; l < layers; ++l)
-      p.final_weighted[k * layers + l] =
-          std::sqrt(weighted_distance_sq(scene.arms[i], p.goal[i], scene.arms[j], p.goal[j], p.zones[l]));
+      p.final_weighted[k * layers + l] = std::sqrt(
+          weighted_distance_sq(scene.arms[i], p.goal[i], scene.arms[j], p.goal[j], p.zones[l]));
   }
   return p;
 }

@@ -25,23 +25,23 @@ struct Zone {
   double center_s_mm = 0;
   double semi_major_mm = 0;  ///< along the arm
   double semi_minor_mm = 0;
-  double singular = 0;       ///< d: below this weighted distance the capsules must intersect
+  double singular = 0;  ///< d: below this weighted distance the capsules must intersect
 };
 
 struct Problem {
   const Scene* scene = nullptr;
   PlannerParams params;
-  std::vector<JointPose> goal;          ///< per positioner
+  std::vector<JointPose> goal;  ///< per positioner
   std::vector<GoalKind> kind;
-  std::vector<int> blocked_by;          ///< for kInfeasible: the neighbour's id
-  std::vector<double> avoid;            ///< D_i, the avoidance zone size (priority)
-  std::vector<int> rank;                ///< 0 = highest priority
+  std::vector<int> blocked_by;  ///< for kInfeasible: the neighbour's id
+  std::vector<double> avoid;    ///< D_i, the avoidance zone size (priority)
+  std::vector<int> rank;        ///< 0 = highest priority
   std::vector<std::pair<int, int>> pairs;
   std::vector<std::vector<int>> pairs_of;  ///< per positioner: its pair indices, sorted
-  std::vector<Zone> zones;                  ///< per layer
-  std::vector<double> final_weighted;       ///< [pair * layers + layer]: x at both goals
+  std::vector<Zone> zones;                 ///< per layer
+  std::vector<double> final_weighted;      ///< [pair * layers + layer]: x at both goals
   double lower_bound_s = 0;
-  int parity_flips = 0;                     ///< open parities changed by the joint choice
+  int parity_flips = 0;  ///< open parities changed by the joint choice
 
   size_t size() const { return goal.size(); }
   bool movable(size_t i) const { return kind[i] != GoalKind::kDisabled; }

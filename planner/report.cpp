@@ -42,7 +42,8 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
     (ok ? converged_ids : unconverged_ids).push_back(id);
     if (r.outcome[i] == Outcome::kDeadlocked)
       deadlocked.push_back({{"id", id}, {"error_mm", rounded(r.final_error_mm[i])}});
-    if (r.outcome[i] == Outcome::kInfeasible) infeasible.push_back({{"id", id}, {"neighbour", p.blocked_by[i]}});
+    if (r.outcome[i] == Outcome::kInfeasible)
+      infeasible.push_back({{"id", id}, {"neighbour", p.blocked_by[i]}});
     if (r.outcome[i] == Outcome::kUnreachable) unreachable.push_back(id);
   }
   j["positioners"] = n;
@@ -50,7 +51,8 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
   j["feasible_targets"] = feasible;
   j["converged"] = converged;
   j["converged_fraction"] = targets ? rounded(static_cast<double>(converged) / targets) : 0.0;
-  j["converged_feasible_fraction"] = feasible ? rounded(static_cast<double>(converged_feasible) / feasible) : 0.0;
+  j["converged_feasible_fraction"] =
+      feasible ? rounded(static_cast<double>(converged_feasible) / feasible) : 0.0;
   j["converged_ids"] = converged_ids;
   j["unconverged_ids"] = unconverged_ids;
   j["deadlocked"] = deadlocked;
@@ -114,18 +116,23 @@ std::string check_report_json(const Scene& s, const CheckResult& r) {
   j["unconverged_ids"] = r.unconverged_ids;
   j["makespan_s"] = rounded(r.makespan_s);
   ordered_json clearance;
-  for (size_t l = 0; l < r.layer_names.size(); ++l) clearance[r.layer_names[l]] = rounded(r.min_clearance_mm[l]);
+  for (size_t l = 0; l < r.layer_names.size(); ++l)
+    clearance[r.layer_names[l]] = rounded(r.min_clearance_mm[l]);
   j["min_clearance_mm"] = clearance;
   ordered_json collisions = ordered_json::array();
   for (const auto& c : r.collisions)
-    collisions.push_back({{"ids", {c.id_a, c.id_b}}, {"layer", c.layer}, {"t_s", rounded(c.t_s)},
+    collisions.push_back({{"ids", {c.id_a, c.id_b}},
+                          {"layer", c.layer},
+                          {"t_s", rounded(c.t_s)},
                           {"clearance_mm", rounded(c.clearance_mm)}});
   j["collisions"] = collisions;
   ordered_json violations = ordered_json::array();
   for (const auto& v : r.violations) {
-    const bool angle = v.what.find("speed") != std::string::npos || v.what.find("range") != std::string::npos ||
-                       v.what == "start pose";
-    violations.push_back({{"id", v.id}, {"what", v.what}, {"t_s", rounded(v.t_s)},
+    const bool angle = v.what.find("speed") != std::string::npos ||
+                       v.what.find("range") != std::string::npos || v.what == "start pose";
+    violations.push_back({{"id", v.id},
+                          {"what", v.what},
+                          {"t_s", rounded(v.t_s)},
                           {"value", rounded(angle ? v.value * kDeg : v.value)},
                           {"limit", rounded(angle ? v.limit * kDeg : v.limit)}});
   }

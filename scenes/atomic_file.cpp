@@ -31,7 +31,8 @@ void remove_stale_temporaries(const std::string& path) {
   }
 }
 
-void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
+void write_file_atomically(const std::string& path,
+                           const std::function<void(std::ostream&)>& write) {
   remove_stale_temporaries(path);
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
   {

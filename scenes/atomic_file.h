@@ -11,7 +11,8 @@ namespace fibertwin {
 /// Calls `write` on a stream to a temporary file `path.tmp<pid>` in the directory of `path`,
 /// flushes it to disk and renames it over `path`. Throws InputError (naming `path`) when it
 /// cannot. First removes the `path.tmp<pid>` left by writers that were killed (no such process).
-void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
+void write_file_atomically(const std::string& path,
+                           const std::function<void(std::ostream&)>& write);
 
 /// Removes the `path.tmp<pid>` files whose process no longer exists.
 void remove_stale_temporaries(const std::string& path);

@@ -2,8 +2,8 @@
 
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <numbers>
+#include <sstream>
 
 #include "models/error.h"
 #include "scenes/internal/csv.h"
@@ -25,9 +25,12 @@ csv::Table read_quoted_csv(const std::string& path) {
   std::string s = text.str();
   bool quoted = false;
   for (char& c : s) {
-    if (c == '"') quoted = !quoted;
-    else if (c == '\n') quoted = false;
-    else if (quoted && c == ',') c = ';';
+    if (c == '"')
+      quoted = !quoted;
+    else if (c == '\n')
+      quoted = false;
+    else if (quoted && c == ',')
+      c = ';';
   }
   return csv::Table::parse(s, path);
 }
@@ -59,7 +62,8 @@ std::map<long, Calibration> read_calibration(const std::string& path) {
     c.time = t.text(row, c_time);
     c.line = row.line;
     c.r1 = t.number(row, c_r1), c.r2 = t.number(row, c_r2);
-    c.offset_t = t.number(row, c_ot), c.range_t = t.number(row, c_rt), c.range_p = t.number(row, c_rp);
+    c.offset_t = t.number(row, c_ot), c.range_t = t.number(row, c_rt),
+    c.range_p = t.number(row, c_rp);
     c.nonfunctional = parse_bool(t, row, c_nf);
     // ISO 8601 times with the same zone compare as text; the newest row wins.
     auto [it, fresh] = by_location.emplace(t.integer(row, c_loc), c);
@@ -72,7 +76,8 @@ std::map<long, Calibration> read_calibration(const std::string& path) {
 
 Layout read_desi_layout(const std::string& metrology, const std::string& calibration) {
   const csv::Table t = read_quoted_csv(metrology);
-  const int c_type = t.column("DEVICE_TYPE", true), c_x = t.column("X_FP", true), c_y = t.column("Y_FP", true);
+  const int c_type = t.column("DEVICE_TYPE", true), c_x = t.column("X_FP", true),
+            c_y = t.column("Y_FP", true);
   const int c_loc = t.column("LOCATION", true);
   const std::map<long, Calibration> calib =
       calibration.empty() ? std::map<long, Calibration>() : read_calibration(calibration);
@@ -103,7 +108,8 @@ Layout read_desi_layout(const std::string& metrology, const std::string& calibra
     }
     layout.positioners.push_back(e);
   }
-  if (layout.positioners.empty()) throw InputError(metrology, 0, "no POS rows: not a DESI fp-metrology table");
+  if (layout.positioners.empty())
+    throw InputError(metrology, 0, "no POS rows: not a DESI fp-metrology table");
   return layout;
 }
 

@@ -25,7 +25,11 @@ Layout hex_layout(int n, double pitch_mm) {
   if (n <= 0) return layout;
   // Rings of the hex grid up to a radius that holds n sites, sorted by (distance, angle).
   const int rings = static_cast<int>(std::ceil(std::sqrt(n / 3.0))) + 2;
-  struct Site { long long r2; double angle; Vec2 p; };
+  struct Site {
+    long long r2;
+    double angle;
+    Vec2 p;
+  };
   std::vector<Site> sites;
   for (int q = -rings; q <= rings; ++q)
     for (int r = -rings; r <= rings; ++r) {
@@ -51,7 +55,8 @@ Layout hex_layout(int n, double pitch_mm) {
 }
 
 TargetSet random_field(const Model& model, const Layout& layout, const FieldOptions& options) {
-  const double sep = options.min_separation_mm < 0 ? model.min_fiber_separation_mm : options.min_separation_mm;
+  const double sep =
+      options.min_separation_mm < 0 ? model.min_fiber_separation_mm : options.min_separation_mm;
   uint64_t state = options.seed * 0x2545f4914f6cdd1dULL + 7;
   std::vector<Arm> arms;
   std::vector<JointPose> start;
@@ -74,7 +79,8 @@ TargetSet random_field(const Model& model, const Layout& layout, const FieldOpti
     for (int j : neighbours[i]) {
       const JointPose other = placed[j] ? final_pose[j] : start[j];
       for (const EnvelopeLayer& layer : model.layers)
-        if (capsule_clearance(layer_capsule(arms[i], layer, pose), layer_capsule(arms[j], layer, other)) <= 0)
+        if (capsule_clearance(layer_capsule(arms[i], layer, pose),
+                              layer_capsule(arms[j], layer, other)) <= 0)
           return false;
     }
     return true;

@@ -14,10 +14,10 @@ Layout hex_layout(int n, double pitch_mm);
 
 struct FieldOptions {
   uint64_t seed = 1;
-  double fill_fraction = 1.0;    ///< the share of positioners that get a target
-  double min_separation_mm = -1; ///< < 0: the model's minimum fiber separation
-  bool open_parities = false;    ///< leave parities open instead of writing the clearing one
-  int attempts = 50;             ///< draws per positioner before it is left without a target
+  double fill_fraction = 1.0;     ///< the share of positioners that get a target
+  double min_separation_mm = -1;  ///< < 0: the model's minimum fiber separation
+  bool open_parities = false;     ///< leave parities open instead of writing the clearing one
+  int attempts = 50;              ///< draws per positioner before it is left without a target
 };
 
 /// A random field (paper §2): at most one target per enabled positioner, uniform in its patrol

@@ -40,7 +40,8 @@ double paf_number(const std::string& path, const PafPositioner& p, int id, const
     throw InputError(path, 0, "positioner " + std::to_string(id) + ": missing " + key);
   double v = 0;
   if (!csv::parse_double(it->second, &v))
-    throw InputError(path, p.lines.at(key), key + ": expected a finite number, got '" + it->second + "'");
+    throw InputError(path, p.lines.at(key),
+                     key + ": expected a finite number, got '" + it->second + "'");
   return v;
 }
 }  // namespace
@@ -66,7 +67,8 @@ Layout read_moons_configuration(const std::string& path, const Model& model) {
     const std::string key = m[1].str() + "." + m[3].str();
     PafPositioner& p = units[id];
     if (!p.values.emplace(key, value).second)
-      throw InputError(path, number, "INS." + m[1].str() + m[2].str() + "." + m[3].str() + " given twice");
+      throw InputError(path, number,
+                       "INS." + m[1].str() + m[2].str() + "." + m[3].str() + " given twice");
     p.lines[key] = number;
   }
   Layout layout;
@@ -84,7 +86,8 @@ Layout read_moons_configuration(const std::string& path, const Model& model) {
     // unlocked units default positions that belong to other units, e.g. FIBRE1 of the 19-unit
     // grid is unit 2's.) Given in focal-plane coordinates (2016) or relative to the base (2015).
     if (!e.enabled && p.values.count("FIBRE.RFOCAL")) {
-      const Vec2 given = polar(paf_number(path, p, id, "FIBRE.RFOCAL"), paf_number(path, p, id, "FIBRE.THFOCAL"));
+      const Vec2 given =
+          polar(paf_number(path, p, id, "FIBRE.RFOCAL"), paf_number(path, p, id, "FIBRE.THFOCAL"));
       const Arm arm = make_arm(model, e.base, e.orient);
       const JointPose datum{model.alpha.datum, model.beta.datum};
       const Vec2 relative = e.base + given;
@@ -95,7 +98,8 @@ Layout read_moons_configuration(const std::string& path, const Model& model) {
         if (!pose) pose = inverse_kinematics(arm, fibre, Parity::kR, datum.alpha);
       if (!pose)
         throw InputError(path, p.lines.at("FIBRE.RFOCAL"),
-                         "positioner " + std::to_string(id) + ": the locked fibre position is outside its patrol annulus");
+                         "positioner " + std::to_string(id) +
+                             ": the locked fibre position is outside its patrol annulus");
       if (pose->alpha != datum.alpha || pose->beta != datum.beta) e.start = *pose;
     }
     layout.positioners.push_back(e);
@@ -111,7 +115,8 @@ TargetSet read_moons_targets(const std::string& path, const Layout& layout) {
   set.origin = path;
   // Positioners by base position, on a 0.1 mm grid, for the lines that give r_pos, theta_pos.
   auto key = [](const Vec2& p) {
-    return std::make_pair(static_cast<long>(std::lround(p.x() * 10)), static_cast<long>(std::lround(p.y() * 10)));
+    return std::make_pair(static_cast<long>(std::lround(p.x() * 10)),
+                          static_cast<long>(std::lround(p.y() * 10)));
   };
   std::map<std::pair<long, long>, std::vector<int>> by_cell;
   std::map<int, int> by_id;
@@ -144,7 +149,8 @@ TargetSet read_moons_targets(const std::string& path, const Layout& layout) {
   auto parse = [&](const std::vector<std::string>& cells, size_t k, long line, const char* what) {
     double v = 0;
     if (!csv::parse_double(cells[k], &v))
-      throw InputError(path, line, std::string(what) + ": expected a finite number, got '" + cells[k] + "'");
+      throw InputError(path, line,
+                       std::string(what) + ": expected a finite number, got '" + cells[k] + "'");
     return v;
   };
   auto letter = [&](const std::string& s, long line) -> std::optional<Parity> {
@@ -170,10 +176,13 @@ TargetSet read_moons_targets(const std::string& path, const Layout& layout) {
       if (parse(c, 2, line, "r_target") >= kNoTargetRadius) continue;
       t.position = polar(parse(c, 2, line, "r_target"), parse(c, 3, line, "theta_target"));
       const std::string arg = c[4] + " " + c[5];
-      if (arg == "0 1") t.parity = Parity::kR;
-      else if (arg == "1 0") t.parity = Parity::kL;
+      if (arg == "0 1")
+        t.parity = Parity::kR;
+      else if (arg == "1 0")
+        t.parity = Parity::kL;
       else if (arg != "0 0")
-        throw InputError(path, line, "parity arguments: expected '0 1', '1 0' or '0 0', got '" + arg + "'");
+        throw InputError(path, line,
+                         "parity arguments: expected '0 1', '1 0' or '0 0', got '" + arg + "'");
       t.priority = parse(c, 6, line, "priority");
     } else if (c.size() == 6) {
       index = find_by_base(polar(parse(c, 0, line, "r_pos"), parse(c, 1, line, "theta_pos")), line);
@@ -186,21 +195,23 @@ TargetSet read_moons_targets(const std::string& path, const Layout& layout) {
       const bool integral = id == std::floor(id) && std::abs(id) < 1e9;
       auto it = integral ? by_id.find(static_cast<int>(id)) : by_id.end();
       if (it == by_id.end())
-        throw InputError(path, line, "unknown positioner id '" + c[0] + "' (not in " + layout.origin + ")");
+        throw InputError(path, line,
+                         "unknown positioner id '" + c[0] + "' (not in " + layout.origin + ")");
       index = it->second;
       t.position = polar(parse(c, 1, line, "r_target"), parse(c, 2, line, "theta_target"));
       t.parity = letter(c[3], line);
       t.priority = parse(c, 4, line, "priority");
     } else {
-      throw InputError(path, line,
-                       "expected 5, 6 or 7 whitespace-separated fields (a MOONS target line), got " +
-                           std::to_string(c.size()));
+      throw InputError(
+          path, line,
+          "expected 5, 6 or 7 whitespace-separated fields (a MOONS target line), got " +
+              std::to_string(c.size()));
     }
     t.id = layout.positioners[index].id;
     if (auto [it, fresh] = seen.emplace(t.id, line); !fresh)
       throw InputError(path, line,
-                       "a second target for positioner " + std::to_string(t.id) + " (first on line " +
-                           std::to_string(it->second) + ")");
+                       "a second target for positioner " + std::to_string(t.id) +
+                           " (first on line " + std::to_string(it->second) + ")");
     set.targets.push_back(t);
   }
   if (set.targets.empty()) throw InputError(path, 0, "no target lines");

@@ -16,9 +16,12 @@ double arm_reach(const Arm& arm, const Model& model) {
 std::vector<std::pair<int, int>> neighbour_pairs(const std::vector<Arm>& arms, const Model& model) {
   std::vector<double> reach(arms.size());
   double cell = 0;
-  for (size_t i = 0; i < arms.size(); ++i) cell = std::max(cell, 2 * (reach[i] = arm_reach(arms[i], model)));
+  for (size_t i = 0; i < arms.size(); ++i)
+    cell = std::max(cell, 2 * (reach[i] = arm_reach(arms[i], model)));
   if (arms.empty() || cell <= 0) return {};
-  auto key = [&](long cx, long cy) { return (static_cast<long long>(cx) << 32) ^ (cy & 0xffffffffLL); };
+  auto key = [&](long cx, long cy) {
+    return (static_cast<long long>(cx) << 32) ^ (cy & 0xffffffffLL);
+  };
   std::unordered_map<long long, std::vector<int>> grid;
   std::vector<long> cx(arms.size()), cy(arms.size());
   for (size_t i = 0; i < arms.size(); ++i) {

@@ -19,12 +19,15 @@ namespace {
 using Json = nlohmann::ordered_json;
 constexpr const char* kFormat = "fibertwin-field/1";
 
-bool is_shared(const std::string& p) { return p.rfind("shared:", 0) == 0; }
+bool is_shared(const std::string& p) {
+  return p.rfind("shared:", 0) == 0;
+}
 
 // Checks that `object` has only `allowed` keys (style.md: a misspelt key is a wrong plan).
 void only_keys(const std::string& path, const Json& object, const char* where,
                const std::set<std::string>& allowed) {
-  if (!object.is_object()) throw InputError(path, 0, std::string(where) + ": expected a JSON object");
+  if (!object.is_object())
+    throw InputError(path, 0, std::string(where) + ": expected a JSON object");
   for (const auto& [key, value] : object.items())
     if (!allowed.count(key))
       throw InputError(path, 0, std::string(where) + ": unknown key '" + key + "'");
@@ -41,8 +44,8 @@ T get(const std::string& path, const Json& object, const char* key, const char* 
 
 RecordedOutcome parse_outcome(const std::string& path, const Json& o) {
   only_keys(path, o, "outcome",
-            {"positioners", "targets", "converged", "unconverged_ids", "makespan_s", "min_clearance_mm", "steps",
-             "check", "twin", "digest"});
+            {"positioners", "targets", "converged", "unconverged_ids", "makespan_s",
+             "min_clearance_mm", "steps", "check", "twin", "digest"});
   RecordedOutcome r;
   r.positioners = get<int>(path, o, "positioners", "outcome");
   r.targets = get<int>(path, o, "targets", "outcome");
@@ -71,7 +74,8 @@ RecordedField read_recorded_field(const std::string& path) {
   } catch (const Json::parse_error& e) {
     throw InputError(path, 0, std::string("not valid JSON: ") + e.what());
   }
-  only_keys(path, j, "field", {"format", "description", "model", "layout", "targets", "params", "twin", "outcome"});
+  only_keys(path, j, "field",
+            {"format", "description", "model", "layout", "targets", "params", "twin", "outcome"});
   if (get<std::string>(path, j, "format", "field") != kFormat)
     throw InputError(path, 0, std::string("format: expected \"") + kFormat + "\"");
   RecordedField f;
@@ -85,20 +89,26 @@ RecordedField read_recorded_field(const std::string& path) {
     throw InputError(path, 0, "layout: give exactly one of \"hex\" and \"path\"");
   if (layout.contains("hex")) f.hex = get<int>(path, layout, "hex", "layout");
   if (layout.contains("path")) f.layout = get<std::string>(path, layout, "path", "layout");
-  if (layout.contains("calibration")) f.calibration = get<std::string>(path, layout, "calibration", "layout");
+  if (layout.contains("calibration"))
+    f.calibration = get<std::string>(path, layout, "calibration", "layout");
   if (f.hex < 0) throw InputError(path, 0, "layout.hex: expected a positive count");
   const Json& targets = j.at("targets");
   only_keys(path, targets, "targets", {"random_seed", "fill", "open_parities", "path"});
   if (targets.contains("random_seed") == targets.contains("path"))
     throw InputError(path, 0, "targets: give exactly one of \"random_seed\" and \"path\"");
-  if (targets.contains("random_seed")) f.random_seed = get<uint64_t>(path, targets, "random_seed", "targets");
+  if (targets.contains("random_seed"))
+    f.random_seed = get<uint64_t>(path, targets, "random_seed", "targets");
   if (targets.contains("fill")) f.fill = get<double>(path, targets, "fill", "targets");
-  if (targets.contains("open_parities")) f.open_parities = get<bool>(path, targets, "open_parities", "targets");
+  if (targets.contains("open_parities"))
+    f.open_parities = get<bool>(path, targets, "open_parities", "targets");
   if (targets.contains("path")) f.targets = get<std::string>(path, targets, "path", "targets");
-  if (!(f.fill >= 0 && f.fill <= 1)) throw InputError(path, 0, "targets.fill: expected a share in [0, 1]");
-  if (j.contains("params")) f.params = get<std::map<std::string, double>>(path, j, "params", "field");
+  if (!(f.fill >= 0 && f.fill <= 1))
+    throw InputError(path, 0, "targets.fill: expected a share in [0, 1]");
+  if (j.contains("params"))
+    f.params = get<std::map<std::string, double>>(path, j, "params", "field");
   if (j.contains("twin")) f.twin = get<bool>(path, j, "twin", "field");
-  if (j.contains("outcome") && !j.at("outcome").is_null()) f.outcome = parse_outcome(path, j.at("outcome"));
+  if (j.contains("outcome") && !j.at("outcome").is_null())
+    f.outcome = parse_outcome(path, j.at("outcome"));
   return f;
 }
 
@@ -108,8 +118,10 @@ void write_recorded_field(const RecordedField& f) {
   if (!f.description.empty()) j["description"] = f.description;
   j["model"] = f.model;
   Json layout = Json::object();
-  if (f.hex > 0) layout["hex"] = f.hex;
-  else layout["path"] = f.layout;
+  if (f.hex > 0)
+    layout["hex"] = f.hex;
+  else
+    layout["path"] = f.layout;
   if (!f.calibration.empty()) layout["calibration"] = f.calibration;
   j["layout"] = layout;
   Json targets = Json::object();

@@ -16,7 +16,7 @@ namespace fibertwin {
 /// What a replay produced, as stored in (and compared with) a manifest.
 struct RecordedOutcome {
   int positioners = 0, targets = 0, converged = 0;
-  std::vector<int> unconverged_ids;           ///< targeted positioners that did not converge
+  std::vector<int> unconverged_ids;  ///< targeted positioners that did not converge
   double makespan_s = 0;
   std::map<std::string, double> min_clearance_mm;  ///< per layer name
   int steps = 0;
@@ -30,15 +30,15 @@ struct RecordedField {
   std::string name;  ///< its stem
   std::string description;
   std::string model = "moons";
-  int hex = 0;                   ///< > 0: a generated hex layout of this many positioners
-  std::string layout;            ///< else a layout path ("shared:..." or relative to the manifest)
-  std::string calibration;       ///< optional second layout file (DESI calibration)
+  int hex = 0;              ///< > 0: a generated hex layout of this many positioners
+  std::string layout;       ///< else a layout path ("shared:..." or relative to the manifest)
+  std::string calibration;  ///< optional second layout file (DESI calibration)
   std::optional<uint64_t> random_seed;  ///< a generated random field with this seed
   double fill = 1.0;
   bool open_parities = false;
-  std::string targets;           ///< else a target path
+  std::string targets;                   ///< else a target path
   std::map<std::string, double> params;  ///< planner parameter overrides (PlannerParams names)
-  bool twin = false;             ///< replay in the Bullet twin (small fields only: it is slow)
+  bool twin = false;  ///< replay in the Bullet twin (small fields only: it is slow)
   std::optional<RecordedOutcome> outcome;  ///< empty until the first --update
 
   /// Does it read ../shared/data?

@@ -6,12 +6,12 @@
 
 #include "models/error.h"
 #include "scenes/atomic_file.h"
+#include "scenes/desi.h"
 #include "scenes/internal/csv.h"
 #include "scenes/internal/format.h"
-#include "scenes/desi.h"
 #include "scenes/moons.h"
-#include "scenes/validate.h"
 #include "scenes/sdssv.h"
+#include "scenes/validate.h"
 
 namespace fibertwin {
 
@@ -19,23 +19,27 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 int read_id(const csv::Table& t, const csv::Row& row, int col) {
   const long id = t.integer(row, col);
   if (id < 0 || id > 100000000)
-    throw InputError(t.origin(), row.line, "column 'id': " + std::to_string(id) + " is out of range");
+    throw InputError(t.origin(), row.line,
+                     "column 'id': " + std::to_string(id) + " is out of range");
   return static_cast<int>(id);
 }
 // Applies a unit's measured geometry to the model's arm; a length must be positive and a range
 // non-empty (and keep the speeds of the model: only the hard stops are per unit).
-void apply_overrides(const std::string& origin, const LayoutEntry& e, const Model& model, Arm& arm) {
+void apply_overrides(const std::string& origin, const LayoutEntry& e, const Model& model,
+                     Arm& arm) {
   const std::string who = "positioner " + std::to_string(e.id) + ": ";
   auto length = [&](const std::optional<double>& v, double& into, const char* column) {
     if (!v) return;
     if (!(*v > 0 && *v < 1000))
-      throw InputError(origin, e.line, who + column + " " + fixed(*v, 4) + " mm: expected a length in (0, 1000)");
+      throw InputError(origin, e.line,
+                       who + column + " " + fixed(*v, 4) + " mm: expected a length in (0, 1000)");
     into = *v;
   };
   length(e.arm.alpha_length, arm.l1, "alpha_length_mm");
@@ -46,7 +50,8 @@ void apply_overrides(const std::string& origin, const LayoutEntry& e, const Mode
     if (hi) j.max = *hi;
     if (!(j.min < j.max) || j.max - j.min > 4 * std::numbers::pi + 1e-9)
       throw InputError(origin, e.line,
-                       who + joint + " range [" + fixed(j.min / kDeg, 3) + ", " + fixed(j.max / kDeg, 3) +
+                       who + joint + " range [" + fixed(j.min / kDeg, 3) + ", " +
+                           fixed(j.max / kDeg, 3) +
                            "] deg: expected min < max and at most 720 deg of travel (" + joint +
                            "_min_deg/" + joint + "_max_deg with model '" + model.name + "')");
   };
@@ -66,10 +71,12 @@ Layout read_layout(const std::string& path) {
     std::optional<double> ArmOverrides::*field;
     double scale;
   };
-  const OverrideColumn override_columns[] = {
-      {"alpha_length_mm", &ArmOverrides::alpha_length, 1.0}, {"beta_length_mm", &ArmOverrides::beta_length, 1.0},
-      {"alpha_min_deg", &ArmOverrides::alpha_min, kDeg},     {"alpha_max_deg", &ArmOverrides::alpha_max, kDeg},
-      {"beta_min_deg", &ArmOverrides::beta_min, kDeg},       {"beta_max_deg", &ArmOverrides::beta_max, kDeg}};
+  const OverrideColumn override_columns[] = {{"alpha_length_mm", &ArmOverrides::alpha_length, 1.0},
+                                             {"beta_length_mm", &ArmOverrides::beta_length, 1.0},
+                                             {"alpha_min_deg", &ArmOverrides::alpha_min, kDeg},
+                                             {"alpha_max_deg", &ArmOverrides::alpha_max, kDeg},
+                                             {"beta_min_deg", &ArmOverrides::beta_min, kDeg},
+                                             {"beta_max_deg", &ArmOverrides::beta_max, kDeg}};
   std::vector<std::pair<int, const OverrideColumn*>> overrides;
   for (const OverrideColumn& c : override_columns)
     if (const int k = t.column(c.name, false); k >= 0) overrides.emplace_back(k, &c);
@@ -84,7 +91,8 @@ Layout read_layout(const std::string& path) {
     e.id = read_id(t, row, c_id);
     if (auto [it, fresh] = seen.emplace(e.id, row.line); !fresh)
       throw InputError(path, row.line,
-                       "duplicate id " + std::to_string(e.id) + " (first on line " + std::to_string(it->second) + ")");
+                       "duplicate id " + std::to_string(e.id) + " (first on line " +
+                           std::to_string(it->second) + ")");
     e.base = Vec2(t.number(row, c_x), t.number(row, c_y));
     // Both angle cells empty: the model's datum (what write_layout writes for it).
     if (c_a >= 0 && !(t.text(row, c_a).empty() && t.text(row, c_b).empty()))
@@ -122,10 +130,13 @@ TargetSet read_targets(const std::string& path) {
     target.position = Vec2(t.number(row, c_x), t.number(row, c_y));
     if (c_p >= 0) {
       const std::string& p = t.text(row, c_p);
-      if (p == "R") target.parity = Parity::kR;
-      else if (p == "L") target.parity = Parity::kL;
+      if (p == "R")
+        target.parity = Parity::kR;
+      else if (p == "L")
+        target.parity = Parity::kL;
       else if (!p.empty())
-        throw InputError(path, row.line, "column 'parity': expected L, R or empty, got '" + p + "'");
+        throw InputError(path, row.line,
+                         "column 'parity': expected L, R or empty, got '" + p + "'");
     }
     if (c_pr >= 0) target.priority = t.number(row, c_pr);
     set.targets.push_back(target);
@@ -146,16 +157,20 @@ void write_layout(const std::string& path, const Layout& layout) {
   write_file_atomically(path, [&](std::ostream& out) {
     out << "id,x_mm,y_mm,alpha_deg,beta_deg,orient_deg,enabled";
     if (any_override)
-      out << ",alpha_length_mm,beta_length_mm,alpha_min_deg,alpha_max_deg,beta_min_deg,beta_max_deg";
+      out << ",alpha_length_mm,beta_length_mm,alpha_min_deg,alpha_max_deg,beta_min_deg,beta_max_"
+             "deg";
     out << '\n';
     for (const LayoutEntry& e : layout.positioners) {
       out << e.id << ',' << fixed(e.base.x(), 6) << ',' << fixed(e.base.y(), 6) << ',';
-      if (e.start) out << fixed(e.start->alpha / kDeg, 6) << ',' << fixed(e.start->beta / kDeg, 6);
-      else out << ',';
+      if (e.start)
+        out << fixed(e.start->alpha / kDeg, 6) << ',' << fixed(e.start->beta / kDeg, 6);
+      else
+        out << ',';
       out << ',' << fixed(e.orient / kDeg, 6) << ',' << (e.enabled ? 1 : 0);
       if (any_override)
-        out << cell(e.arm.alpha_length, 1) << cell(e.arm.beta_length, 1) << cell(e.arm.alpha_min, kDeg)
-            << cell(e.arm.alpha_max, kDeg) << cell(e.arm.beta_min, kDeg) << cell(e.arm.beta_max, kDeg);
+        out << cell(e.arm.alpha_length, 1) << cell(e.arm.beta_length, 1)
+            << cell(e.arm.alpha_min, kDeg) << cell(e.arm.alpha_max, kDeg)
+            << cell(e.arm.beta_min, kDeg) << cell(e.arm.beta_max, kDeg);
       out << '\n';
     }
   });
@@ -172,7 +187,8 @@ void write_targets(const std::string& path, const TargetSet& targets) {
   });
 }
 
-Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name, bool skip_invalid) {
+Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name,
+                 bool skip_invalid) {
   Scene s;
   s.name = std::move(name);
   check_layout_units(layout, model);
@@ -189,7 +205,8 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
     if (start.alpha < arm.alpha.min - tol || start.alpha > arm.alpha.max + tol ||
         start.beta < arm.beta.min - tol || start.beta > arm.beta.max + tol) {
       const std::string message = "positioner " + std::to_string(e.id) + ": start pose (" +
-                                  fixed(start.alpha / kDeg, 3) + ", " + fixed(start.beta / kDeg, 3) +
+                                  fixed(start.alpha / kDeg, 3) + ", " +
+                                  fixed(start.beta / kDeg, 3) +
                                   ") deg is outside the joint ranges of model '" + model.name + "'";
       if (!skip_invalid) throw InputError(layout.origin, e.line, message, ExitCode::kInvalidScene);
       // It cannot be commanded safely: it stays where it is, an obstacle for its neighbours.
@@ -203,14 +220,16 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
   s.target_of.assign(layout.positioners.size(), -1);
   TargetSet kept;
   kept.origin = targets.origin;
-  auto reject = [&](const Target& t, const std::string& reason, const std::string& message, ExitCode code) {
+  auto reject = [&](const Target& t, const std::string& reason, const std::string& message,
+                    ExitCode code) {
     if (!skip_invalid) throw InputError(targets.origin, t.line, message, code);
     s.skipped.push_back({t.id, "target", reason, where(targets.origin, t.line)});
   };
   for (const Target& t : targets.targets) {
     auto it = index.find(t.id);
     if (it == index.end()) {
-      reject(t, "unknown id", "unknown id " + std::to_string(t.id) + ": not in the layout " + layout.origin,
+      reject(t, "unknown id",
+             "unknown id " + std::to_string(t.id) + ": not in the layout " + layout.origin,
              ExitCode::kBadInput);
       continue;
     }
@@ -223,13 +242,14 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
       const std::string miss = fixed(r < lo ? lo - r : r - hi, 3);
       reject(t, "outside the patrol annulus (misses by " + miss + " mm)",
              "target of positioner " + std::to_string(t.id) + " is " + fixed(r, 3) +
-                 " mm from its base, outside the patrol annulus [" + fixed(lo, 3) + ", " + fixed(hi, 3) +
-                 "] mm (misses by " + miss + " mm)",
+                 " mm from its base, outside the patrol annulus [" + fixed(lo, 3) + ", " +
+                 fixed(hi, 3) + "] mm (misses by " + miss + " mm)",
              ExitCode::kInvalidScene);
       continue;
     }
     if (!layout.positioners[it->second].enabled && skip_invalid) {
-      s.skipped.push_back({t.id, "target", "its positioner is disabled", where(targets.origin, t.line)});
+      s.skipped.push_back(
+          {t.id, "target", "its positioner is disabled", where(targets.origin, t.line)});
       continue;
     }
     s.target_of[it->second] = static_cast<int>(kept.targets.size());
@@ -264,7 +284,8 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
       if (!drop[k]) rest.targets.push_back(kept.targets[k]);
     kept = std::move(rest);
     s.target_of.assign(layout.positioners.size(), -1);
-    for (size_t k = 0; k < kept.targets.size(); ++k) s.target_of[index.at(kept.targets[k].id)] = static_cast<int>(k);
+    for (size_t k = 0; k < kept.targets.size(); ++k)
+      s.target_of[index.at(kept.targets[k].id)] = static_cast<int>(k);
   }
   s.model = std::move(model);
   s.layout = std::move(layout);

@@ -21,12 +21,12 @@ struct ArmOverrides {
 /// One mounted positioner of a layout.
 struct LayoutEntry {
   int id = 0;
-  Vec2 base = Vec2::Zero();         ///< mm
-  std::optional<JointPose> start;   ///< start pose; empty = the model's datum
-  double orient = 0;                ///< rad, added to alpha
-  bool enabled = true;              ///< a disabled positioner never moves and is an obstacle
-  ArmOverrides arm;                 ///< measured per-unit geometry, applied by make_scene
-  long line = 0;                    ///< source line, for messages
+  Vec2 base = Vec2::Zero();        ///< mm
+  std::optional<JointPose> start;  ///< start pose; empty = the model's datum
+  double orient = 0;               ///< rad, added to alpha
+  bool enabled = true;             ///< a disabled positioner never moves and is an obstacle
+  ArmOverrides arm;                ///< measured per-unit geometry, applied by make_scene
+  long line = 0;                   ///< source line, for messages
 };
 
 struct Layout {
@@ -60,11 +60,11 @@ struct Scene {
   Model model;
   Layout layout;
   TargetSet targets;
-  std::vector<Arm> arms;           ///< index-aligned with layout.positioners
-  std::vector<JointPose> start;    ///< index-aligned
-  std::vector<int> target_of;      ///< per positioner: index into targets.targets, or -1
-  std::string name;                ///< a short name for reports and overlays
-  std::vector<Skipped> skipped;    ///< what make_scene or the CLI left out (--skip-invalid)
+  std::vector<Arm> arms;         ///< index-aligned with layout.positioners
+  std::vector<JointPose> start;  ///< index-aligned
+  std::vector<int> target_of;    ///< per positioner: index into targets.targets, or -1
+  std::string name;              ///< a short name for reports and overlays
+  std::vector<Skipped> skipped;  ///< what make_scene or the CLI left out (--skip-invalid)
   /// Pairs of (disabled) positioners, by index, whose start poses already touch and were
   /// accepted by --skip-invalid: neither moves, so the planner leaves the pair out.
   std::vector<std::pair<int, int>> accepted_start_contacts;
@@ -96,6 +96,7 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
 Layout read_any_layout(const std::string& path, const Model& model);
 /// Reads targets in any format: CSV; a Yanny `.par` (an SDSS-V confSummary, or a plug plate
 /// mapped onto the robots, which needs `model`); or a MOONS target file (matched by position).
-TargetSet read_any_targets(const std::string& path, const Layout& layout, const Model* model = nullptr);
+TargetSet read_any_targets(const std::string& path, const Layout& layout,
+                           const Model* model = nullptr);
 
 }  // namespace fibertwin

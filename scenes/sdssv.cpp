@@ -35,15 +35,18 @@ csv::Table read_pandas_csv(const std::string& path) {
 
 std::map<std::string, Hole> read_wok(const std::string& path) {
   const csv::Table t = read_pandas_csv(path);
-  const int c_hole = t.column("holeID", true), c_x = t.column("xWok", true), c_y = t.column("yWok", true);
+  const int c_hole = t.column("holeID", true), c_x = t.column("xWok", true),
+            c_y = t.column("yWok", true);
   const int c_ix = t.column("ix", true), c_iy = t.column("iy", true);
   const int c_jx = t.column("jx", true), c_jy = t.column("jy", true);
   std::map<std::string, Hole> holes;
   for (const csv::Row& row : t.rows()) {
-    Hole h{Vec2(t.number(row, c_x), t.number(row, c_y)), Vec2(t.number(row, c_ix), t.number(row, c_iy)),
+    Hole h{Vec2(t.number(row, c_x), t.number(row, c_y)),
+           Vec2(t.number(row, c_ix), t.number(row, c_iy)),
            Vec2(t.number(row, c_jx), t.number(row, c_jy)), row.line};
     if (h.i.norm() < 0.5 || h.j.norm() < 0.5)
-      throw InputError(path, row.line, "hole " + t.text(row, c_hole) + ": the unit vectors i, j are not unit");
+      throw InputError(path, row.line,
+                       "hole " + t.text(row, c_hole) + ": the unit vectors i, j are not unit");
     if (!holes.emplace(t.text(row, c_hole), h).second)
       throw InputError(path, row.line, "duplicate holeID '" + t.text(row, c_hole) + "'");
   }
@@ -55,27 +58,32 @@ Layout read_sdssv_layout(const std::string& positioner_table) {
   const std::filesystem::path dir = std::filesystem::path(positioner_table).parent_path();
   const std::string wok_path = (dir / "wokCoords.csv").string();
   if (!std::filesystem::exists(wok_path))
-    throw InputError(positioner_table, 0, "wokCoords.csv is missing beside it (the holes are joined on holeID)");
+    throw InputError(positioner_table, 0,
+                     "wokCoords.csv is missing beside it (the holes are joined on holeID)");
   const std::map<std::string, Hole> holes = read_wok(wok_path);
   const csv::Table t = csv::Table::read(positioner_table);
   const int c_hole = t.column("holeID", true), c_id = t.column("positionerID", true);
   const int c_len = t.column("alphaArmLen", true), c_ao = t.column("alphaOffset", true);
-  const int c_bo = t.column("betaOffset", true), c_dx = t.column("dx", true), c_dy = t.column("dy", true);
+  const int c_bo = t.column("betaOffset", true), c_dx = t.column("dx", true),
+            c_dy = t.column("dy", true);
   Layout layout;
   layout.origin = positioner_table;
   std::map<long, long> seen;
   for (const csv::Row& row : t.rows()) {
     auto hole = holes.find(t.text(row, c_hole));
     if (hole == holes.end())
-      throw InputError(positioner_table, row.line, "holeID '" + t.text(row, c_hole) + "' is not in " + wok_path);
+      throw InputError(positioner_table, row.line,
+                       "holeID '" + t.text(row, c_hole) + "' is not in " + wok_path);
     LayoutEntry e;
     e.line = row.line;
     const long id = t.integer(row, c_id);
     if (id < 0 || id >= kSdssvFiducialId)
-      throw InputError(positioner_table, row.line, "positionerID " + std::to_string(id) + " is out of range");
+      throw InputError(positioner_table, row.line,
+                       "positionerID " + std::to_string(id) + " is out of range");
     if (auto [it, fresh] = seen.emplace(id, row.line); !fresh)
       throw InputError(positioner_table, row.line,
-                       "duplicate positionerID " + std::to_string(id) + " (first on line " + std::to_string(it->second) + ")");
+                       "duplicate positionerID " + std::to_string(id) + " (first on line " +
+                           std::to_string(it->second) + ")");
     e.id = static_cast<int>(id);
     const Hole& h = hole->second;
     e.base = h.xy + t.number(row, c_dx) * h.i + t.number(row, c_dy) * h.j;
@@ -127,8 +135,8 @@ TargetSet conf_summary_targets(const YannyFile& y, const Layout& layout, const M
     if (it == index.end()) continue;
     if (auto [first, fresh] = seen.emplace(id, row.line); !fresh)
       throw InputError(y.origin, row.line,
-                       "a second assigned fibre for positioner " + std::to_string(id) + " (first on line " +
-                           std::to_string(first->second) + ")");
+                       "a second assigned fibre for positioner " + std::to_string(id) +
+                           " (first on line " + std::to_string(first->second) + ")");
     // Where fibertwin's fibre is at the configuration's pose (SDSS angles plus the offsets).
     const LayoutEntry& e = layout.positioners[it->second];
     Arm arm;
@@ -137,7 +145,8 @@ TargetSet conf_summary_targets(const YannyFile& y, const Layout& layout, const M
     arm.l1 = e.arm.alpha_length.value_or(model ? model->alpha_length_mm : 7.4);
     arm.l2 = e.arm.beta_length.value_or(model ? model->beta_length_mm : 15.0);
     const double beta_offset = e.arm.beta_min.value_or(0.0);
-    const JointPose pose{y.number(fm, row, c_a) * kDeg, y.number(fm, row, c_b) * kDeg + beta_offset};
+    const JointPose pose{y.number(fm, row, c_a) * kDeg,
+                         y.number(fm, row, c_b) * kDeg + beta_offset};
     Target t;
     t.id = id;
     t.line = row.line;
@@ -146,17 +155,20 @@ TargetSet conf_summary_targets(const YannyFile& y, const Layout& layout, const M
     // keep the model's minimum separation by dropping the later target of such a pair.
     bool clear = true;
     for (const Target& other : set.targets)
-      clear = clear && (!model || (other.position - t.position).norm() >= model->min_fiber_separation_mm);
+      clear = clear &&
+              (!model || (other.position - t.position).norm() >= model->min_fiber_separation_mm);
     if (!clear) continue;
     t.parity = parity_of(pose.beta);
     set.targets.push_back(t);
   }
-  if (set.targets.empty()) throw InputError(y.origin, fm.line, "no assigned BOSS or APOGEE fibre in FIBERMAP");
+  if (set.targets.empty())
+    throw InputError(y.origin, fm.line, "no assigned BOSS or APOGEE fibre in FIBERMAP");
   return set;
 }
 
 TargetSet plug_plate_targets(const YannyFile& y, const Layout& layout, const Model* model) {
-  if (!model) throw InputError(y.origin, 0, "a plug plate is mapped onto robots: a model is needed");
+  if (!model)
+    throw InputError(y.origin, 0, "a plug plate is mapped onto robots: a model is needed");
   const YannyTable& pm = y.table("PLUGMAPOBJ");
   const int c_type = pm.member(y.origin, "holeType"), c_x = pm.member(y.origin, "xFocal");
   const int c_y = pm.member(y.origin, "yFocal");
@@ -188,7 +200,8 @@ TargetSet plug_plate_targets(const YannyFile& y, const Layout& layout, const Mod
       if (taken[i] || !layout.positioners[i].enabled) continue;
       const double d = (arms[i].base - p).norm();
       if (d >= best_d || !reachable(arms[i], p, -1e-6)) continue;
-      if (!inverse_kinematics(arms[i], p, Parity::kR, 0.0) && !inverse_kinematics(arms[i], p, Parity::kL, 0.0))
+      if (!inverse_kinematics(arms[i], p, Parity::kR, 0.0) &&
+          !inverse_kinematics(arms[i], p, Parity::kL, 0.0))
         continue;
       best = static_cast<int>(i), best_d = d;
     }
@@ -200,7 +213,8 @@ TargetSet plug_plate_targets(const YannyFile& y, const Layout& layout, const Mod
     t.position = p;
     set.targets.push_back(t);
   }
-  if (set.targets.empty()) throw InputError(y.origin, pm.line, "no OBJECT hole lies in any robot's patrol disk");
+  if (set.targets.empty())
+    throw InputError(y.origin, pm.line, "no OBJECT hole lies in any robot's patrol disk");
   return set;
 }
 
@@ -210,7 +224,9 @@ TargetSet read_sdssv_targets(const std::string& path, const Layout& layout, cons
   const YannyFile y = read_yanny(path);
   if (y.tables.count("FIBERMAP")) return conf_summary_targets(y, layout, model);
   if (y.tables.count("PLUGMAPOBJ")) return plug_plate_targets(y, layout, model);
-  throw InputError(path, 0, "neither FIBERMAP (a confSummary) nor PLUGMAPOBJ (a plug plate): not an SDSS-V target file");
+  throw InputError(
+      path, 0,
+      "neither FIBERMAP (a confSummary) nor PLUGMAPOBJ (a plug plate): not an SDSS-V target file");
 }
 
 }  // namespace fibertwin

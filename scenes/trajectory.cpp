@@ -58,7 +58,10 @@ Trajectory read_trajectory(const std::string& path, const Layout& layout) {
   for (size_t i = 0; i < layout.positioners.size(); ++i) index[layout.positioners[i].id] = i;
 
   // Rows grouped by positioner, in file order.
-  struct Sample { double t, a, b; long line; };
+  struct Sample {
+    double t, a, b;
+    long line;
+  };
   std::vector<std::vector<Sample>> rows(layout.positioners.size());
   long previous_id = -1;
   std::vector<bool> done(layout.positioners.size(), false);
@@ -66,14 +69,18 @@ Trajectory read_trajectory(const std::string& path, const Layout& layout) {
     const long id = t.integer(row, c_id);
     auto it = index.find(static_cast<int>(id));
     if (it == index.end())
-      throw InputError(path, row.line, "unknown id " + std::to_string(id) + ": not in the layout " + layout.origin);
+      throw InputError(path, row.line,
+                       "unknown id " + std::to_string(id) + ": not in the layout " + layout.origin);
     if (id != previous_id) {
       if (done[it->second] || id < previous_id)
-        throw InputError(path, row.line, "rows must be sorted by id then t: id " + std::to_string(id) + " out of order");
+        throw InputError(
+            path, row.line,
+            "rows must be sorted by id then t: id " + std::to_string(id) + " out of order");
       if (previous_id >= 0) done[index[static_cast<int>(previous_id)]] = true;
       previous_id = id;
     }
-    const Sample s{t.number(row, c_t), t.number(row, c_a) * kDeg, t.number(row, c_b) * kDeg, row.line};
+    const Sample s{t.number(row, c_t), t.number(row, c_a) * kDeg, t.number(row, c_b) * kDeg,
+                   row.line};
     auto& list = rows[it->second];
     if (!list.empty() && !(s.t > list.back().t))
       throw InputError(path, row.line, "column 't_s': times must increase for each id");
@@ -83,20 +90,25 @@ Trajectory read_trajectory(const std::string& path, const Layout& layout) {
   tr.positioners = layout.positioners.size();
   for (size_t i = 0; i < rows.size(); ++i) {
     if (rows[i].empty())
-      throw InputError(path, 0, "positioner " + std::to_string(layout.positioners[i].id) + " of the layout has no rows");
+      throw InputError(
+          path, 0,
+          "positioner " + std::to_string(layout.positioners[i].id) + " of the layout has no rows");
     if (i == 0) {
       for (const Sample& s : rows[i]) tr.times.push_back(s.t);
       if (tr.times.front() != 0)
-        throw InputError(path, rows[i].front().line, "column 't_s': the first sample must be at t = 0");
+        throw InputError(path, rows[i].front().line,
+                         "column 't_s': the first sample must be at t = 0");
     } else if (rows[i].size() != tr.times.size()) {
       throw InputError(path, rows[i].back().line,
                        "positioner " + std::to_string(layout.positioners[i].id) + " has " +
-                           std::to_string(rows[i].size()) + " samples, expected " + std::to_string(tr.times.size()) +
+                           std::to_string(rows[i].size()) + " samples, expected " +
+                           std::to_string(tr.times.size()) +
                            " (all positioners share the same sample times)");
     }
     for (size_t k = 0; k < rows[i].size(); ++k)
       if (std::abs(rows[i][k].t - tr.times[k]) > 1e-9)
-        throw InputError(path, rows[i][k].line, "column 't_s': sample times differ from those of the first positioner");
+        throw InputError(path, rows[i][k].line,
+                         "column 't_s': sample times differ from those of the first positioner");
   }
   tr.alpha.resize(tr.samples() * tr.positioners);
   tr.beta.resize(tr.alpha.size());

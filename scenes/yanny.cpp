@@ -31,12 +31,14 @@ std::vector<std::string> tokens(const std::string& line, const std::string& orig
       break;
     } else if (c == '"') {
       const size_t end = line.find('"', i + 1);
-      if (end == std::string::npos) throw InputError(origin, number, "unterminated string (a '\"' is missing)");
+      if (end == std::string::npos)
+        throw InputError(origin, number, "unterminated string (a '\"' is missing)");
       out.push_back(line.substr(i + 1, end - i - 1));
       i = end + 1;
     } else if (c == '{') {
       const size_t end = line.find('}', i + 1);
-      if (end == std::string::npos) throw InputError(origin, number, "unterminated array (a '}' is missing)");
+      if (end == std::string::npos)
+        throw InputError(origin, number, "unterminated array (a '}' is missing)");
       out.push_back(line.substr(i, end - i + 1));
       i = end + 1;
     } else {
@@ -66,15 +68,17 @@ int YannyTable::member(const std::string& origin, const std::string& wanted) con
 
 const YannyTable& YannyFile::table(const std::string& name) const {
   auto it = tables.find(upper(name));
-  if (it == tables.end()) throw InputError(origin, 0, "no typedef struct " + name + ": not the expected Yanny file");
+  if (it == tables.end())
+    throw InputError(origin, 0, "no typedef struct " + name + ": not the expected Yanny file");
   return it->second;
 }
 
 double YannyFile::number(const YannyTable& t, const YannyRow& row, int k) const {
   double v = 0;
   if (!csv::parse_double(row.cells[k], &v))
-    throw InputError(origin, row.line,
-                     t.name + "." + t.members[k] + ": expected a finite number, got '" + row.cells[k] + "'");
+    throw InputError(
+        origin, row.line,
+        t.name + "." + t.members[k] + ": expected a finite number, got '" + row.cells[k] + "'");
   return v;
 }
 
@@ -84,7 +88,8 @@ YannyFile read_yanny(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   const std::string s = text.str();
-  if (s.find('\0') != std::string::npos) throw InputError(path, 0, "binary data, not a Yanny text file");
+  if (s.find('\0') != std::string::npos)
+    throw InputError(path, 0, "binary data, not a Yanny text file");
   return parse_yanny(s, path);
 }
 
@@ -157,7 +162,8 @@ YannyFile parse_yanny(const std::string& text, const std::string& origin) {
       if (k >= tok.size()) break;
       if (mem.count > 1 && tok[k].front() != '{') {
         std::string joined = "{";
-        for (size_t j = 0; j < mem.count && k < tok.size(); ++j, ++k) joined += (j ? " " : "") + tok[k];
+        for (size_t j = 0; j < mem.count && k < tok.size(); ++j, ++k)
+          joined += (j ? " " : "") + tok[k];
         row.cells.push_back(joined + "}");
       } else {
         row.cells.push_back(tok[k++]);
@@ -166,12 +172,14 @@ YannyFile parse_yanny(const std::string& text, const std::string& origin) {
     if (row.cells.size() != layout->second.size() || k != tok.size())
       throw InputError(origin, number,
                        table.name + " row: expected " + std::to_string(layout->second.size()) +
-                           " values as declared by the typedef on line " + std::to_string(table.line) +
-                           ", got " + std::to_string(tok.size() - 1) + " tokens");
+                           " values as declared by the typedef on line " +
+                           std::to_string(table.line) + ", got " + std::to_string(tok.size() - 1) +
+                           " tokens");
     table.rows.push_back(std::move(row));
   }
   if (!inside.empty())
-    throw InputError(origin, inside_from, "typedef " + inside + " is never closed (no '} NAME;' line)");
+    throw InputError(origin, inside_from,
+                     "typedef " + inside + " is never closed (no '} NAME;' line)");
   return file;
 }
 

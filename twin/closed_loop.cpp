@@ -26,7 +26,9 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 // rounding of both ends adds up to one grid step. So each step's command stays below the limit
 // by one grid step plus 1e-5 of the step: a 0.001% slower top speed, never a violation.
 constexpr double kGrid = 1e-6 * kDeg;
-double speed_margin(double max_step) { return kGrid + 1e-5 * max_step; }
+double speed_margin(double max_step) {
+  return kGrid + 1e-5 * max_step;
+}
 
 int parse_joint(const std::string& s, const std::string& where) {
   if (s == "alpha" || s == "0") return 0;
@@ -59,9 +61,12 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 const char* fault_kind_name(Fault::Kind kind) {
   switch (kind) {
-    case Fault::Kind::kStuck: return "stuck";
-    case Fault::Kind::kDisabled: return "disabled";
-    case Fault::Kind::kSlow: return "slow";
+    case Fault::Kind::kStuck:
+      return "stuck";
+    case Fault::Kind::kDisabled:
+      return "disabled";
+    case Fault::Kind::kSlow:
+      return "slow";
   }
   return "?";
 }
@@ -72,7 +77,7 @@ Fault parse_fault_flag(Fault::Kind kind, const std::string& text) {
   const size_t expected = kind == Fault::Kind::kStuck ? 3 : kind == Fault::Kind::kSlow ? 2 : 1;
   if (p.size() != expected)
     throw InputError(where + ": expected " +
-                         (kind == Fault::Kind::kStuck ? std::string("ID:JOINT:T")
+                         (kind == Fault::Kind::kStuck  ? std::string("ID:JOINT:T")
                           : kind == Fault::Kind::kSlow ? std::string("ID:FRACTION")
                                                        : std::string("ID")),
                      ExitCode::kUsage);
@@ -123,7 +128,8 @@ std::vector<Fault> read_faults(const std::string& path) {
       } else if (kind == "slow") {
         f.kind = Fault::Kind::kSlow;
         f.fraction = e.at("fraction").get<double>();
-        if (!(f.fraction >= 0 && f.fraction <= 1)) throw InputError(where + ": fraction must be in [0, 1]");
+        if (!(f.fraction >= 0 && f.fraction <= 1))
+          throw InputError(where + ": fraction must be in [0, 1]");
       } else {
         throw InputError(where + ": kind '" + kind + "': expected stuck, disabled or slow");
       }
@@ -146,7 +152,8 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
   for (size_t i = 0; i < n; ++i) index_of[s.layout.positioners[i].id] = i;
 
   std::vector<JointPose> start(n);
-  for (size_t i = 0; i < n; ++i) start[i] = {quantize_angle(s.start[i].alpha), quantize_angle(s.start[i].beta)};
+  for (size_t i = 0; i < n; ++i)
+    start[i] = {quantize_angle(s.start[i].alpha), quantize_angle(s.start[i].beta)};
   TwinOptions to = o.twin;
   to.substep_s = dt / o.substeps_per_step;
   Twin twin(s, start, to);
@@ -158,12 +165,15 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
   for (const Fault& f : o.faults) {
     auto it = index_of.find(f.id);
     if (it == index_of.end())
-      throw InputError("fault on positioner " + std::to_string(f.id) + ": no such id in the layout");
+      throw InputError("fault on positioner " + std::to_string(f.id) +
+                       ": no such id in the layout");
     const size_t i = it->second;
     FaultReport fr;
     fr.fault = f;
     switch (f.kind) {
-      case Fault::Kind::kStuck: twin.set_fault(i, f.joint, {f.t_s, 1}); break;
+      case Fault::Kind::kStuck:
+        twin.set_fault(i, f.joint, {f.t_s, 1});
+        break;
       case Fault::Kind::kDisabled:
         twin.set_fault(i, 0, {0, 1});
         twin.set_fault(i, 1, {0, 1});
@@ -184,7 +194,8 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
     r.trajectory.times.push_back(twin.time());
     for (size_t i = 0; i < n; ++i) {
       const JointPose q = twin.pose(i);
-      FIBERTWIN_DEMAND(std::isfinite(q.alpha) && std::isfinite(q.beta), "twin: a joint angle became non-finite");
+      FIBERTWIN_DEMAND(std::isfinite(q.alpha) && std::isfinite(q.beta),
+                       "twin: a joint angle became non-finite");
       r.trajectory.alpha.push_back(quantize_angle(q.alpha));
       r.trajectory.beta.push_back(quantize_angle(q.beta));
     }
@@ -292,11 +303,21 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
     const bool on = fiber_on_target(s, i, q);
     r.converged += on;
     switch (p.kind[i]) {
-      case GoalKind::kDisabled: r.outcome[i] = Outcome::kDisabled; break;
-      case GoalKind::kUnreachable: r.outcome[i] = Outcome::kUnreachable; break;
-      case GoalKind::kInfeasible: r.outcome[i] = Outcome::kInfeasible; break;
-      case GoalKind::kHold: r.outcome[i] = Outcome::kHeld; break;
-      case GoalKind::kTarget: r.outcome[i] = on ? Outcome::kConverged : Outcome::kDeadlocked; break;
+      case GoalKind::kDisabled:
+        r.outcome[i] = Outcome::kDisabled;
+        break;
+      case GoalKind::kUnreachable:
+        r.outcome[i] = Outcome::kUnreachable;
+        break;
+      case GoalKind::kInfeasible:
+        r.outcome[i] = Outcome::kInfeasible;
+        break;
+      case GoalKind::kHold:
+        r.outcome[i] = Outcome::kHeld;
+        break;
+      case GoalKind::kTarget:
+        r.outcome[i] = on ? Outcome::kConverged : Outcome::kDeadlocked;
+        break;
     }
     if (fault_of[i] >= 0) {
       r.faults[fault_of[i]].outcome = r.outcome[i];
@@ -306,7 +327,8 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
   return r;
 }
 
-std::string closed_loop_report_json(const Problem& p, const ClosedLoopResult& r, const ClosedLoopOptions& o) {
+std::string closed_loop_report_json(const Problem& p, const ClosedLoopResult& r,
+                                    const ClosedLoopOptions& o) {
   const Scene& s = *p.scene;
   auto episode = [&](const ContactEpisode& ep) {
     return nlohmann::json{{"id_a", ep.id_a},
@@ -349,7 +371,8 @@ std::string closed_loop_report_json(const Problem& p, const ClosedLoopResult& r,
       e["detected"] = f.detected;
       if (f.detected) {
         e["detected_s"] = f.detected_s;
-        what = "stuck from " + std::to_string(f.fault.t_s) + " s; detected at " + std::to_string(f.detected_s) +
+        what = "stuck from " + std::to_string(f.fault.t_s) + " s; detected at " +
+               std::to_string(f.detected_s) +
                " s and frozen: an obstacle for its neighbours from then on";
       } else {
         what = "stuck, never detected (the joint was not commanded to move after the fault)";
@@ -359,7 +382,8 @@ std::string closed_loop_report_json(const Problem& p, const ClosedLoopResult& r,
       what = "disabled from the start: frozen, an obstacle for its neighbours";
     } else {
       e["fraction"] = f.fault.fraction;
-      what = "motors at " + std::to_string(f.fault.fraction) + " of the commanded speed; the planner "
+      what = "motors at " + std::to_string(f.fault.fraction) +
+             " of the commanded speed; the planner "
              "re-planned every step from the measured angles";
     }
     e["what_happened"] = what + "; " + outcome_name(f.outcome);

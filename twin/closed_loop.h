@@ -16,10 +16,10 @@ namespace fibertwin {
 struct Fault {
   enum class Kind { kStuck, kDisabled, kSlow };
   Kind kind = Kind::kStuck;
-  int id = 0;          ///< layout id
-  int joint = 0;       ///< kStuck: 0 alpha, 1 beta
-  double t_s = 0;      ///< kStuck: from this time
-  double fraction = 1; ///< kSlow: the motors run at this fraction of the commanded speed
+  int id = 0;           ///< layout id
+  int joint = 0;        ///< kStuck: 0 alpha, 1 beta
+  double t_s = 0;       ///< kStuck: from this time
+  double fraction = 1;  ///< kSlow: the motors run at this fraction of the commanded speed
 };
 const char* fault_kind_name(Fault::Kind kind);
 
@@ -32,10 +32,10 @@ std::vector<Fault> read_faults(const std::string& path);
 
 struct ClosedLoopOptions {
   TwinOptions twin;
-  int substeps_per_step = 5;       ///< physics steps per planner step
-  double noise_deg = 0;            ///< sigma of the Gaussian noise on every measured angle
+  int substeps_per_step = 5;  ///< physics steps per planner step
+  double noise_deg = 0;       ///< sigma of the Gaussian noise on every measured angle
   uint64_t seed = 1;
-  double detect_deg = 0.05;        ///< a joint this far behind its command may be stuck
+  double detect_deg = 0.05;  ///< a joint this far behind its command may be stuck
   std::vector<Fault> faults;
 };
 
@@ -46,18 +46,18 @@ struct FaultReport {
   bool detected = false;        ///< the loop saw it (stuck: tracking error) and froze it
   double detected_s = 0;
   Outcome outcome = Outcome::kHeld;
-  double final_error_mm = 0;    ///< 0 without a target
+  double final_error_mm = 0;  ///< 0 without a target
 };
 
 struct ClosedLoopResult {
-  Trajectory trajectory;                      ///< the twin's joint angles at every planner step
+  Trajectory trajectory;  ///< the twin's joint angles at every planner step
   std::vector<ContactEpisode> contacts, near_contacts;
   std::vector<FaultReport> faults;
-  std::vector<Outcome> outcome;               ///< per positioner
+  std::vector<Outcome> outcome;  ///< per positioner
   std::vector<double> final_error_mm;
   int targets = 0, converged = 0, steps = 0;
   double makespan_s = 0;
-  double max_tracking_error_rad = 0;          ///< healthy joints: executed vs commanded step
+  double max_tracking_error_rad = 0;  ///< healthy joints: executed vs commanded step
   std::string stop_reason;
 };
 

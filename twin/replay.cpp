@@ -32,7 +32,8 @@ void merge_events(const std::vector<ContactEvent>& events, std::vector<ContactEp
   near.clear();
   for (const auto& [key, ep] : merged) (ep.deepest.distance_mm < 0 ? contacts : near).push_back(ep);
   auto order = [](const ContactEpisode& x, const ContactEpisode& y) {
-    return std::tie(x.first_s, x.id_a, x.id_b, x.layer) < std::tie(y.first_s, y.id_a, y.id_b, y.layer);
+    return std::tie(x.first_s, x.id_a, x.id_b, x.layer) <
+           std::tie(y.first_s, y.id_a, y.id_b, y.layer);
   };
   std::sort(contacts.begin(), contacts.end(), order);
   std::sort(near.begin(), near.end(), order);
@@ -86,7 +87,9 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
     r.final_pose[i] = twin.pose(i);
     const int t = scene.target_of[i];
     if (t >= 0)
-      r.final_error_mm[i] = (fiber_position(scene.arms[i], r.final_pose[i]) - scene.targets.targets[t].position).norm();
+      r.final_error_mm[i] =
+          (fiber_position(scene.arms[i], r.final_pose[i]) - scene.targets.targets[t].position)
+              .norm();
   }
   return r;
 }
@@ -101,14 +104,17 @@ nlohmann::json episode_json(const Scene& scene, const ContactEpisode& ep, bool c
                       {"last_s", ep.last_s},
                       {"t_s", ep.deepest.t_s},
                       {"point_mm", {ep.deepest.x_mm, ep.deepest.y_mm, ep.deepest.z_mm}}};
-  if (contact) j["penetration_mm"] = -ep.deepest.distance_mm;
-  else j["min_distance_mm"] = ep.deepest.distance_mm;
+  if (contact)
+    j["penetration_mm"] = -ep.deepest.distance_mm;
+  else
+    j["min_distance_mm"] = ep.deepest.distance_mm;
   return j;
 }
 
 }  // namespace
 
-std::string replay_report_json(const Scene& scene, const ReplayResult& r, const TwinOptions& options) {
+std::string replay_report_json(const Scene& scene, const ReplayResult& r,
+                               const TwinOptions& options) {
   constexpr double kDeg = 180.0 / std::numbers::pi;
   nlohmann::json j;
   j["verdict"] = r.clean() ? "clean" : "contact";
@@ -122,7 +128,8 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r, const 
   j["contacts"] = nlohmann::json::array();
   for (const auto& ep : r.contacts) j["contacts"].push_back(episode_json(scene, ep, true));
   j["near_contacts"] = nlohmann::json::array();
-  for (const auto& ep : r.near_contacts) j["near_contacts"].push_back(episode_json(scene, ep, false));
+  for (const auto& ep : r.near_contacts)
+    j["near_contacts"].push_back(episode_json(scene, ep, false));
   nlohmann::json fin = nlohmann::json::array();
   double worst = 0;
   for (size_t i = 0; i < scene.arms.size(); ++i) {

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include <btBulletDynamicsCommon.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
 
 #include "models/error.h"
 
@@ -105,7 +105,8 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     throw InputError("twin: the substep and the motor torque must be positive, the margin >= 0",
                      ExitCode::kUsage);
   if (layers == 0 || layers > 30)
-    throw InputError("twin: expected 1 to 30 envelope layers (one filter bit each), got " + std::to_string(layers));
+    throw InputError("twin: expected 1 to 30 envelope layers (one filter bit each), got " +
+                     std::to_string(layers));
   World& w = *world_;
   w.world.setGravity(btVector3(0, 0, 0));  // the arms are carried by their bearings
   w.world.getSolverInfo().m_numIterations = options.solver_iterations;
@@ -127,7 +128,8 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     const double m = 1.0;
     auto mb = std::make_unique<btMultiBody>(static_cast<int>(kFirstLayerLink + layers), 0.0,
                                             btVector3(0, 0, 0), true, false);
-    mb->setBaseWorldTransform(btTransform(btQuaternion(z, arm.orient), btVector3(arm.base.x(), arm.base.y(), 0)));
+    mb->setBaseWorldTransform(
+        btTransform(btQuaternion(z, arm.orient), btVector3(arm.base.x(), arm.base.y(), 0)));
     mb->setupRevolute(kAlphaLink, 100 * m, btVector3(1, 1, 100 * m * arm.l2 * arm.l2), -1, none, z,
                       btVector3(0, 0, 0), btVector3(arm.l1 / 2, 0, 0), true);
     mb->setupRevolute(kBetaLink, m, btVector3(1, 1, m * arm.l2 * arm.l2 / 3), kAlphaLink, none, z,
@@ -136,8 +138,8 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
       const EnvelopeLayer& layer = model.layers[l];
       const double mid_s = (layer.s0_mm + layer.s1_mm) / 2;
       const double mid_z = (layer.z_min_mm + layer.z_max_mm) / 2;
-      mb->setupFixed(static_cast<int>(kFirstLayerLink + l), 0.01, btVector3(0.01, 0.01, 0.01), kBetaLink, none,
-                     btVector3(mid_s - arm.l2 / 2, 0, mid_z), btVector3(0, 0, 0));
+      mb->setupFixed(static_cast<int>(kFirstLayerLink + l), 0.01, btVector3(0.01, 0.01, 0.01),
+                     kBetaLink, none, btVector3(mid_s - arm.l2 / 2, 0, mid_z), btVector3(0, 0, 0));
     }
     mb->finalizeMultiDof();
     mb->setLinearDamping(0);
@@ -168,8 +170,8 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     mb->forwardKinematics(scratch_q, scratch_v);
     mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
     for (int joint : {kAlphaLink, kBetaLink}) {
-      auto motor = std::make_unique<PositionerMotor>(mb.get(), joint, options.motor_torque * options.substep_s,
-                                                     w.colliders.front().get());
+      auto motor = std::make_unique<PositionerMotor>(
+          mb.get(), joint, options.motor_torque * options.substep_s, w.colliders.front().get());
       w.world.addMultiBodyConstraint(motor.get());
       w.motors.push_back(std::move(motor));
     }

@@ -14,19 +14,19 @@
 namespace fibertwin {
 
 struct TwinOptions {
-  double substep_s = 0.01;        ///< fixed physics substep (sample intervals are split evenly)
-  double near_margin_mm = 0.1;    ///< clearances in [0, margin) are near-contacts
-  double motor_torque = 1e7;      ///< per motor, g·mm²/s² (nominal masses): full speed in ~1 ms
-  int solver_iterations = 4;      ///< the motors are the only constraints: few iterations suffice
+  double substep_s = 0.01;      ///< fixed physics substep (sample intervals are split evenly)
+  double near_margin_mm = 0.1;  ///< clearances in [0, margin) are near-contacts
+  double motor_torque = 1e7;    ///< per motor, g·mm²/s² (nominal masses): full speed in ~1 ms
+  int solver_iterations = 4;    ///< the motors are the only constraints: few iterations suffice
 };
 
 /// One pair of positioners closer than zero (a contact) or than the margin (a near-contact) on
 /// one layer at one substep.
 struct ContactEvent {
   double t_s = 0;
-  int id_a = 0, id_b = 0;   ///< layout ids, id_a < id_b
-  int layer = 0;            ///< index into model.layers
-  double distance_mm = 0;   ///< signed: < 0 is a penetration of -distance
+  int id_a = 0, id_b = 0;               ///< layout ids, id_a < id_b
+  int layer = 0;                        ///< index into model.layers
+  double distance_mm = 0;               ///< signed: < 0 is a penetration of -distance
   double x_mm = 0, y_mm = 0, z_mm = 0;  ///< world point (on b's surface)
 };
 
@@ -70,7 +70,7 @@ class Twin {
   TwinOptions options_;
   std::unique_ptr<World> world_;
   std::vector<MotorFault> faults_;  ///< [index * 2 + joint]
-  std::vector<double> commanded_;   ///< target velocities after caps and faults, [index * 2 + joint]
+  std::vector<double> commanded_;  ///< target velocities after caps and faults, [index * 2 + joint]
   std::vector<ContactEvent> events_;
   double time_ = 0;
 };
@@ -92,9 +92,9 @@ void merge_events(const std::vector<ContactEvent>& events, std::vector<ContactEp
 struct ReplayResult {
   std::vector<ContactEpisode> contacts;       ///< distance < 0
   std::vector<ContactEpisode> near_contacts;  ///< 0 <= distance < margin, never in contact
-  double max_tracking_error_rad = 0;        ///< over joints and substeps, vs linear interpolation
-  std::vector<JointPose> final_pose;        ///< per positioner, measured at the end
-  std::vector<double> final_error_mm;       ///< fiber to target (0 without a target)
+  double max_tracking_error_rad = 0;          ///< over joints and substeps, vs linear interpolation
+  std::vector<JointPose> final_pose;          ///< per positioner, measured at the end
+  std::vector<double> final_error_mm;         ///< fiber to target (0 without a target)
   int substeps = 0;
   double simulated_s = 0;
   bool clean() const { return contacts.empty(); }

@@ -23,7 +23,8 @@ void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses
     const auto [i, j] = problem.pairs[k];
     for (size_t l = 0; l < layers; ++l) {
       const EnvelopeLayer& layer = s.model.layers[l];
-      clearance[k * layers + l] = capsule_clearance(frame_capsule(frames[i], layer), frame_capsule(frames[j], layer));
+      clearance[k * layers + l] =
+          capsule_clearance(frame_capsule(frames[i], layer), frame_capsule(frames[j], layer));
     }
   }
 }
@@ -49,7 +50,8 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
 
   std::vector<int> dirty;
   for (size_t k = 0; k < problem.pairs.size(); ++k)
-    if (level[problem.pairs[k].first] || level[problem.pairs[k].second]) dirty.push_back(static_cast<int>(k));
+    if (level[problem.pairs[k].first] || level[problem.pairs[k].second])
+      dirty.push_back(static_cast<int>(k));
 
   std::vector<uint8_t> bad;
   std::vector<uint8_t> cut(n, 0);
@@ -65,12 +67,15 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
       for (size_t l = 0; l < layers; ++l) {
         const EnvelopeLayer& layer = s.model.layers[l];
         // Quick proof: the clearance now, less how far both capsules can move.
-        const double reach = sweep_bound(s.arms[i], layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
-                             sweep_bound(s.arms[j], layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
+        const double reach =
+            sweep_bound(s.arms[i], layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
+            sweep_bound(s.arms[j], layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
         // A pair already closer than the guard clearance (a measured state in closed loop) may
         // lose at most 1 µm, and never half of what it has: it can move apart but never touch.
         const double now = clearance[k * layers + l];
-        const double limit = now >= threshold ? threshold : now > 0 ? std::max(now - 1e-3, 0.5 * now) : now;
+        const double limit = now >= threshold ? threshold
+                             : now > 0        ? std::max(now - 1e-3, 0.5 * now)
+                                              : now;
         if (now - reach >= limit) continue;
         if (!swept_clear(mi, mj, layer, limit)) {
           bad[d] = 1;
@@ -84,8 +89,10 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
       if (!bad[d]) continue;
       const auto [i, j] = problem.pairs[dirty[d]];
       int loser;
-      if (level[i] > 0 && level[j] > 0) loser = problem.rank[i] > problem.rank[j] ? i : j;
-      else loser = level[i] > 0 ? i : j;
+      if (level[i] > 0 && level[j] > 0)
+        loser = problem.rank[i] > problem.rank[j] ? i : j;
+      else
+        loser = level[i] > 0 ? i : j;
       FIBERTWIN_DEMAND(level[loser] > 0, "guard: a pair of held positioners is not clear");
       if (cut[loser] == 1) continue;
       cut[loser] = 1;

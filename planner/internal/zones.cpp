@@ -8,9 +8,9 @@ namespace fibertwin {
 namespace {
 
 struct ZoneFrame {
-  Vec2 center;     // zone centre
-  Vec2 d_alpha;    // d centre / d alpha
-  Vec2 d_beta;     // d centre / d beta
+  Vec2 center;            // zone centre
+  Vec2 d_alpha;           // d centre / d alpha
+  Vec2 d_beta;            // d centre / d beta
   Eigen::Matrix2d shape;  // Σ = R diag(A², B²) Rᵀ
 };
 
@@ -22,7 +22,8 @@ ZoneFrame frame(const Arm& arm, const ArmFrame& af, const Zone& zone) {
   f.center = af.elbow + zone.center_s_mm * u;
   f.d_beta = zone.center_s_mm * u_perp;
   f.d_alpha = arm.l1 * ua_perp + f.d_beta;
-  const double A2 = zone.semi_major_mm * zone.semi_major_mm, B2 = zone.semi_minor_mm * zone.semi_minor_mm;
+  const double A2 = zone.semi_major_mm * zone.semi_major_mm,
+               B2 = zone.semi_minor_mm * zone.semi_minor_mm;
   f.shape = B2 * Eigen::Matrix2d::Identity() + (A2 - B2) * (u * u.transpose());
   return f;
 }
@@ -78,13 +79,15 @@ WeightedDistance weighted_distance_with_gradient(const Arm& arm_i, const ArmFram
 
 double weighted_distance_sq(const Arm& arm_i, const JointPose& pose_i, const Arm& arm_j,
                             const JointPose& pose_j, const Zone& zone) {
-  return weighted_distance_sq(arm_i, arm_frame(arm_i, pose_i), arm_j, arm_frame(arm_j, pose_j), zone);
+  return weighted_distance_sq(arm_i, arm_frame(arm_i, pose_i), arm_j, arm_frame(arm_j, pose_j),
+                              zone);
 }
 
 WeightedDistance weighted_distance_with_gradient(const Arm& arm_i, const JointPose& pose_i,
                                                  const Arm& arm_j, const JointPose& pose_j,
                                                  const Zone& zone) {
-  return weighted_distance_with_gradient(arm_i, arm_frame(arm_i, pose_i), arm_j, arm_frame(arm_j, pose_j), zone);
+  return weighted_distance_with_gradient(arm_i, arm_frame(arm_i, pose_i), arm_j,
+                                         arm_frame(arm_j, pose_j), zone);
 }
 
 void arm_frames(const std::vector<Arm>& arms, const std::vector<JointPose>& poses, int threads,

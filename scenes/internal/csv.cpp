@@ -24,7 +24,8 @@ std::vector<std::string> split(const std::string& line, char separator) {
   size_t start = 0;
   while (true) {
     size_t pos = line.find(separator, start);
-    cells.push_back(trim(line.substr(start, pos == std::string::npos ? std::string::npos : pos - start)));
+    cells.push_back(
+        trim(line.substr(start, pos == std::string::npos ? std::string::npos : pos - start)));
     if (pos == std::string::npos) break;
     start = pos + 1;
   }
@@ -56,9 +57,12 @@ Table Table::read(const std::string& path) {
 Table Table::parse(const std::string& text, const std::string& origin) {
   Table t;
   t.origin_ = origin;
-  if (text.size() > kMaxInputBytes) throw InputError(origin, 0, "file too large", ExitCode::kTooLarge);
+  if (text.size() > kMaxInputBytes)
+    throw InputError(origin, 0, "file too large", ExitCode::kTooLarge);
   if (const size_t nul = text.find('\0'); nul != std::string::npos)
-    throw InputError(origin, 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n')),
+    throw InputError(origin,
+                     1 + static_cast<long>(
+                             std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n')),
                      "binary data (a NUL byte), not a CSV text file");
   check_line_lengths(text, origin);
   std::istringstream in(text);
@@ -82,8 +86,8 @@ Table Table::parse(const std::string& text, const std::string& origin) {
     }
     if (cells.size() != t.header_.size())
       throw InputError(origin, number,
-                       "expected " + std::to_string(t.header_.size()) + " cells as in the header, got " +
-                           std::to_string(cells.size()));
+                       "expected " + std::to_string(t.header_.size()) +
+                           " cells as in the header, got " + std::to_string(cells.size()));
     t.rows_.push_back({number, std::move(cells)});
   }
   if (t.header_.empty()) throw InputError(origin, 0, "empty file: no header line");
@@ -100,9 +104,9 @@ int Table::column(const std::string& name, bool required) const {
 double Table::number(const Row& row, int col) const {
   double v = 0;
   if (!parse_double(row.cells[col], &v))
-    throw InputError(origin_, row.line,
-                     "column '" + header_[col] + "': expected a finite number, got '" +
-                         row.cells[col] + "'");
+    throw InputError(
+        origin_, row.line,
+        "column '" + header_[col] + "': expected a finite number, got '" + row.cells[col] + "'");
   return v;
 }
 

@@ -14,27 +14,37 @@ using testing::run_fibertwin;
 TEST(Cli, PlanThenCheckOnAGeneratedField) {
   const std::string dir = testing::temp_dir();
   std::string out;
-  ASSERT_EQ(run_fibertwin("plan --hex 61 --random-targets 3 --out " + dir + "/t.csv --report " + dir + "/r.json", &out), 0) << out;
+  ASSERT_EQ(run_fibertwin("plan --hex 61 --random-targets 3 --out " + dir + "/t.csv --report " +
+                              dir + "/r.json",
+                          &out),
+            0)
+      << out;
   EXPECT_NE(out.find("converged"), std::string::npos);
   const std::string report = testing::read_text(dir + "/r.json");
-  for (const char* key : {"\"positioners\"", "\"targets\"", "\"converged\"", "\"converged_ids\"", "\"makespan_s\"",
-                          "\"lower_bound_s\"", "\"min_clearance_mm\"", "\"steps\"", "\"plan_seconds\"", "\"threads\"",
-                          "\"model\"", "\"parameters\""})
+  for (const char* key :
+       {"\"positioners\"", "\"targets\"", "\"converged\"", "\"converged_ids\"", "\"makespan_s\"",
+        "\"lower_bound_s\"", "\"min_clearance_mm\"", "\"steps\"", "\"plan_seconds\"", "\"threads\"",
+        "\"model\"", "\"parameters\""})
     EXPECT_NE(report.find(key), std::string::npos) << key;
   EXPECT_EQ(report.find("nan"), std::string::npos);
-  ASSERT_EQ(run_fibertwin("check --hex 61 --random-targets 3 --traj " + dir + "/t.csv", &out), 0) << out;
+  ASSERT_EQ(run_fibertwin("check --hex 61 --random-targets 3 --traj " + dir + "/t.csv", &out), 0)
+      << out;
   EXPECT_NE(out.find("collisions: 0"), std::string::npos) << out;
 }
 
 TEST(Cli, PlansTheRealMoons2016Field) {
   if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping";
   const std::string data = testing::shared_data("moons/from_Stefano/1006Pos/");
-  const std::string scene = "--layout " + data + "mpmcfgINSfps_2016_07_25.cfg --targets " + data + "output_4.txt";
+  const std::string scene =
+      "--layout " + data + "mpmcfgINSfps_2016_07_25.cfg --targets " + data + "output_4.txt";
   const std::string dir = testing::temp_dir();
   std::string out;
-  ASSERT_EQ(run_fibertwin("plan " + scene + " --threads 2 --quiet --out " + dir + "/t.csv", &out), 0) << out;
+  ASSERT_EQ(run_fibertwin("plan " + scene + " --threads 2 --quiet --out " + dir + "/t.csv", &out),
+            0)
+      << out;
   EXPECT_EQ(out, "");
-  ASSERT_EQ(run_fibertwin("check " + scene + " --threads 2 --traj " + dir + "/t.csv", &out), 0) << out;
+  ASSERT_EQ(run_fibertwin("check " + scene + " --threads 2 --traj " + dir + "/t.csv", &out), 0)
+      << out;
   EXPECT_NE(out.find("OK: no collision, no violation"), std::string::npos) << out;
 }
 
@@ -48,13 +58,13 @@ TEST(Cli, CheckFindsACollisionInAHandMadeTrajectory) {
                       "1,0,-50,360\n1,1,-40,360\n1,2,0,360\n1,3,40,360\n"
                       "2,0,180,360\n2,1,180,360\n2,2,180,360\n2,3,180,360\n");
   std::string out;
-  EXPECT_EQ(run_fibertwin("check --layout " + dir + "/l.csv --targets " + dir + "/t.csv --traj " + dir +
-                              "/traj.csv --report " + dir + "/c.json",
+  EXPECT_EQ(run_fibertwin("check --layout " + dir + "/l.csv --targets " + dir + "/t.csv --traj " +
+                              dir + "/traj.csv --report " + dir + "/c.json",
                           &out),
             1)
       << out;
   EXPECT_NE(out.find("positioners 1 and 2, layer upper"), std::string::npos) << out;
-  EXPECT_NE(out.find("start pose"), std::string::npos) << out;  // not the layout's datum
+  EXPECT_NE(out.find("start pose"), std::string::npos) << out;   // not the layout's datum
   EXPECT_NE(out.find("alpha speed"), std::string::npos) << out;  // 40 deg in 1 s > 16.68 deg/s
   EXPECT_NE(testing::read_text(dir + "/c.json").find("\"collisions\""), std::string::npos);
 }
@@ -64,17 +74,27 @@ TEST(Cli, BadInputGivesFileLineAndExitCodeAndNoOutput) {
   testing::write_text(dir + "/l.csv", "id,x_mm,y_mm\n1,0,0\n2,oops,0\n");
   testing::write_text(dir + "/t.csv", "id,x_mm,y_mm\n1,20,0\n");
   std::string out;
-  EXPECT_EQ(run_fibertwin("plan --layout " + dir + "/l.csv --targets " + dir + "/t.csv --out " + dir + "/o.csv", &out), 3);
-  EXPECT_NE(out.find(dir + "/l.csv:3: column 'x_mm': expected a finite number, got 'oops'"), std::string::npos) << out;
+  EXPECT_EQ(run_fibertwin("plan --layout " + dir + "/l.csv --targets " + dir + "/t.csv --out " +
+                              dir + "/o.csv",
+                          &out),
+            3);
+  EXPECT_NE(out.find(dir + "/l.csv:3: column 'x_mm': expected a finite number, got 'oops'"),
+            std::string::npos)
+      << out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/o.csv"));
   // A target outside its annulus: an invalid scene.
   testing::write_text(dir + "/l.csv", "id,x_mm,y_mm\n1,0,0\n");
   testing::write_text(dir + "/t.csv", "id,x_mm,y_mm\n1,40,0\n");
-  EXPECT_EQ(run_fibertwin("plan --layout " + dir + "/l.csv --targets " + dir + "/t.csv --out " + dir + "/o.csv", &out), 4);
+  EXPECT_EQ(run_fibertwin("plan --layout " + dir + "/l.csv --targets " + dir + "/t.csv --out " +
+                              dir + "/o.csv",
+                          &out),
+            4);
   EXPECT_NE(out.find("misses by 15.000 mm"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/o.csv"));
   // Unknown model, usage errors.
-  EXPECT_EQ(run_fibertwin("plan --model nosuch --hex 7 --random-targets 1 --out " + dir + "/o.csv", &out), 3);
+  EXPECT_EQ(
+      run_fibertwin("plan --model nosuch --hex 7 --random-targets 1 --out " + dir + "/o.csv", &out),
+      3);
   EXPECT_NE(out.find("built-in models are"), std::string::npos) << out;
   EXPECT_EQ(run_fibertwin("plan --hex 7", &out), 2) << out;
   EXPECT_EQ(run_fibertwin("plan --threads 0 --hex 7 --random-targets 1", &out), 2) << out;
@@ -85,14 +105,26 @@ TEST(Cli, BadInputGivesFileLineAndExitCodeAndNoOutput) {
 TEST(Cli, SceneCommandWritesCsvThatPlans) {
   const std::string dir = testing::temp_dir();
   std::string out;
-  ASSERT_EQ(run_fibertwin("scene --hex 37 --random-targets 2 --layout-out " + dir + "/l.csv --targets-out " + dir + "/t.csv", &out), 0) << out;
+  ASSERT_EQ(run_fibertwin("scene --hex 37 --random-targets 2 --layout-out " + dir +
+                              "/l.csv --targets-out " + dir + "/t.csv",
+                          &out),
+            0)
+      << out;
   const Layout layout = read_layout(dir + "/l.csv");
   const TargetSet targets = read_targets(dir + "/t.csv");
   EXPECT_EQ(layout.positioners.size(), 37u);
   EXPECT_GT(targets.targets.size(), 30u);
   for (const Target& t : targets.targets) EXPECT_TRUE(t.parity.has_value());
-  ASSERT_EQ(run_fibertwin("plan --quiet --layout " + dir + "/l.csv --targets " + dir + "/t.csv --out " + dir + "/b.csv", &out), 0) << out;
-  ASSERT_EQ(run_fibertwin("check --quiet --layout " + dir + "/l.csv --targets " + dir + "/t.csv --traj " + dir + "/b.csv", &out), 0) << out;
+  ASSERT_EQ(run_fibertwin("plan --quiet --layout " + dir + "/l.csv --targets " + dir +
+                              "/t.csv --out " + dir + "/b.csv",
+                          &out),
+            0)
+      << out;
+  ASSERT_EQ(run_fibertwin("check --quiet --layout " + dir + "/l.csv --targets " + dir +
+                              "/t.csv --traj " + dir + "/b.csv",
+                          &out),
+            0)
+      << out;
 }
 
 }  // namespace

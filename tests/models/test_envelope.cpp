@@ -44,8 +44,10 @@ TEST(Envelope, SweptCheckNeverMissesWhatDenseSamplingFinds) {
       return JointPose{(-90 + 360 * unit_uniform(rng)) * deg, (30 + 330 * unit_uniform(rng)) * deg};
     };
     JointPose a0 = random_pose(), b0 = random_pose();
-    JointPose a1{a0.alpha + (unit_uniform(rng) - 0.5) * 10 * deg, a0.beta + (unit_uniform(rng) - 0.5) * 10 * deg};
-    JointPose b1{b0.alpha + (unit_uniform(rng) - 0.5) * 10 * deg, b0.beta + (unit_uniform(rng) - 0.5) * 10 * deg};
+    JointPose a1{a0.alpha + (unit_uniform(rng) - 0.5) * 10 * deg,
+                 a0.beta + (unit_uniform(rng) - 0.5) * 10 * deg};
+    JointPose b1{b0.alpha + (unit_uniform(rng) - 0.5) * 10 * deg,
+                 b0.beta + (unit_uniform(rng) - 0.5) * 10 * deg};
     const Motion ma{&a, a0, a1}, mb{&b, b0, b1};
     for (const EnvelopeLayer& layer : model.layers) {
       double dense = 1e300;
@@ -53,7 +55,8 @@ TEST(Envelope, SweptCheckNeverMissesWhatDenseSamplingFinds) {
         const double t = s / 2000.0;
         const JointPose pa{a0.alpha + (a1.alpha - a0.alpha) * t, a0.beta + (a1.beta - a0.beta) * t};
         const JointPose pb{b0.alpha + (b1.alpha - b0.alpha) * t, b0.beta + (b1.beta - b0.beta) * t};
-        dense = std::min(dense, capsule_clearance(layer_capsule(a, layer, pa), layer_capsule(b, layer, pb)));
+        dense = std::min(
+            dense, capsule_clearance(layer_capsule(a, layer, pa), layer_capsule(b, layer, pb)));
       }
       const SweptClearance swept = swept_min_clearance(ma, mb, layer, 1e-4);
       EXPECT_LE(swept.lower, dense + 1e-9);
@@ -78,7 +81,8 @@ TEST(Envelope, AMotionThatCollidesOnlyMidwayIsCaught) {
   const EnvelopeLayer& upper = model.layers[0];
   const Motion ma{&a, {-40 * deg, 0}, {40 * deg, 0}};
   const Motion mb{&b, {180 * deg, 0}, {180 * deg, 0}};
-  EXPECT_GT(capsule_clearance(layer_capsule(a, upper, ma.from), layer_capsule(b, upper, mb.from)), 0);
+  EXPECT_GT(capsule_clearance(layer_capsule(a, upper, ma.from), layer_capsule(b, upper, mb.from)),
+            0);
   EXPECT_GT(capsule_clearance(layer_capsule(a, upper, ma.to), layer_capsule(b, upper, mb.to)), 0);
   EXPECT_FALSE(swept_clear(ma, mb, upper, 0.0));
   EXPECT_LT(swept_min_clearance(ma, mb, upper).value, 0.0);

@@ -23,7 +23,8 @@ json moons_json() {
 TEST(ModelFiles, EveryBuiltinNumberCitesADeclaredSource) {
   for (const BuiltinModel& b : builtin_models()) {
     const json root = json::parse(b.json);
-    std::function<void(const json&, const std::string&)> visit = [&](const json& j, const std::string& path) {
+    std::function<void(const json&, const std::string&)> visit = [&](const json& j,
+                                                                     const std::string& path) {
       if (j.is_number()) ADD_FAILURE() << b.name << ": " << path << " has no source";
       if (j.is_object() && j.contains("value")) {
         EXPECT_TRUE(j.contains("source")) << b.name << ": " << path;
@@ -58,13 +59,15 @@ TEST(ModelFiles, MoonsReferenceGeometryIsDesignSection3) {
 TEST(ModelFiles, UnknownKeysAreRejectedWithTheirPath) {
   json j = moons_json();
   j["alpha"]["max_sped_deg_s"] = 3;
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "m.json: key 'alpha.max_sped_deg_s': unknown key");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError,
+                                  "m.json: key 'alpha.max_sped_deg_s': unknown key");
 }
 
 TEST(ModelFiles, MissingAndBadNumbersAreRejected) {
   json j = moons_json();
   j.erase("beta_length_mm");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "key 'beta_length_mm': missing");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError,
+                                  "key 'beta_length_mm': missing");
   j = moons_json();
   j["alpha"]["min_deg"] = 300;
   FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "alpha.min_deg");
@@ -80,7 +83,8 @@ TEST(ModelFiles, MissingAndBadNumbersAreRejected) {
 TEST(ModelFiles, ArmsInMetresAreCaught) {
   json j = moons_json();
   j["envelope"][0]["radius_mm"] = -1;
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "envelope[0].radius_mm");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError,
+                                  "envelope[0].radius_mm");
   j = moons_json();
   j["beta_length_mm"] = 17000.0;
   FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError, "millimetres");
@@ -90,7 +94,8 @@ TEST(ModelFiles, ModelsLoadByNameOrPath) {
   const std::string dir = testing::temp_dir();
   testing::write_text(dir + "/mine.json", moons_json().dump());
   EXPECT_EQ(load_model(dir + "/mine.json").name, "moons");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(load_model(dir + "/absent.json"), InputError, "built-in models are: moons");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(load_model(dir + "/absent.json"), InputError,
+                                  "built-in models are: moons");
 }
 
 }  // namespace

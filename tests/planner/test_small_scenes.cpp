@@ -15,7 +15,8 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180;
 constexpr double kPitch = 25.2587;
 
-LayoutEntry unit(int id, Vec2 base, std::optional<JointPose> start = std::nullopt, bool enabled = true) {
+LayoutEntry unit(int id, Vec2 base, std::optional<JointPose> start = std::nullopt,
+                 bool enabled = true) {
   return testing::layout_entry(id, base, start, enabled);
 }
 
@@ -38,18 +39,23 @@ Scene scene_of(std::vector<LayoutEntry> units, std::vector<Target> targets) {
 }
 
 double fiber_error(const Scene& s, const Trajectory& tr, size_t sample, size_t i) {
-  return (fiber_position(s.arms[i], tr.pose(sample, i)) - s.targets.targets[s.target_of[i]].position).norm();
+  return (fiber_position(s.arms[i], tr.pose(sample, i)) -
+          s.targets.targets[s.target_of[i]].position)
+      .norm();
 }
 
 TEST(SmallScenes, TwoPositionersSwapSidesWithoutContact) {
   // Each fiber crosses the midline between the bases to the other positioner's side.
-  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})}, {target(1, {18, -5}), target(2, {7.2587, 5})});
+  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})},
+                           {target(1, {18, -5}), target(2, {7.2587, 5})});
   const Problem p = make_problem(s, PlannerParams{});
   const PlanResult r = plan(p);
   EXPECT_EQ(r.outcome[0], Outcome::kConverged);
   EXPECT_EQ(r.outcome[1], Outcome::kConverged);
-  EXPECT_GT(fiber_position(s.arms[0], r.trajectory.pose(r.trajectory.samples() - 1, 0)).x(), kPitch / 2);
-  EXPECT_LT(fiber_position(s.arms[1], r.trajectory.pose(r.trajectory.samples() - 1, 1)).x(), kPitch / 2);
+  EXPECT_GT(fiber_position(s.arms[0], r.trajectory.pose(r.trajectory.samples() - 1, 0)).x(),
+            kPitch / 2);
+  EXPECT_LT(fiber_position(s.arms[1], r.trajectory.pose(r.trajectory.samples() - 1, 1)).x(),
+            kPitch / 2);
   const CheckResult c = check_trajectory(s, r.trajectory);
   EXPECT_TRUE(c.ok());
   EXPECT_GT(c.min_clearance_mm[0], 0.0);
@@ -58,7 +64,8 @@ TEST(SmallScenes, TwoPositionersSwapSidesWithoutContact) {
 
 TEST(SmallScenes, WithoutRepulsionTheSameSwapStallsAtTheGuard) {
   // The guard alone keeps the pair safe but cannot resolve it: the potential does the work.
-  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})}, {target(1, {18, -5}), target(2, {7.2587, 5})});
+  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})},
+                           {target(1, {18, -5}), target(2, {7.2587, 5})});
   PlannerParams params;
   params.repulsion_gain = 0;
   const PlanResult r = plan(make_problem(s, params));
@@ -69,8 +76,9 @@ TEST(SmallScenes, WithoutRepulsionTheSameSwapStallsAtTheGuard) {
 
 TEST(SmallScenes, PaperFigure5NearlyArrivedPositionerBacksAwayThenReturns) {
   // Positioner 5 starts 1.3 mm from its target, in the way of positioner 2 (paper Fig. 5).
-  const Scene s = scene_of({unit(2, {0, 0}), unit(5, {kPitch, 0}, JointPose{127.441 * kDeg, 88.867 * kDeg})},
-                           {target(2, {19, 4}), target(5, {7, -5}, Parity::kR)});
+  const Scene s =
+      scene_of({unit(2, {0, 0}), unit(5, {kPitch, 0}, JointPose{127.441 * kDeg, 88.867 * kDeg})},
+               {target(2, {19, 4}), target(5, {7, -5}, Parity::kR)});
   const PlanResult r = plan(make_problem(s, PlannerParams{}));
   const Trajectory& tr = r.trajectory;
   const double start_error = fiber_error(s, tr, 0, 1);
@@ -87,8 +95,9 @@ TEST(SmallScenes, PaperFigure5NearlyArrivedPositionerBacksAwayThenReturns) {
 }
 
 TEST(SmallScenes, DisabledPositionersNeverMoveAndAreAvoided) {
-  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0}, std::nullopt, false), unit(3, {2 * kPitch, 0})},
-                           {target(1, {18, -5}), target(3, {2 * kPitch - 18, 5})});
+  const Scene s = scene_of(
+      {unit(1, {0, 0}), unit(2, {kPitch, 0}, std::nullopt, false), unit(3, {2 * kPitch, 0})},
+      {target(1, {18, -5}), target(3, {2 * kPitch - 18, 5})});
   const PlanResult r = plan(make_problem(s, PlannerParams{}));
   for (size_t k = 0; k < r.trajectory.samples(); ++k) {
     EXPECT_EQ(r.trajectory.pose(k, 1).alpha, r.trajectory.pose(0, 1).alpha);
@@ -100,20 +109,24 @@ TEST(SmallScenes, DisabledPositionersNeverMoveAndAreAvoided) {
 
 TEST(SmallScenes, StartPosesThatCollideAreRejected) {
   // Two fully extended arms pointing at each other, fibers 0.3 mm apart.
-  const Scene s = scene_of({unit(1, {0, 0}, JointPose{0, 30 * kDeg}), unit(2, {46, 0}, JointPose{180 * kDeg, 330 * kDeg})}, {});
+  const Scene s = scene_of({unit(1, {0, 0}, JointPose{0, 30 * kDeg}),
+                            unit(2, {46, 0}, JointPose{180 * kDeg, 330 * kDeg})},
+                           {});
   try {
     make_problem(s, PlannerParams{});
     FAIL() << "expected an error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.code(), ExitCode::kInvalidScene);
-    EXPECT_NE(std::string(e.what()).find("positioners 1 and 2 already collide"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("positioners 1 and 2 already collide"), std::string::npos)
+        << e.what();
   }
 }
 
 TEST(SmallScenes, TargetsWhoseFinalPosesOverlapInEveryAllowedParityAreReportedInfeasible) {
   // Fibers 4.1 mm apart between the bases; with parities R and L the final poses overlap.
-  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})},
-                           {target(1, {12.6, -2.05}, Parity::kR), target(2, {12.6, 2.05}, Parity::kL)});
+  const Scene s =
+      scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})},
+               {target(1, {12.6, -2.05}, Parity::kR), target(2, {12.6, 2.05}, Parity::kL)});
   const Problem p = make_problem(s, PlannerParams{});
   int infeasible = 0;
   for (size_t i = 0; i < 2; ++i) infeasible += p.kind[i] == GoalKind::kInfeasible;
@@ -129,7 +142,8 @@ TEST(SmallScenes, TargetsWhoseFinalPosesOverlapInEveryAllowedParityAreReportedIn
 TEST(SmallScenes, OpenParitiesAreChosenJointlySoThatFinalPosesClear) {
   // The same targets with the parities left open: only R with R clears (by 0.1 mm), and the
   // faster-parity default alone would not find it for both.
-  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})}, {target(1, {12.6, -2.05}), target(2, {12.6, 2.05})});
+  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})},
+                           {target(1, {12.6, -2.05}), target(2, {12.6, 2.05})});
   const Problem p = make_problem(s, PlannerParams{});
   ASSERT_EQ(p.kind[0], GoalKind::kTarget);
   ASSERT_EQ(p.kind[1], GoalKind::kTarget);
@@ -140,8 +154,9 @@ TEST(SmallScenes, OpenParitiesAreChosenJointlySoThatFinalPosesClear) {
 }
 
 TEST(SmallScenes, EveryTrajectoryRespectsSpeedLimitsAndHardStops) {
-  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0}), unit(3, {kPitch / 2, kPitch * std::sqrt(3.0) / 2})},
-                           {target(1, {-20, 3}), target(2, {kPitch + 15, -15}), target(3, {kPitch / 2, 40})});
+  const Scene s = scene_of(
+      {unit(1, {0, 0}), unit(2, {kPitch, 0}), unit(3, {kPitch / 2, kPitch * std::sqrt(3.0) / 2})},
+      {target(1, {-20, 3}), target(2, {kPitch + 15, -15}), target(3, {kPitch / 2, 40})});
   const PlanResult r = plan(make_problem(s, PlannerParams{}));
   const CheckResult c = check_trajectory(s, r.trajectory);
   EXPECT_TRUE(c.violations.empty());

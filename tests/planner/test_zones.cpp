@@ -12,7 +12,8 @@ namespace fibertwin {
 namespace {
 
 TEST(Zones, ContainingEllipseHoldsTheCapsule) {
-  for (auto [h, r] : {std::pair{2.0, 2.25}, std::pair{3.125, 2.0}, std::pair{0.0, 1.0}, std::pair{5.0, 0.5}}) {
+  for (auto [h, r] :
+       {std::pair{2.0, 2.25}, std::pair{3.125, 2.0}, std::pair{0.0, 1.0}, std::pair{5.0, 0.5}}) {
     double a = 0, b = 0;
     containing_ellipse(h, r, &a, &b);
     for (int k = 0; k <= 720; ++k) {
@@ -36,12 +37,20 @@ TEST(Zones, WeightedDistanceGradientMatchesFiniteDifferences) {
       const WeightedDistance w = weighted_distance_with_gradient(ai, pi, aj, pj, z);
       EXPECT_NEAR(w.x2, weighted_distance_sq(ai, pi, aj, pj, z), 1e-12 * std::max(1.0, w.x2));
       const double h = 1e-6;
-      const double fd[4] = {
-          (weighted_distance_sq(ai, {pi.alpha + h, pi.beta}, aj, pj, z) - weighted_distance_sq(ai, {pi.alpha - h, pi.beta}, aj, pj, z)) / (2 * h),
-          (weighted_distance_sq(ai, {pi.alpha, pi.beta + h}, aj, pj, z) - weighted_distance_sq(ai, {pi.alpha, pi.beta - h}, aj, pj, z)) / (2 * h),
-          (weighted_distance_sq(ai, pi, aj, {pj.alpha + h, pj.beta}, z) - weighted_distance_sq(ai, pi, aj, {pj.alpha - h, pj.beta}, z)) / (2 * h),
-          (weighted_distance_sq(ai, pi, aj, {pj.alpha, pj.beta + h}, z) - weighted_distance_sq(ai, pi, aj, {pj.alpha, pj.beta - h}, z)) / (2 * h)};
-      for (int c = 0; c < 4; ++c) EXPECT_NEAR(w.grad[c], fd[c], 1e-5 * std::max(1.0, std::abs(fd[c]))) << "component " << c;
+      const double fd[4] = {(weighted_distance_sq(ai, {pi.alpha + h, pi.beta}, aj, pj, z) -
+                             weighted_distance_sq(ai, {pi.alpha - h, pi.beta}, aj, pj, z)) /
+                                (2 * h),
+                            (weighted_distance_sq(ai, {pi.alpha, pi.beta + h}, aj, pj, z) -
+                             weighted_distance_sq(ai, {pi.alpha, pi.beta - h}, aj, pj, z)) /
+                                (2 * h),
+                            (weighted_distance_sq(ai, pi, aj, {pj.alpha + h, pj.beta}, z) -
+                             weighted_distance_sq(ai, pi, aj, {pj.alpha - h, pj.beta}, z)) /
+                                (2 * h),
+                            (weighted_distance_sq(ai, pi, aj, {pj.alpha, pj.beta + h}, z) -
+                             weighted_distance_sq(ai, pi, aj, {pj.alpha, pj.beta - h}, z)) /
+                                (2 * h)};
+      for (int c = 0; c < 4; ++c)
+        EXPECT_NEAR(w.grad[c], fd[c], 1e-5 * std::max(1.0, std::abs(fd[c]))) << "component " << c;
     }
   }
 }
@@ -82,7 +91,8 @@ TEST(Zones, DisjointCapsulesAreNeverBelowTheSingularLevel) {
     const JointPose pj{6.28 * unit_uniform(rng), 6.28 * unit_uniform(rng)};
     for (size_t l = 0; l < zones.size(); ++l) {
       const EnvelopeLayer& layer = model.layers[l];
-      if (capsule_clearance(layer_capsule(ai, layer, pi), layer_capsule(aj, layer, pj)) < 0) continue;
+      if (capsule_clearance(layer_capsule(ai, layer, pi), layer_capsule(aj, layer, pj)) < 0)
+        continue;
       EXPECT_GT(std::sqrt(weighted_distance_sq(ai, pi, aj, pj, zones[l])), zones[l].singular);
     }
   }

@@ -15,7 +15,7 @@
 namespace fibertwin {
 namespace {
 
-#define REQUIRE_SHARED_DATA()                                                          \
+#define REQUIRE_SHARED_DATA() \
   if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping"
 
 const std::string kApo = "sdssv/fps_calibrations/apo/wok_calibs/sloanFlatCMM/";
@@ -49,8 +49,10 @@ TEST(Yanny, ReadsTheRealConfigurationSummary) {
 
 TEST(Yanny, ReadsThePlugPlates) {
   REQUIRE_SHARED_DATA();
-  for (const auto& [plate, holes, objects] : {std::tuple{"12377", 336, 300}, std::tuple{"15017", 835, 800}}) {
-    const YannyFile y = read_yanny(testing::shared_data(std::string("sdssv/coordio/tests/plPlugMapP-") + plate + ".par"));
+  for (const auto& [plate, holes, objects] :
+       {std::tuple{"12377", 336, 300}, std::tuple{"15017", 835, 800}}) {
+    const YannyFile y = read_yanny(
+        testing::shared_data(std::string("sdssv/coordio/tests/plPlugMapP-") + plate + ".par"));
     const YannyTable& pm = y.table("PLUGMAPOBJ");
     EXPECT_EQ(static_cast<int>(pm.rows.size()), holes) << plate;
     const int type = pm.member(y.origin, "holeType");
@@ -65,15 +67,19 @@ TEST(Yanny, BrokenCopiesNameTheLine) {
   const std::string text = testing::read_text(testing::shared_data(kConf));
   // A FIBERMAP row with one value missing (the first row's holeId dropped).
   const std::string short_row = break_once(text, "FIBERMAP 3 R-1C14 APOGEE", "FIBERMAP 3 APOGEE");
-  const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(text.find("FIBERMAP 3 R-1C14")), '\n');
+  const long line =
+      1 + std::count(text.begin(), text.begin() + static_cast<long>(text.find("FIBERMAP 3 R-1C14")),
+                     '\n');
   FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_yanny(short_row, "conf.par"), InputError,
                                   "conf.par:" + std::to_string(line) + ": FIBERMAP row: expected");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_yanny(break_once(text, "\\} FIBERMAP;", ""), "conf.par"), InputError,
-                                  "is never closed");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_yanny("a 1\nb \"open\n", "x.par"), InputError, "x.par:2: unterminated string");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_yanny(break_once(text, "\\} FIBERMAP;", ""), "conf.par"),
+                                  InputError, "is never closed");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_yanny("a 1\nb \"open\n", "x.par"), InputError,
+                                  "x.par:2: unterminated string");
   // A bad number in a member the importer reads.
   const std::string dir = testing::temp_dir();
-  testing::write_text(dir + "/conf.par", break_once(text, "-16.52309413812584 196.77864 89.31218", "-16.52309413812584 196.77864 beta?"));
+  testing::write_text(dir + "/conf.par", break_once(text, "-16.52309413812584 196.77864 89.31218",
+                                                    "-16.52309413812584 196.77864 beta?"));
   const Layout layout = read_sdssv_layout(testing::shared_data(kApo + "positionerTable.csv"));
   const Model model = load_model("sdssv");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_sdssv_targets(dir + "/conf.par", layout, &model), InputError,
@@ -118,7 +124,8 @@ TEST(Sdssv, BrokenPositionerTableNamesTheLine) {
   testing::write_text(dir + "/positionerTable.csv", break_once(table, "R\\+7C7", "R+99C7"));
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_sdssv_layout(dir + "/positionerTable.csv"), InputError,
                                   "positionerTable.csv:3: holeID 'R+99C7' is not in");
-  testing::write_text(dir + "/positionerTable.csv", break_once(table, "7\\.39101267553251", "seven"));
+  testing::write_text(dir + "/positionerTable.csv",
+                      break_once(table, "7\\.39101267553251", "seven"));
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_sdssv_layout(dir + "/positionerTable.csv"), InputError,
                                   "positionerTable.csv:2:");
 }
@@ -127,7 +134,8 @@ TEST(Desi, MetrologyWithCalibrationGivesPerUnitArms) {
   REQUIRE_SHARED_DATA();
   const Layout nominal = read_desi_layout(testing::shared_data(kMetrology), "");
   EXPECT_EQ(nominal.positioners.size(), 5000u);
-  const Layout layout = read_desi_layout(testing::shared_data(kMetrology), testing::shared_data(kCalib));
+  const Layout layout =
+      read_desi_layout(testing::shared_data(kMetrology), testing::shared_data(kCalib));
   ASSERT_EQ(layout.positioners.size(), 5000u);
   int disabled = 0, calibrated = 0;
   for (const LayoutEntry& e : layout.positioners) {
@@ -143,9 +151,10 @@ TEST(Desi, MetrologyWithCalibrationGivesPerUnitArms) {
   EXPECT_LT(disabled, 400);
   // Through the generic dispatch, as `--layout metrology+calibration`.
   const Model model = load_model("desi");
-  EXPECT_EQ(read_any_layout(testing::shared_data(kMetrology) + "+" + testing::shared_data(kCalib), model)
-                .positioners.size(),
-            5000u);
+  EXPECT_EQ(
+      read_any_layout(testing::shared_data(kMetrology) + "+" + testing::shared_data(kCalib), model)
+          .positioners.size(),
+      5000u);
 }
 
 TEST(Desi, BrokenCopiesNameTheLine) {
@@ -153,42 +162,52 @@ TEST(Desi, BrokenCopiesNameTheLine) {
   const std::string dir = testing::temp_dir();
   const std::string calib = testing::read_text(testing::shared_data(kCalib));
   testing::write_text(dir + "/calib.csv", break_once(calib, "3\\.02006323950448", "3.0.2"));
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_desi_layout(testing::shared_data(kMetrology), dir + "/calib.csv"),
-                                  InputError, "calib.csv:2:");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(
+      read_desi_layout(testing::shared_data(kMetrology), dir + "/calib.csv"), InputError,
+      "calib.csv:2:");
   const std::string metrology = testing::read_text(testing::shared_data(kMetrology));
   testing::write_text(dir + "/fp-metrology.csv", break_once(metrology, "DEVICE_TYPE", "KIND"));
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_desi_layout(dir + "/fp-metrology.csv", ""), InputError, "DEVICE_TYPE");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_desi_layout(dir + "/fp-metrology.csv", ""), InputError,
+                                  "DEVICE_TYPE");
 }
 
 TEST(MoonsConfiguration, BrokenCopyNamesTheLine) {
   REQUIRE_SHARED_DATA();
-  const std::string cfg = testing::read_text(testing::shared_data("moons/from_Stefano/1006Pos/mpmcfgINSfps_2016_07_25.cfg"));
+  const std::string cfg = testing::read_text(
+      testing::shared_data("moons/from_Stefano/1006Pos/mpmcfgINSfps_2016_07_25.cfg"));
   const size_t at = cfg.find("INS.POS2.RFOCAL");
   ASSERT_NE(at, std::string::npos);
   const long line = 1 + std::count(cfg.begin(), cfg.begin() + static_cast<long>(at), '\n');
   const std::string dir = testing::temp_dir();
-  testing::write_text(dir + "/broken.cfg", break_once(cfg, "(INS\\.POS2\\.RFOCAL\\s+)[^;\\s]+", "$1twenty"));
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_moons_configuration(dir + "/broken.cfg", load_model("moons")), InputError,
-                                  "broken.cfg:" + std::to_string(line) + ": POS.RFOCAL: expected a finite number");
+  testing::write_text(dir + "/broken.cfg",
+                      break_once(cfg, "(INS\\.POS2\\.RFOCAL\\s+)[^;\\s]+", "$1twenty"));
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(
+      read_moons_configuration(dir + "/broken.cfg", load_model("moons")), InputError,
+      "broken.cfg:" + std::to_string(line) + ": POS.RFOCAL: expected a finite number");
 }
 
 TEST(LayoutOverrides, ColumnsBecomeTheArmAndBadValuesNameTheLine) {
   const std::string dir = testing::temp_dir();
   testing::write_text(dir + "/l.csv",
-                      "id,x_mm,y_mm,alpha_length_mm,beta_length_mm,alpha_min_deg,alpha_max_deg,beta_min_deg,beta_max_deg\n"
+                      "id,x_mm,y_mm,alpha_length_mm,beta_length_mm,alpha_min_deg,alpha_max_deg,"
+                      "beta_min_deg,beta_max_deg\n"
                       "1,0,0,7.5,16.5,-170,170,,\n2,50,0,,,,,,\n");
   testing::write_text(dir + "/t.csv", "id,x_mm,y_mm\n");
-  const Scene s = make_scene(load_model("moons"), read_layout(dir + "/l.csv"), read_targets(dir + "/t.csv"));
+  const Scene s =
+      make_scene(load_model("moons"), read_layout(dir + "/l.csv"), read_targets(dir + "/t.csv"));
   EXPECT_DOUBLE_EQ(s.arms[0].l1, 7.5);
   EXPECT_DOUBLE_EQ(s.arms[0].l2, 16.5);
   EXPECT_NEAR(s.arms[0].alpha.max * 180 / 3.141592653589793, 170, 1e-9);
   EXPECT_DOUBLE_EQ(s.arms[1].l1, 8.0);  // the model's value
-  testing::write_text(dir + "/bad.csv", "id,x_mm,y_mm,beta_min_deg,beta_max_deg\n1,0,0,0,0\n2,50,0,,\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(make_scene(load_model("moons"), read_layout(dir + "/bad.csv"), read_targets(dir + "/t.csv")),
-                                  InputError, "bad.csv:2: positioner 1: beta range");
+  testing::write_text(dir + "/bad.csv",
+                      "id,x_mm,y_mm,beta_min_deg,beta_max_deg\n1,0,0,0,0\n2,50,0,,\n");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(
+      make_scene(load_model("moons"), read_layout(dir + "/bad.csv"), read_targets(dir + "/t.csv")),
+      InputError, "bad.csv:2: positioner 1: beta range");
   testing::write_text(dir + "/bad.csv", "id,x_mm,y_mm,alpha_length_mm\n1,0,0,-8\n2,50,0,8\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(make_scene(load_model("moons"), read_layout(dir + "/bad.csv"), read_targets(dir + "/t.csv")),
-                                  InputError, "bad.csv:2: positioner 1: alpha_length_mm");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(
+      make_scene(load_model("moons"), read_layout(dir + "/bad.csv"), read_targets(dir + "/t.csv")),
+      InputError, "bad.csv:2: positioner 1: alpha_length_mm");
 }
 
 }  // namespace

@@ -38,7 +38,10 @@ TEST(Regress, NewFieldsFailUntilUpdatedThenReplayOnOneAndTwoThreads) {
   EXPECT_EQ(stored.outcome->digest.size(), 16u);
   // Determinism: the stored digest comes back on 1 and on 2 threads.
   for (const char* threads : {"1", "2"}) {
-    ASSERT_EQ(run_fibertwin("regress --threads " + std::string(threads) + " --fields-dir " + dir, &out), 0) << out;
+    ASSERT_EQ(
+        run_fibertwin("regress --threads " + std::string(threads) + " --fields-dir " + dir, &out),
+        0)
+        << out;
     EXPECT_NE(out.find("no regression"), std::string::npos) << out;
   }
   // A second update changes nothing.
@@ -50,7 +53,9 @@ TEST(Regress, APlannerParameterChangeFailsAndNamesTheField) {
   const std::string dir = small_field_dir();
   std::string out;
   ASSERT_EQ(run_fibertwin("regress --update --no-twin --fields-dir " + dir, &out), 0) << out;
-  EXPECT_EQ(run_fibertwin("regress --no-twin --set repulsion_gain=0.2 --fields-dir " + dir, &out), 1) << out;
+  EXPECT_EQ(run_fibertwin("regress --no-twin --set repulsion_gain=0.2 --fields-dir " + dir, &out),
+            1)
+      << out;
   EXPECT_NE(out.find("REGRESSION in"), std::string::npos) << out;
   EXPECT_NE(out.find("hex19"), std::string::npos) << out;
   // The same change in a manifest's own parameters.
@@ -62,7 +67,8 @@ TEST(Regress, APlannerParameterChangeFailsAndNamesTheField) {
   EXPECT_EQ(run_fibertwin("regress --no-twin --fields-dir " + dir, &out), 1) << out;
   EXPECT_NE(out.find("REGRESSION in 1 field(s): hex37"), std::string::npos) << out;
   // --update accepts it and prints what changed.
-  ASSERT_EQ(run_fibertwin("regress --update --no-twin --fields-dir " + dir + " hex37", &out), 0) << out;
+  ASSERT_EQ(run_fibertwin("regress --update --no-twin --fields-dir " + dir + " hex37", &out), 0)
+      << out;
   EXPECT_NE(out.find("update digest:"), std::string::npos) << out;
   EXPECT_EQ(run_fibertwin("regress --no-twin --fields-dir " + dir, &out), 0) << out;
 }
@@ -74,14 +80,16 @@ TEST(Regress, BadManifestsAndOptionsSayWhatToChange) {
   std::string out;
   EXPECT_NE(run_fibertwin("regress --fields-dir " + dir, &out), 0);
   EXPECT_NE(out.find("unknown key 'parms'"), std::string::npos) << out;
-  EXPECT_EQ(run_fibertwin("regress --set nonsense=1 --fields-dir " + small_field_dir(), &out), 3) << out;
+  EXPECT_EQ(run_fibertwin("regress --set nonsense=1 --fields-dir " + small_field_dir(), &out), 3)
+      << out;
   EXPECT_NE(out.find("unknown planner parameter 'nonsense'"), std::string::npos) << out;
 }
 
 TEST(Regress, TheRecordedSetReplaysAFieldOfTheRealData) {
   if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping";
   std::string out;
-  EXPECT_EQ(run_fibertwin("regress moons-case-2fp-1 moons-2016-20pos-2 --threads 2", &out), 0) << out;
+  EXPECT_EQ(run_fibertwin("regress moons-case-2fp-1 moons-2016-20pos-2 --threads 2", &out), 0)
+      << out;
 }
 
 }  // namespace

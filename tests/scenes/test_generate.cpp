@@ -60,15 +60,19 @@ TEST(Generate, RandomFieldsRespectSeparationAnnulusAndFinalClearance) {
   for (auto [i, j] : neighbour_pairs(arms, model)) {
     const int ki = index[l.positioners[i].id], kj = index[l.positioners[j].id];
     if (ki >= 0 && kj >= 0) {
-      EXPECT_GE((t.targets[ki].position - t.targets[kj].position).norm(), model.min_fiber_separation_mm);
+      EXPECT_GE((t.targets[ki].position - t.targets[kj].position).norm(),
+                model.min_fiber_separation_mm);
     }
     for (const EnvelopeLayer& layer : model.layers)
-      EXPECT_GT(capsule_clearance(layer_capsule(arms[i], layer, pose[i]), layer_capsule(arms[j], layer, pose[j])), 0);
+      EXPECT_GT(capsule_clearance(layer_capsule(arms[i], layer, pose[i]),
+                                  layer_capsule(arms[j], layer, pose[j])),
+                0);
   }
   // Deterministic: the same seed gives the same field.
   const TargetSet again = random_field(model, l, o);
   ASSERT_EQ(again.targets.size(), t.targets.size());
-  for (size_t k = 0; k < t.targets.size(); ++k) EXPECT_EQ(again.targets[k].position, t.targets[k].position);
+  for (size_t k = 0; k < t.targets.size(); ++k)
+    EXPECT_EQ(again.targets[k].position, t.targets[k].position);
 }
 
 }  // namespace

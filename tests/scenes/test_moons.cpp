@@ -11,7 +11,7 @@
 namespace fibertwin {
 namespace {
 
-#define REQUIRE_SHARED_DATA()                                                          \
+#define REQUIRE_SHARED_DATA() \
   if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping"
 
 const std::string kCfg = "moons/from_Stefano/1006Pos/mpmcfgINSfps_2016_07_25.cfg";
@@ -57,7 +57,8 @@ TEST(Moons, OutputFilesWithoutATargetUseTheSentinel) {
 
 TEST(Moons, SoftwareTestCaseFormats) {
   REQUIRE_SHARED_DATA();
-  const std::string dir = testing::shared_data("moons/from_Stefano/VLT-TRE-MON-14620-3010 Fibre Positioner Software Test Cases/");
+  const std::string dir = testing::shared_data(
+      "moons/from_Stefano/VLT-TRE-MON-14620-3010 Fibre Positioner Software Test Cases/");
   const Model model = load_model("moons");
   const Layout two = read_moons_configuration(dir + "config_2fp_cases.cfg", model);
   const TargetSet t2 = read_moons_targets(dir + "targets_2fp_case_1.txt", two);
@@ -89,11 +90,14 @@ TEST(Moons, BrokenCopiesGiveLineNumbers) {
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_moons_targets(dir + "/t.txt", layout), InputError,
                                   "/t.txt:2: expected 5, 6 or 7 whitespace-separated fields");
   testing::write_text(dir + "/t.txt", "25.2587 30 39.5 10.0 1 1 1\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_moons_targets(dir + "/t.txt", layout), InputError, "/t.txt:1: parity arguments");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_moons_targets(dir + "/t.txt", layout), InputError,
+                                  "/t.txt:1: parity arguments");
   testing::write_text(dir + "/t.txt", "99.0 30 39.5 10.0 0 1 1\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_moons_targets(dir + "/t.txt", layout), InputError, "/t.txt:1: no positioner of");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_moons_targets(dir + "/t.txt", layout), InputError,
+                                  "/t.txt:1: no positioner of");
   testing::write_text(dir + "/t.txt", "25.2587 30 39.5 10.0 0 1 1\n25.2587 30 39.5 10.0 0 1 1\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_moons_targets(dir + "/t.txt", layout), InputError, "/t.txt:2: a second target");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_moons_targets(dir + "/t.txt", layout), InputError,
+                                  "/t.txt:2: a second target");
 }
 
 }  // namespace

@@ -19,7 +19,8 @@ std::string file(const std::string& text) {
 }
 
 TEST(Readers, LayoutWithCommentsAnyColumnOrderAndUnknownColumns) {
-  const std::string p = file("# a layout\nx_mm,id,y_mm,colour\n1.5,7,2.5,red\n# end\n-3,8,4,blue\n");
+  const std::string p =
+      file("# a layout\nx_mm,id,y_mm,colour\n1.5,7,2.5,red\n# end\n-3,8,4,blue\n");
   const Layout l = read_layout(p);
   ASSERT_EQ(l.positioners.size(), 2u);
   EXPECT_EQ(l.positioners[0].id, 7);
@@ -33,29 +34,36 @@ TEST(Readers, LayoutErrorsNameFileLineAndField) {
   std::string p = file("id,x_mm\n1,2\n");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, p + ":1: missing column 'y_mm'");
   p = file("id,x_mm,y_mm\n1,2,3\n2,abc,3\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, p + ":3: column 'x_mm': expected a finite number, got 'abc'");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError,
+                                  p + ":3: column 'x_mm': expected a finite number, got 'abc'");
   p = file("id,x_mm,y_mm\n1,2,nan\n");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, ":2: column 'y_mm'");
   p = file("id,x_mm,y_mm\n1,2,inf\n");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, ":2: column 'y_mm'");
   p = file("id,x_mm,y_mm\n1,2,3\n1,4,5\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, ":3: duplicate id 1 (first on line 2)");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError,
+                                  ":3: duplicate id 1 (first on line 2)");
   p = file("id,x_mm,y_mm\n1,2\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, ":2: expected 3 cells as in the header, got 2");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError,
+                                  ":2: expected 3 cells as in the header, got 2");
   p = file("");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, "empty file");
   p = file(std::string("id,x\0\x01\x02", 8));
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, "binary data");
   p = file("id,x_mm,y_mm,enabled\n1,2,3,yes\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, ":2: column 'enabled': expected 1 or 0");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError,
+                                  ":2: column 'enabled': expected 1 or 0");
   p = file("id,x_mm,y_mm,alpha_deg\n1,2,3,4\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, "give both 'alpha_deg' and 'beta_deg'");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout("/nonexistent/l.csv"), InputError, "/nonexistent/l.csv: cannot open");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError,
+                                  "give both 'alpha_deg' and 'beta_deg'");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout("/nonexistent/l.csv"), InputError,
+                                  "/nonexistent/l.csv: cannot open");
 }
 
 TEST(Readers, TargetErrors) {
   std::string p = file("id,x_mm,y_mm,parity\n1,2,3,Q\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_targets(p), InputError, ":2: column 'parity': expected L, R or empty, got 'Q'");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_targets(p), InputError,
+                                  ":2: column 'parity': expected L, R or empty, got 'Q'");
   p = file("id,x_mm,y_mm\n1,2,3\n1,2,3\n");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_targets(p), InputError, ":3: a second target for id 1");
 }
@@ -65,28 +73,32 @@ TEST(Readers, SceneChecksIdsRangesAndAnnulus) {
   const std::string dir = temp_dir();
   write_text(dir + "/l.csv", "id,x_mm,y_mm\n1,0,0\n2,25.2587,0\n");
   write_text(dir + "/t.csv", "id,x_mm,y_mm\n1,20,0\n3,0,0\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(make_scene(model, read_layout(dir + "/l.csv"), read_targets(dir + "/t.csv")),
-                                  InputError, "/t.csv:3: unknown id 3");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(
+      make_scene(model, read_layout(dir + "/l.csv"), read_targets(dir + "/t.csv")), InputError,
+      "/t.csv:3: unknown id 3");
   write_text(dir + "/t.csv", "id,x_mm,y_mm\n1,30,0\n");
   try {
     make_scene(model, read_layout(dir + "/l.csv"), read_targets(dir + "/t.csv"));
     FAIL() << "expected an error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.code(), ExitCode::kInvalidScene);
-    EXPECT_NE(std::string(e.what()).find("/t.csv:2: target of positioner 1 is 30.000 mm from its base, outside the "
-                                         "patrol annulus [9.000, 25.000] mm (misses by 5.000 mm)"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "/t.csv:2: target of positioner 1 is 30.000 mm from its base, outside the "
+                  "patrol annulus [9.000, 25.000] mm (misses by 5.000 mm)"),
               std::string::npos)
         << e.what();
   }
   write_text(dir + "/l.csv", "id,x_mm,y_mm,alpha_deg,beta_deg\n1,0,0,90,10\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(make_scene(model, read_layout(dir + "/l.csv"), TargetSet{}), InputError,
-                                  "/l.csv:2: positioner 1: start pose (90.000, 10.000) deg is outside the joint ranges");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(
+      make_scene(model, read_layout(dir + "/l.csv"), TargetSet{}), InputError,
+      "/l.csv:2: positioner 1: start pose (90.000, 10.000) deg is outside the joint ranges");
 }
 
 TEST(Readers, LayoutsAndTargetsRoundTrip) {
   Layout l;
   l.origin = "mem";
-  l.positioners.push_back(testing::layout_entry(3, Vec2(1.25, -2.5), JointPose{0.5, 3.0}, false, 0.1));
+  l.positioners.push_back(
+      testing::layout_entry(3, Vec2(1.25, -2.5), JointPose{0.5, 3.0}, false, 0.1));
   l.positioners.push_back(testing::layout_entry(4, Vec2(30, 0)));
   const std::string dir = temp_dir();
   write_layout(dir + "/l.csv", l);
@@ -134,13 +146,16 @@ TEST(Readers, TrajectoryErrors) {
   l.positioners.push_back(testing::layout_entry(1, Vec2(0, 0)));
   l.positioners.push_back(testing::layout_entry(2, Vec2(25, 0)));
   std::string p = file("id,t_s,alpha_deg,beta_deg\n1,0,0,180\n1,0.1,0,180\n2,0,0,180\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_trajectory(p, l), InputError, "positioner 2 has 1 samples, expected 2");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_trajectory(p, l), InputError,
+                                  "positioner 2 has 1 samples, expected 2");
   p = file("id,t_s,alpha_deg,beta_deg\n1,0,0,180\n2,0,0,180\n1,0.1,0,180\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_trajectory(p, l), InputError, ":4: rows must be sorted by id then t");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_trajectory(p, l), InputError,
+                                  ":4: rows must be sorted by id then t");
   p = file("id,t_s,alpha_deg,beta_deg\n1,0,0,180\n9,0,0,180\n");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_trajectory(p, l), InputError, ":3: unknown id 9");
   p = file("id,t_s,alpha_deg,beta_deg\n1,0,0,180\n1,0,0,180\n");
-  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_trajectory(p, l), InputError, ":3: column 't_s': times must increase");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_trajectory(p, l), InputError,
+                                  ":3: column 't_s': times must increase");
   p = file("id,t_s,alpha_deg,beta_deg\n1,0,0,nan\n");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_trajectory(p, l), InputError, ":2: column 'beta_deg'");
 }

@@ -30,9 +30,9 @@ std::string temp_dir() {
   std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "test";
   for (char& c : name)
     if (c == '/') c = '_';
-  const std::filesystem::path p = std::filesystem::temp_directory_path() /
-                                  ("fibertwin-" + std::to_string(::getpid()) + "-" + name + "-" +
-                                   std::to_string(counter++));
+  const std::filesystem::path p =
+      std::filesystem::temp_directory_path() /
+      ("fibertwin-" + std::to_string(::getpid()) + "-" + name + "-" + std::to_string(counter++));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();
@@ -63,8 +63,8 @@ int run_fibertwin(const std::string& args, std::string* output) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-LayoutEntry layout_entry(int id, Vec2 base, std::optional<JointPose> start, bool enabled, double orient,
-                         long line) {
+LayoutEntry layout_entry(int id, Vec2 base, std::optional<JointPose> start, bool enabled,
+                         double orient, long line) {
   LayoutEntry e;
   e.id = id;
   e.base = base;

@@ -34,13 +34,13 @@ Scene moons_2016_scene(int k);
 }  // namespace fibertwin::testing
 
 /// Expects `statement` to throw an exception whose what() contains `substring`.
-#define FIBERTWIN_EXPECT_THROWS_MESSAGE(statement, exception_type, substring)            \
-  do {                                                                                   \
-    try {                                                                                \
-      statement;                                                                         \
+#define FIBERTWIN_EXPECT_THROWS_MESSAGE(statement, exception_type, substring)               \
+  do {                                                                                      \
+    try {                                                                                   \
+      statement;                                                                            \
       ADD_FAILURE() << "expected " #exception_type " containing \"" << (substring) << "\""; \
-    } catch (const exception_type& e) {                                                  \
-      EXPECT_NE(std::string(e.what()).find(substring), std::string::npos)                \
-          << "message: " << e.what();                                                    \
-    }                                                                                    \
+    } catch (const exception_type& e) {                                                     \
+      EXPECT_NE(std::string(e.what()).find(substring), std::string::npos)                   \
+          << "message: " << e.what();                                                       \
+    }                                                                                       \
   } while (0)

@@ -105,13 +105,16 @@ TEST(Twin, FiberHolderSweepsOverNeighboursLowerArmWithoutContact) {
   // B's lower arm points away from A's elbow, 10.5 mm from it, right under the annulus that A's
   // fiber holder sweeps; B's fiber holder is beyond A's reach.
   const Scene s = pair_scene({0, 0}, {16, -10.5});
-  const Trajectory tr = linear_move({{0, kPi}, {kPi, kPi / 2}}, {{0, 2 * kPi}, {kPi, kPi / 2}}, 9.0, 0.05);
+  const Trajectory tr =
+      linear_move({{0, kPi}, {kPi, kPi / 2}}, {{0, 2 * kPi}, {kPi, kPi / 2}}, 9.0, 0.05);
   // In the plane the holder does cross the lower arm: only the heights keep them apart.
   const size_t upper = layer_index(s.model, "upper"), lower = layer_index(s.model, "lower");
   double footprint = 1e9;
   for (size_t k = 0; k < tr.samples(); ++k)
-    footprint = std::min(footprint, capsule_clearance(layer_capsule(s.arms[0], s.model.layers[upper], tr.pose(k, 0)),
-                                                      layer_capsule(s.arms[1], s.model.layers[lower], tr.pose(k, 1))));
+    footprint =
+        std::min(footprint,
+                 capsule_clearance(layer_capsule(s.arms[0], s.model.layers[upper], tr.pose(k, 0)),
+                                   layer_capsule(s.arms[1], s.model.layers[lower], tr.pose(k, 1))));
   ASSERT_LT(footprint, -2.0);
   const ReplayResult r = replay(s, tr, TwinOptions{});
   EXPECT_TRUE(r.contacts.empty());
@@ -129,11 +132,13 @@ TEST(Twin, AgreesWithTheSweptCheckerAcrossTheContactThreshold) {
     double clearance = 1e300;
     for (size_t k = 0; k + 1 < tr.samples(); ++k)
       for (const EnvelopeLayer& layer : s.model.layers)
-        clearance = std::min(clearance, swept_min_clearance({&s.arms[0], tr.pose(k, 0), tr.pose(k + 1, 0)},
-                                                            {&s.arms[1], tr.pose(k, 1), tr.pose(k + 1, 1)}, layer)
-                                            .value);
+        clearance = std::min(
+            clearance, swept_min_clearance({&s.arms[0], tr.pose(k, 0), tr.pose(k + 1, 0)},
+                                           {&s.arms[1], tr.pose(k, 1), tr.pose(k + 1, 1)}, layer)
+                           .value);
     const ReplayResult r = replay(s, tr, options);
-    SCOPED_TRACE("distance " + std::to_string(distance) + ", swept clearance " + std::to_string(clearance));
+    SCOPED_TRACE("distance " + std::to_string(distance) + ", swept clearance " +
+                 std::to_string(clearance));
     if (clearance < 0) {
       EXPECT_EQ(r.contacts.size(), 1u);
     } else {
@@ -208,7 +213,8 @@ TEST(Twin, ArmThatWaitsLongerThanBulletsSleepTimeoutStillFollowsItsCommands) {
   const Trajectory move = linear_move({{0, kPi}, {0, kPi}}, {{0, 1.5 * kPi}, {0, kPi}}, 5.0, 0.05);
   for (size_t k = 1; k < move.samples(); ++k) {
     tr.times.push_back(tr.times.back() + 0.05);
-    for (size_t i = 0; i < 2; ++i) tr.alpha.push_back(move.pose(k, i).alpha), tr.beta.push_back(move.pose(k, i).beta);
+    for (size_t i = 0; i < 2; ++i)
+      tr.alpha.push_back(move.pose(k, i).alpha), tr.beta.push_back(move.pose(k, i).beta);
   }
   const ReplayResult r = replay(s, tr, TwinOptions{});
   EXPECT_LT(r.max_tracking_error_rad, 0.01 * kDeg);
@@ -251,8 +257,8 @@ TEST_P(ClosedLoopFault, WrittenTrajectoryPassesTheCheckerAndNeighboursStayClear)
   const CheckResult c = check_trajectory(s, read_trajectory(path, s.layout));
   EXPECT_TRUE(c.collisions.empty());
   for (const auto& v : c.violations)
-    ADD_FAILURE() << "positioner " << v.id << ": " << v.what << " at " << v.t_s << " s: " << v.value << " vs "
-                  << v.limit;
+    ADD_FAILURE() << "positioner " << v.id << ": " << v.what << " at " << v.t_s << " s: " << v.value
+                  << " vs " << v.limit;
   // The report names every fault and what became of it.
   const nlohmann::json report = nlohmann::json::parse(closed_loop_report_json(p, r, o));
   ASSERT_EQ(report["faults"].size(), o.faults.size());
@@ -277,14 +283,17 @@ TEST_P(ClosedLoopFault, WrittenTrajectoryPassesTheCheckerAndNeighboursStayClear)
           EXPECT_EQ(q.beta, first.beta);
           break;
         case Fault::Kind::kSlow:
-          EXPECT_LE(std::abs(q.alpha - prev.alpha), f.fraction * arm.alpha.max_speed * dt + 2e-6 * kDeg);
-          EXPECT_LE(std::abs(q.beta - prev.beta), f.fraction * arm.beta.max_speed * dt + 2e-6 * kDeg);
+          EXPECT_LE(std::abs(q.alpha - prev.alpha),
+                    f.fraction * arm.alpha.max_speed * dt + 2e-6 * kDeg);
+          EXPECT_LE(std::abs(q.beta - prev.beta),
+                    f.fraction * arm.beta.max_speed * dt + 2e-6 * kDeg);
           break;
         case Fault::Kind::kStuck:
           // A stuck joint is held at zero speed by its motor: the other joint's reaction moves
           // it by the solver's residual only.
           if (r.trajectory.times[k - 1] >= f.t_s) {
-            EXPECT_NEAR(f.joint == 0 ? q.alpha : q.beta, f.joint == 0 ? prev.alpha : prev.beta, 1e-4 * kDeg);
+            EXPECT_NEAR(f.joint == 0 ? q.alpha : q.beta, f.joint == 0 ? prev.alpha : prev.beta,
+                        1e-4 * kDeg);
           }
           break;
       }
@@ -292,7 +301,9 @@ TEST_P(ClosedLoopFault, WrittenTrajectoryPassesTheCheckerAndNeighboursStayClear)
   }
 }
 
-Fault make_fault(Fault::Kind kind, const std::string& text) { return parse_fault_flag(kind, text); }
+Fault make_fault(Fault::Kind kind, const std::string& text) {
+  return parse_fault_flag(kind, text);
+}
 
 INSTANTIATE_TEST_SUITE_P(
     Kinds, ClosedLoopFault,
@@ -301,7 +312,8 @@ INSTANTIATE_TEST_SUITE_P(
                       FaultCase{"slow", {make_fault(Fault::Kind::kSlow, "1:0.3")}},
                       FaultCase{"noise", {}, 0.02},
                       FaultCase{"all",
-                                {make_fault(Fault::Kind::kStuck, "2:alpha:1"), make_fault(Fault::Kind::kDisabled, "1"),
+                                {make_fault(Fault::Kind::kStuck, "2:alpha:1"),
+                                 make_fault(Fault::Kind::kDisabled, "1"),
                                  make_fault(Fault::Kind::kSlow, "5:0.5")},
                                 0.01}),
     [](const ::testing::TestParamInfo<FaultCase>& param) { return std::string(param.param.name); });

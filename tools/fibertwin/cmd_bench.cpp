@@ -19,8 +19,8 @@ struct BenchOptions {
 
 int run_bench(const BenchOptions& o) {
   const Model model = load_model(o.model);
-  std::printf("%-8s %-5s %-9s %-9s %-10s %-9s %-9s %-10s %-12s\n", "N", "seed", "targets", "converged",
-              "makespan", "bound", "ratio", "plan_s", "us/step/pos");
+  std::printf("%-8s %-5s %-9s %-9s %-10s %-9s %-9s %-10s %-12s\n", "N", "seed", "targets",
+              "converged", "makespan", "bound", "ratio", "plan_s", "us/step/pos");
   for (int n : o.sizes)
     for (int seed = 1; seed <= o.seeds; ++seed) {
       Layout layout = hex_layout(n, model.pitch_mm);
@@ -33,7 +33,8 @@ int run_bench(const BenchOptions& o) {
       const auto t0 = std::chrono::steady_clock::now();
       const Problem problem = make_problem(scene, params);
       const PlanResult r = plan(problem);
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       int converged = 0;
       for (Outcome out : r.outcome) converged += out == Outcome::kConverged;
       std::printf("%-8d %-5d %-9zu %-9d %-10.2f %-9.2f %-9.3f %-10.3f %-12.3f\n", n, seed,
@@ -48,11 +49,16 @@ int run_bench(const BenchOptions& o) {
 
 void add_bench_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<BenchOptions>();
-  CLI::App* cmd = app.add_subcommand("bench", "plan random fields of several sizes and print timings and quality");
+  CLI::App* cmd = app.add_subcommand(
+      "bench", "plan random fields of several sizes and print timings and quality");
   cmd->add_option("--model", o->model, "model")->capture_default_str();
   cmd->add_option("--sizes", o->sizes, "numbers of positioners")->capture_default_str();
-  cmd->add_option("--seeds", o->seeds, "fields per size")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd->add_option("--threads", o->threads, "threads")->check(CLI::Range(1, 256))->capture_default_str();
+  cmd->add_option("--seeds", o->seeds, "fields per size")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--threads", o->threads, "threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   cmd->callback([o, &exit_code] {
     try {
       exit_code = run_bench(*o);

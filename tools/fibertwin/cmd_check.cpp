@@ -28,16 +28,16 @@ int run_check(const CheckOptions& o) {
     write_file_atomically(o.report, [&](std::ostream& out) { out << check_report_json(scene, r); });
   if (!o.quiet) {
     constexpr double kDeg = 180.0 / std::numbers::pi;
-    std::printf("%s: %zu positioners, %zu samples, makespan %.2f s\n", o.traj.c_str(), scene.arms.size(),
-                tr.samples(), r.makespan_s);
+    std::printf("%s: %zu positioners, %zu samples, makespan %.2f s\n", o.traj.c_str(),
+                scene.arms.size(), tr.samples(), r.makespan_s);
     std::printf("converged %d / %d targets\n", r.converged, r.targets);
     std::printf("min swept clearance:");
     for (size_t l = 0; l < r.layer_names.size(); ++l)
       std::printf(" %s %.4f mm", r.layer_names[l].c_str(), r.min_clearance_mm[l]);
     std::printf("\ncollisions: %zu\n", r.collisions.size());
     for (const auto& c : r.collisions)
-      std::printf("  positioners %d and %d, layer %s, t = %.3f s, overlap %.4f mm\n", c.id_a, c.id_b,
-                  c.layer.c_str(), c.t_s, -c.clearance_mm);
+      std::printf("  positioners %d and %d, layer %s, t = %.3f s, overlap %.4f mm\n", c.id_a,
+                  c.id_b, c.layer.c_str(), c.t_s, -c.clearance_mm);
     std::printf("violations: %zu\n", r.violations.size());
     size_t shown = 0;
     for (const auto& v : r.violations) {
@@ -45,8 +45,8 @@ int run_check(const CheckOptions& o) {
         std::printf("  ... %zu more\n", r.violations.size() - 50);
         break;
       }
-      std::printf("  positioner %d: %s at t = %.3f s (%.6f, limit %.6f deg or deg/s)\n", v.id, v.what.c_str(),
-                  v.t_s, v.value * kDeg, v.limit * kDeg);
+      std::printf("  positioner %d: %s at t = %.3f s (%.6f, limit %.6f deg or deg/s)\n", v.id,
+                  v.what.c_str(), v.t_s, v.value * kDeg, v.limit * kDeg);
     }
     std::printf("%s\n", r.ok() ? "OK: no collision, no violation" : "FAILED");
   }
@@ -57,8 +57,10 @@ int run_check(const CheckOptions& o) {
 
 void add_check_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<CheckOptions>();
-  CLI::App* cmd = app.add_subcommand("check", "re-verify a trajectory: collisions (swept reference envelope), "
-                                              "convergence, speeds and ranges");
+  CLI::App* cmd =
+      app.add_subcommand("check",
+                         "re-verify a trajectory: collisions (swept reference envelope), "
+                         "convergence, speeds and ranges");
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--traj", o->traj, "trajectory CSV to check")->required();
   cmd->add_option("--report", o->report, "write the result as JSON");

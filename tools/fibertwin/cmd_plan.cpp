@@ -39,7 +39,8 @@ void list_unreachable(const Problem& problem, bool skip_invalid, Scene& scene) {
     if (problem.kind[i] != GoalKind::kUnreachable) continue;
     const Target& t = scene.targets.targets[scene.target_of[i]];
     if (skip_invalid) {
-      scene.skipped.push_back({t.id, "target", "unreachable within the joint ranges in every allowed parity",
+      scene.skipped.push_back({t.id, "target",
+                               "unreachable within the joint ranges in every allowed parity",
                                scene.targets.origin + ":" + std::to_string(t.line)});
       continue;
     }
@@ -47,11 +48,13 @@ void list_unreachable(const Problem& problem, bool skip_invalid, Scene& scene) {
     if (count <= 10) ids += " " + std::to_string(t.id);
   }
   if (count > 0)
-    throw InputError(scene.targets.origin, first_line,
-                     std::to_string(count) + " target(s) unreachable within the joint ranges in every allowed parity (ids" +
-                         ids + (count > 10 ? " ..." : "") +
-                         "): change their parity or position, or plan the rest with --skip-invalid",
-                     ExitCode::kInvalidScene);
+    throw InputError(
+        scene.targets.origin, first_line,
+        std::to_string(count) +
+            " target(s) unreachable within the joint ranges in every allowed parity (ids" + ids +
+            (count > 10 ? " ..." : "") +
+            "): change their parity or position, or plan the rest with --skip-invalid",
+        ExitCode::kInvalidScene);
 }
 
 int run_plan(const PlanOptions& o) {
@@ -64,7 +67,8 @@ int run_plan(const PlanOptions& o) {
   if (bar) std::fprintf(stderr, "\n");
   write_trajectory(o.out, result.trajectory, scene.layout);
   if (!o.report.empty())
-    write_file_atomically(o.report, [&](std::ostream& out) { out << plan_report_json(problem, result); });
+    write_file_atomically(o.report,
+                          [&](std::ostream& out) { out << plan_report_json(problem, result); });
   if (!o.quiet) {
     int targets = 0, converged = 0, deadlocked = 0, infeasible = 0;
     for (size_t i = 0; i < scene.arms.size(); ++i) {
@@ -74,17 +78,20 @@ int run_plan(const PlanOptions& o) {
       deadlocked += result.outcome[i] == Outcome::kDeadlocked;
       infeasible += result.outcome[i] == Outcome::kInfeasible;
     }
-    std::printf("%s: %zu positioners, %d targets: %d converged (%.1f%%), %d deadlocked, %d infeasible\n",
-                scene.name.c_str(), scene.arms.size(), targets, converged,
-                targets ? 100.0 * converged / targets : 0.0, deadlocked, infeasible);
-    std::printf("makespan %.2f s (lower bound %.2f s), %d steps, %.3f s planning on %d thread(s), %s\n",
-                result.makespan_s, problem.lower_bound_s, result.steps, result.plan_seconds,
-                o.params.threads, result.stop_reason.c_str());
+    std::printf(
+        "%s: %zu positioners, %d targets: %d converged (%.1f%%), %d deadlocked, %d infeasible\n",
+        scene.name.c_str(), scene.arms.size(), targets, converged,
+        targets ? 100.0 * converged / targets : 0.0, deadlocked, infeasible);
+    std::printf(
+        "makespan %.2f s (lower bound %.2f s), %d steps, %.3f s planning on %d thread(s), %s\n",
+        result.makespan_s, problem.lower_bound_s, result.steps, result.plan_seconds,
+        o.params.threads, result.stop_reason.c_str());
     std::printf("min clearance:");
     for (size_t l = 0; l < scene.model.layers.size(); ++l)
       std::printf(" %s %.3f mm", scene.model.layers[l].name.c_str(), result.min_clearance_mm[l]);
     std::printf("\n");
-    if (!scene.skipped.empty()) std::printf("skipped (--skip-invalid): %zu, listed in the report\n", scene.skipped.size());
+    if (!scene.skipped.empty())
+      std::printf("skipped (--skip-invalid): %zu, listed in the report\n", scene.skipped.size());
     std::printf("trajectory: %s\n", o.out.c_str());
     if (!o.report.empty()) std::printf("report: %s\n", o.report.c_str());
   }
@@ -95,40 +102,64 @@ int run_plan(const PlanOptions& o) {
 
 void add_plan_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<PlanOptions>();
-  CLI::App* cmd = app.add_subcommand("plan", "plan a collision-free move of every positioner to its target");
+  CLI::App* cmd =
+      app.add_subcommand("plan", "plan a collision-free move of every positioner to its target");
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--out", o->out, "trajectory CSV to write")->capture_default_str();
   cmd->add_option("--report", o->report, "report JSON to write");
-  cmd->add_option("--threads", o->params.threads, "worker threads")->check(CLI::Range(1, 256))->capture_default_str();
+  cmd->add_option("--threads", o->params.threads, "worker threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "print nothing but errors");
-  cmd->add_flag("--skip-invalid", o->scene.skip_invalid,
-                "plan what can be planned: drop invalid targets, disable units whose start is invalid; "
-                "the report lists them under 'skipped'");
+  cmd->add_flag(
+      "--skip-invalid", o->scene.skip_invalid,
+      "plan what can be planned: drop invalid targets, disable units whose start is invalid; "
+      "the report lists them under 'skipped'");
   cmd->add_option("--dt", o->params.dt_s, "planner step and sample interval (s)")
-      ->check(CLI::Range(1e-4, 10.0))->capture_default_str();
+      ->check(CLI::Range(1e-4, 10.0))
+      ->capture_default_str();
   cmd->add_option("--repulsion-gain", o->params.repulsion_gain, "lambda2/lambda1 of eq. (7)")
-      ->check(CLI::Range(0.0, 1e6))->capture_default_str();
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
   cmd->add_option("--avoid-min", o->params.avoid_min, "smallest avoidance zone (weighted distance)")
-      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   cmd->add_option("--avoid-max", o->params.avoid_max, "largest avoidance zone (weighted distance)")
-      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
-  cmd->add_option("--guard-clearance", o->params.guard_clearance_mm, "hard clearance the guard keeps (mm)")
-      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
-  cmd->add_option("--stall-time", o->params.stall_time_s, "stop after this long without progress (s)")
-      ->check(CLI::Range(0.01, 1000.0))->capture_default_str();
-  cmd->add_option("--max-time", o->params.max_time_s, "cap on the move (s); 0 = 3 x lower bound + 20 s")
-      ->check(CLI::Range(0.0, 1e5))->capture_default_str();
-  cmd->add_option("--final-approach", o->params.final_approach_s, "the repulsion fades out over this last part of a move (s)")
-      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
-  cmd->add_option("--escape-time", o->params.escape_time_s, "no progress for this long: retract and go round (s)")
-      ->check(CLI::Range(0.01, 1000.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--guard-clearance", o->params.guard_clearance_mm,
+                  "hard clearance the guard keeps (mm)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--stall-time", o->params.stall_time_s,
+                  "stop after this long without progress (s)")
+      ->check(CLI::Range(0.01, 1000.0))
+      ->capture_default_str();
+  cmd->add_option("--max-time", o->params.max_time_s,
+                  "cap on the move (s); 0 = 3 x lower bound + 20 s")
+      ->check(CLI::Range(0.0, 1e5))
+      ->capture_default_str();
+  cmd->add_option("--final-approach", o->params.final_approach_s,
+                  "the repulsion fades out over this last part of a move (s)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--escape-time", o->params.escape_time_s,
+                  "no progress for this long: retract and go round (s)")
+      ->check(CLI::Range(0.01, 1000.0))
+      ->capture_default_str();
   cmd->add_option("--max-escapes", o->params.max_escapes, "retractions per positioner (0 = none)")
-      ->check(CLI::Range(0, 100))->capture_default_str();
-  cmd->add_option("--zone-margin", o->params.zone_margin_mm, "zone ellipses contain the envelope grown by this (mm)")
-      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
-  cmd->add_flag("!--escape-in-place", o->params.escape_to_goal_alpha, "retract without turning to the goal's alpha");
-  cmd->add_flag("!--no-joint-parities", o->params.joint_parities, "keep the faster parity of each target");
-  cmd->add_flag("!--no-priorities", o->params.priorities, "give every positioner the same zone size");
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  cmd->add_option("--zone-margin", o->params.zone_margin_mm,
+                  "zone ellipses contain the envelope grown by this (mm)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  cmd->add_flag("!--escape-in-place", o->params.escape_to_goal_alpha,
+                "retract without turning to the goal's alpha");
+  cmd->add_flag("!--no-joint-parities", o->params.joint_parities,
+                "keep the faster parity of each target");
+  cmd->add_flag("!--no-priorities", o->params.priorities,
+                "give every positioner the same zone size");
   cmd->callback([o, &exit_code] {
     try {
       exit_code = run_plan(*o);

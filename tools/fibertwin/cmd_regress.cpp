@@ -2,8 +2,8 @@
 // outcome with the stored one; `--update` rewrites the stored outcomes after a reviewed change.
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
@@ -41,14 +41,18 @@ double min_clearance(const RecordedOutcome& o) {
 std::vector<std::string> regressions(const RecordedOutcome& before, const RecordedOutcome& after) {
   std::vector<std::string> why;
   if (after.converged < before.converged)
-    why.push_back("converged " + std::to_string(before.converged) + " -> " + std::to_string(after.converged));
+    why.push_back("converged " + std::to_string(before.converged) + " -> " +
+                  std::to_string(after.converged));
   if (after.makespan_s > before.makespan_s * (1 + kMakespanTolerance) + 1e-9)
-    why.push_back("makespan " + fixed(before.makespan_s, 2) + " -> " + fixed(after.makespan_s, 2) + " s");
+    why.push_back("makespan " + fixed(before.makespan_s, 2) + " -> " + fixed(after.makespan_s, 2) +
+                  " s");
   for (const auto& [layer, c] : before.min_clearance_mm) {
     auto it = after.min_clearance_mm.find(layer);
     if (it == after.min_clearance_mm.end() || it->second < c - kClearanceToleranceMm)
-      why.push_back("clearance " + layer + " " + fixed(c, 3) + " -> " +
-                    (it == after.min_clearance_mm.end() ? std::string("missing") : fixed(it->second, 3)) + " mm");
+      why.push_back(
+          "clearance " + layer + " " + fixed(c, 3) + " -> " +
+          (it == after.min_clearance_mm.end() ? std::string("missing") : fixed(it->second, 3)) +
+          " mm");
   }
   if (after.check != "ok") why.push_back("check: " + after.check);
   if (after.twin != "clean" && after.twin != "not run") why.push_back("twin: " + after.twin);
@@ -56,7 +60,8 @@ std::vector<std::string> regressions(const RecordedOutcome& before, const Record
 }
 
 // Every stored value that differs, as "key: before -> after" lines, for --update.
-std::vector<std::string> differences(const std::optional<RecordedOutcome>& b, const RecordedOutcome& a) {
+std::vector<std::string> differences(const std::optional<RecordedOutcome>& b,
+                                     const RecordedOutcome& a) {
   if (!b) return {"new outcome: digest " + a.digest};
   std::vector<std::string> d;
   auto add = [&d](const std::string& key, const std::string& x, const std::string& y) {
@@ -69,7 +74,8 @@ std::vector<std::string> differences(const std::optional<RecordedOutcome>& b, co
   add("makespan_s", fixed(b->makespan_s, 6), fixed(a.makespan_s, 6));
   for (const auto& [layer, c] : a.min_clearance_mm) {
     auto it = b->min_clearance_mm.find(layer);
-    add("min_clearance_mm." + layer, it == b->min_clearance_mm.end() ? "-" : fixed(it->second, 6), fixed(c, 6));
+    add("min_clearance_mm." + layer, it == b->min_clearance_mm.end() ? "-" : fixed(it->second, 6),
+        fixed(c, 6));
   }
   add("steps", std::to_string(b->steps), std::to_string(a.steps));
   add("check", b->check, a.check);
@@ -82,7 +88,8 @@ std::string field_path(const RegressOptions& o, const std::string& name) {
   if (std::filesystem::exists(name)) return name;
   const std::string in_dir = (std::filesystem::path(o.fields_dir) / (name + ".json")).string();
   if (std::filesystem::exists(in_dir)) return in_dir;
-  throw InputError("no recorded field '" + name + "' (neither a file nor " + in_dir + ")", ExitCode::kUsage);
+  throw InputError("no recorded field '" + name + "' (neither a file nor " + in_dir + ")",
+                   ExitCode::kUsage);
 }
 
 int run_regress(RegressOptions& o) {
@@ -92,7 +99,8 @@ int run_regress(RegressOptions& o) {
     char* end = nullptr;
     const double v = std::strtod(text.c_str(), &end);
     if (text.empty() || *end != '\0' || !std::isfinite(v))
-      throw InputError("--set " + s + ": expected NAME=NUMBER, e.g. repulsion_gain=0.3", ExitCode::kUsage);
+      throw InputError("--set " + s + ": expected NAME=NUMBER, e.g. repulsion_gain=0.3",
+                       ExitCode::kUsage);
     PlannerParams probe;
     set_planner_param(probe, s.substr(0, eq), v, "--set");
     o.replay.set[s.substr(0, eq)] = v;
@@ -101,18 +109,20 @@ int run_regress(RegressOptions& o) {
   std::vector<std::string> paths;
   if (o.fields.empty()) paths = list_recorded_fields(o.fields_dir);
   for (const std::string& f : o.fields) paths.push_back(field_path(o, f));
-  if (paths.empty()) throw InputError(o.fields_dir, 0, "no recorded fields (*.json)", ExitCode::kUsage);
+  if (paths.empty())
+    throw InputError(o.fields_dir, 0, "no recorded fields (*.json)", ExitCode::kUsage);
   const bool have_data = std::filesystem::is_directory(o.data);
 
-  std::printf("%-28s %6s %13s %15s %9s %-8s %-9s %6s  %s\n", "field", "units", "converged", "makespan s",
-              "clear mm", "check", "twin", "time s", "status");
+  std::printf("%-28s %6s %13s %15s %9s %-8s %-9s %6s  %s\n", "field", "units", "converged",
+              "makespan s", "clear mm", "check", "twin", "time s", "status");
   std::vector<std::string> failed, updated;
   int skipped = 0;
   const auto start = std::chrono::steady_clock::now();
   for (const std::string& path : paths) {
     RecordedField field = read_recorded_field(path);
     if (field.needs_shared_data() && !have_data) {
-      std::printf("%-28s skipped: needs the shared data, absent at %s\n", field.name.c_str(), o.data.c_str());
+      std::printf("%-28s skipped: needs the shared data, absent at %s\n", field.name.c_str(),
+                  o.data.c_str());
       ++skipped;
       continue;
     }
@@ -127,7 +137,8 @@ int run_regress(RegressOptions& o) {
     }
     const std::optional<RecordedOutcome>& before = field.outcome;
     // A twin verdict only compares when both runs made one.
-    if (before && after.twin == "not run") after.twin = before->twin == "not run" ? after.twin : before->twin;
+    if (before && after.twin == "not run")
+      after.twin = before->twin == "not run" ? after.twin : before->twin;
     std::string status;
     std::vector<std::string> why;
     if (!before) {
@@ -138,10 +149,11 @@ int run_regress(RegressOptions& o) {
     }
     const std::string conv = (before ? std::to_string(before->converged) : "-") + "->" +
                              std::to_string(after.converged) + "/" + std::to_string(after.targets);
-    const std::string mk = (before ? fixed(before->makespan_s, 2) : "-") + "->" + fixed(after.makespan_s, 2);
-    std::printf("%-28s %6d %13s %15s %9s %-8s %-9s %6.1f  %s\n", field.name.c_str(), after.positioners, conv.c_str(),
-                mk.c_str(), fixed(min_clearance(after), 3).c_str(), after.check == "ok" ? "ok" : "FAIL",
-                after.twin.c_str(), seconds, status.c_str());
+    const std::string mk =
+        (before ? fixed(before->makespan_s, 2) : "-") + "->" + fixed(after.makespan_s, 2);
+    std::printf("%-28s %6d %13s %15s %9s %-8s %-9s %6.1f  %s\n", field.name.c_str(),
+                after.positioners, conv.c_str(), mk.c_str(), fixed(min_clearance(after), 3).c_str(),
+                after.check == "ok" ? "ok" : "FAIL", after.twin.c_str(), seconds, status.c_str());
     for (const std::string& w : why) std::printf("    %s\n", w.c_str());
     if (o.update) {
       const std::vector<std::string> diff = differences(before, after);
@@ -155,7 +167,8 @@ int run_regress(RegressOptions& o) {
       failed.push_back(field.name);
     }
   }
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double total =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("%zu fields, %d skipped, %.1f s\n", paths.size(), skipped, total);
   if (o.update) {
     std::printf("updated %zu field(s)", updated.size());
@@ -176,15 +189,25 @@ int run_regress(RegressOptions& o) {
 
 void add_regress_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RegressOptions>();
-  CLI::App* cmd = app.add_subcommand("regress", "replay recorded fields and compare with their stored outcomes");
-  cmd->add_option("fields", o->fields, "recorded fields: names in --fields-dir or manifest paths (default: all)");
-  cmd->add_option("--fields-dir", o->fields_dir, "folder of recorded field manifests")->capture_default_str();
-  cmd->add_option("--data", o->data, "the shared data folder that \"shared:\" paths are under")->capture_default_str();
-  cmd->add_option("--threads", o->replay.threads, "worker threads")->check(CLI::Range(1, 256))->capture_default_str();
-  cmd->add_option("--set", o->set, "override a planner parameter for this run, NAME=VALUE (repeatable)");
-  cmd->add_flag("--update", o->update, "rewrite the stored outcomes that changed and print the differences");
-  cmd->add_flag("--tolerant", o->tolerant, "accept a changed digest when the outcome is within the tolerances");
-  cmd->add_flag("!--no-twin", o->replay.twin, "skip the twin replays (their stored verdicts are kept)");
+  CLI::App* cmd = app.add_subcommand(
+      "regress", "replay recorded fields and compare with their stored outcomes");
+  cmd->add_option("fields", o->fields,
+                  "recorded fields: names in --fields-dir or manifest paths (default: all)");
+  cmd->add_option("--fields-dir", o->fields_dir, "folder of recorded field manifests")
+      ->capture_default_str();
+  cmd->add_option("--data", o->data, "the shared data folder that \"shared:\" paths are under")
+      ->capture_default_str();
+  cmd->add_option("--threads", o->replay.threads, "worker threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--set", o->set,
+                  "override a planner parameter for this run, NAME=VALUE (repeatable)");
+  cmd->add_flag("--update", o->update,
+                "rewrite the stored outcomes that changed and print the differences");
+  cmd->add_flag("--tolerant", o->tolerant,
+                "accept a changed digest when the outcome is within the tolerances");
+  cmd->add_flag("!--no-twin", o->replay.twin,
+                "skip the twin replays (their stored verdicts are kept)");
   cmd->callback([o, &exit_code] {
     try {
       exit_code = run_regress(*o);

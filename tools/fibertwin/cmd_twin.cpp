@@ -26,21 +26,24 @@ int run_twin(const TwinCommandOptions& o) {
   ClosedLoopOptions loop = o.loop;
   if (!o.faults_file.empty()) loop.faults = read_faults(o.faults_file);
   for (const auto& s : o.stuck) loop.faults.push_back(parse_fault_flag(Fault::Kind::kStuck, s));
-  for (const auto& s : o.disable) loop.faults.push_back(parse_fault_flag(Fault::Kind::kDisabled, s));
+  for (const auto& s : o.disable)
+    loop.faults.push_back(parse_fault_flag(Fault::Kind::kDisabled, s));
   for (const auto& s : o.slow) loop.faults.push_back(parse_fault_flag(Fault::Kind::kSlow, s));
   const Problem problem = make_problem(scene, PlannerParams{});
   const ClosedLoopResult r = run_closed_loop(problem, loop);
   if (!o.out.empty()) write_trajectory(o.out, r.trajectory, scene.layout);
   if (!o.report.empty())
-    write_file_atomically(o.report, [&](std::ostream& out) { out << closed_loop_report_json(problem, r, loop); });
+    write_file_atomically(
+        o.report, [&](std::ostream& out) { out << closed_loop_report_json(problem, r, loop); });
   if (!o.quiet) {
-    std::printf("closed loop: %zu positioners, %d steps, makespan %.2f s (%s)\n", problem.size(), r.steps,
-                r.makespan_s, r.stop_reason.c_str());
-    std::printf("converged %d / %d targets; contacts %zu, near contacts %zu\n", r.converged, r.targets,
-                r.contacts.size(), r.near_contacts.size());
+    std::printf("closed loop: %zu positioners, %d steps, makespan %.2f s (%s)\n", problem.size(),
+                r.steps, r.makespan_s, r.stop_reason.c_str());
+    std::printf("converged %d / %d targets; contacts %zu, near contacts %zu\n", r.converged,
+                r.targets, r.contacts.size(), r.near_contacts.size());
     for (const auto& f : r.faults)
       std::printf("  fault %s on %d: %s%s\n", fault_kind_name(f.fault.kind), f.fault.id,
-                  f.detected || f.known_at_start ? "frozen as an obstacle, " : "", outcome_name(f.outcome));
+                  f.detected || f.known_at_start ? "frozen as an obstacle, " : "",
+                  outcome_name(f.outcome));
   }
   return r.contacts.empty() ? 0 : static_cast<int>(ExitCode::kCollision);
 }
@@ -49,7 +52,8 @@ int run_twin(const TwinCommandOptions& o) {
 
 void add_twin_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<TwinCommandOptions>();
-  CLI::App* cmd = app.add_subcommand("twin", "run the planner in closed loop with the Bullet twin, with faults");
+  CLI::App* cmd = app.add_subcommand(
+      "twin", "run the planner in closed loop with the Bullet twin, with faults");
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--out", o->out, "write the measured trajectory CSV");
   cmd->add_option("--report", o->report, "write the result as JSON");

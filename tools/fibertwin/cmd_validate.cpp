@@ -25,16 +25,19 @@ int run_validate(const ValidateOptions& o) {
   const Trajectory tr = read_trajectory(o.traj, scene.layout);
   const ReplayResult r = replay(scene, tr, o.twin);
   if (!o.report.empty())
-    write_file_atomically(o.report, [&](std::ostream& out) { out << replay_report_json(scene, r, o.twin); });
+    write_file_atomically(o.report,
+                          [&](std::ostream& out) { out << replay_report_json(scene, r, o.twin); });
   if (!o.quiet) {
-    std::printf("%s: %zu positioners, %.2f s simulated in %d substeps\n", o.traj.c_str(), scene.arms.size(),
-                r.simulated_s, r.substeps);
-    std::printf("max tracking error %.6f deg\n", r.max_tracking_error_rad * 180.0 / std::numbers::pi);
-    std::printf("contacts: %zu, near contacts (< %.3f mm): %zu\n", r.contacts.size(), o.twin.near_margin_mm,
-                r.near_contacts.size());
+    std::printf("%s: %zu positioners, %.2f s simulated in %d substeps\n", o.traj.c_str(),
+                scene.arms.size(), r.simulated_s, r.substeps);
+    std::printf("max tracking error %.6f deg\n",
+                r.max_tracking_error_rad * 180.0 / std::numbers::pi);
+    std::printf("contacts: %zu, near contacts (< %.3f mm): %zu\n", r.contacts.size(),
+                o.twin.near_margin_mm, r.near_contacts.size());
     for (const auto& c : r.contacts)
-      std::printf("  positioners %d and %d, layer %s, from t = %.3f s, depth %.4f mm\n", c.id_a, c.id_b,
-                  scene.model.layers[c.layer].name.c_str(), c.first_s, -c.deepest.distance_mm);
+      std::printf("  positioners %d and %d, layer %s, from t = %.3f s, depth %.4f mm\n", c.id_a,
+                  c.id_b, scene.model.layers[c.layer].name.c_str(), c.first_s,
+                  -c.deepest.distance_mm);
     std::printf("%s\n", r.clean() ? "clean: no contact" : "CONTACT");
   }
   return r.clean() ? 0 : static_cast<int>(ExitCode::kCollision);
@@ -44,14 +47,18 @@ int run_validate(const ValidateOptions& o) {
 
 void add_validate_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ValidateOptions>();
-  CLI::App* cmd = app.add_subcommand("validate", "replay a trajectory in the Bullet twin (velocity-driven motors) "
-                                                 "and report rigid-body contacts");
+  CLI::App* cmd =
+      app.add_subcommand("validate",
+                         "replay a trajectory in the Bullet twin (velocity-driven motors) "
+                         "and report rigid-body contacts");
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--traj", o->traj, "trajectory CSV to replay")->required();
   cmd->add_option("--report", o->report, "write the result as JSON");
-  cmd->add_option("--near-margin", o->twin.near_margin_mm, "report pairs closer than this (mm) as near contacts")
+  cmd->add_option("--near-margin", o->twin.near_margin_mm,
+                  "report pairs closer than this (mm) as near contacts")
       ->check(CLI::Range(0.0, 10.0));
-  cmd->add_option("--substep", o->twin.substep_s, "physics substep, s")->check(CLI::Range(1e-5, 1.0));
+  cmd->add_option("--substep", o->twin.substep_s, "physics substep, s")
+      ->check(CLI::Range(1e-5, 1.0));
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
   cmd->callback([o, &exit_code] {
     try {

@@ -11,7 +11,8 @@
 
 namespace fibertwin::cli {
 
-void set_planner_param(PlannerParams& p, const std::string& name, double v, const std::string& origin) {
+void set_planner_param(PlannerParams& p, const std::string& name, double v,
+                       const std::string& origin) {
   auto integer = [&](int& into) {
     if (v != static_cast<double>(static_cast<int>(v)))
       throw InputError(origin, 0, "parameter " + name + ": expected an integer");
@@ -21,20 +22,34 @@ void set_planner_param(PlannerParams& p, const std::string& name, double v, cons
     if (v != 0 && v != 1) throw InputError(origin, 0, "parameter " + name + ": expected 0 or 1");
     into = v == 1;
   };
-  if (name == "dt_s") p.dt_s = v;
-  else if (name == "repulsion_gain") p.repulsion_gain = v;
-  else if (name == "zone_margin_mm") p.zone_margin_mm = v;
-  else if (name == "avoid_min") p.avoid_min = v;
-  else if (name == "avoid_max") p.avoid_max = v;
-  else if (name == "guard_clearance_mm") p.guard_clearance_mm = v;
-  else if (name == "stall_time_s") p.stall_time_s = v;
-  else if (name == "max_time_s") p.max_time_s = v;
-  else if (name == "final_approach_s") p.final_approach_s = v;
-  else if (name == "escape_time_s") p.escape_time_s = v;
-  else if (name == "max_escapes") integer(p.max_escapes);
-  else if (name == "joint_parities") boolean(p.joint_parities);
-  else if (name == "priorities") boolean(p.priorities);
-  else throw InputError(origin, 0, "unknown planner parameter '" + name + "' (see planner/params.h)");
+  if (name == "dt_s")
+    p.dt_s = v;
+  else if (name == "repulsion_gain")
+    p.repulsion_gain = v;
+  else if (name == "zone_margin_mm")
+    p.zone_margin_mm = v;
+  else if (name == "avoid_min")
+    p.avoid_min = v;
+  else if (name == "avoid_max")
+    p.avoid_max = v;
+  else if (name == "guard_clearance_mm")
+    p.guard_clearance_mm = v;
+  else if (name == "stall_time_s")
+    p.stall_time_s = v;
+  else if (name == "max_time_s")
+    p.max_time_s = v;
+  else if (name == "final_approach_s")
+    p.final_approach_s = v;
+  else if (name == "escape_time_s")
+    p.escape_time_s = v;
+  else if (name == "max_escapes")
+    integer(p.max_escapes);
+  else if (name == "joint_parities")
+    boolean(p.joint_parities);
+  else if (name == "priorities")
+    boolean(p.priorities);
+  else
+    throw InputError(origin, 0, "unknown planner parameter '" + name + "' (see planner/params.h)");
 }
 
 Scene load_recorded_scene(const RecordedField& f, const std::string& shared_data) {
@@ -44,7 +59,8 @@ Scene load_recorded_scene(const RecordedField& f, const std::string& shared_data
     layout = hex_layout(f.hex, model.pitch_mm);
   } else {
     std::string path = resolve_field_path(f, f.layout, shared_data);
-    if (!f.calibration.empty()) path.append(1, '+').append(resolve_field_path(f, f.calibration, shared_data));
+    if (!f.calibration.empty())
+      path.append(1, '+').append(resolve_field_path(f, f.calibration, shared_data));
     layout = read_any_layout(path, model);
   }
   TargetSet targets;
@@ -71,7 +87,8 @@ Scene load_recorded_scene(const RecordedField& f, const std::string& shared_data
   return make_scene(std::move(model), std::move(layout), std::move(targets), f.name);
 }
 
-RecordedOutcome replay_recorded_field(const RecordedField& f, const ReplayOptions& o, double* seconds) {
+RecordedOutcome replay_recorded_field(const RecordedField& f, const ReplayOptions& o,
+                                      double* seconds) {
   const auto t0 = std::chrono::steady_clock::now();
   const Scene scene = load_recorded_scene(f, o.shared_data);
   PlannerParams params;
@@ -86,8 +103,10 @@ RecordedOutcome replay_recorded_field(const RecordedField& f, const ReplayOption
   for (size_t i = 0; i < scene.arms.size(); ++i) {
     if (scene.target_of[i] < 0) continue;
     ++out.targets;
-    if (result.outcome[i] == Outcome::kConverged) ++out.converged;
-    else out.unconverged_ids.push_back(scene.layout.positioners[i].id);
+    if (result.outcome[i] == Outcome::kConverged)
+      ++out.converged;
+    else
+      out.unconverged_ids.push_back(scene.layout.positioners[i].id);
   }
   out.makespan_s = result.makespan_s;
   for (size_t l = 0; l < scene.model.layers.size(); ++l)
@@ -107,7 +126,8 @@ RecordedOutcome replay_recorded_field(const RecordedField& f, const ReplayOption
   } else {
     out.twin = "not run";
   }
-  if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (seconds)
+    *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 

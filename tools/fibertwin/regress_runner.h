@@ -12,15 +12,16 @@
 namespace fibertwin::cli {
 
 struct ReplayOptions {
-  std::string shared_data;                ///< the folder that "shared:" paths are under
+  std::string shared_data;  ///< the folder that "shared:" paths are under
   int threads = 1;
-  std::map<std::string, double> set;      ///< parameter overrides on top of the manifest's
-  bool twin = true;                       ///< run the twin where the manifest asks for it
+  std::map<std::string, double> set;  ///< parameter overrides on top of the manifest's
+  bool twin = true;                   ///< run the twin where the manifest asks for it
 };
 
 /// Sets the PlannerParams member called `name` (as in the report: repulsion_gain, dt_s, ...);
 /// booleans take 0 or 1. Throws InputError naming `origin` for an unknown name or bad value.
-void set_planner_param(PlannerParams& params, const std::string& name, double value, const std::string& origin);
+void set_planner_param(PlannerParams& params, const std::string& name, double value,
+                       const std::string& origin);
 
 /// The scene of a recorded field. Throws InputError for unreadable inputs.
 Scene load_recorded_scene(const RecordedField& field, const std::string& shared_data);

@@ -8,17 +8,22 @@
 namespace fibertwin::cli {
 
 void add_scene_options(CLI::App& app, SceneOptions& o) {
-  app.add_option("--model", o.model, "built-in model name (moons, desi, pfs, sdssv) or a model JSON file")
+  app.add_option("--model", o.model,
+                 "built-in model name (moons, desi, pfs, sdssv) or a model JSON file")
       ->capture_default_str();
-  app.add_option("--layout", o.layout, "layout: CSV (id,x_mm,y_mm,...) or a MOONS PAF configuration (.cfg)");
+  app.add_option("--layout", o.layout,
+                 "layout: CSV (id,x_mm,y_mm,...) or a MOONS PAF configuration (.cfg)");
   app.add_option("--targets", o.targets, "targets: CSV (id,x_mm,y_mm,...) or a MOONS target list");
   app.add_option("--hex", o.hex, "generate a hex layout of N positioners at the model's pitch")
       ->check(CLI::Range(1, 1000000));
-  app.add_option("--random-targets", o.random_targets, "generate a random target field with this seed")
+  app.add_option("--random-targets", o.random_targets,
+                 "generate a random target field with this seed")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--fill", o.fill, "share of positioners given a random target")->check(CLI::Range(0.0, 1.0))
+  app.add_option("--fill", o.fill, "share of positioners given a random target")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  app.add_flag("--open-parities", o.open_parities, "leave the random field's parities to the planner");
+  app.add_flag("--open-parities", o.open_parities,
+               "leave the random field's parities to the planner");
 }
 
 Scene load_scene(const SceneOptions& o) {
@@ -30,7 +35,8 @@ Scene load_scene(const SceneOptions& o) {
   const bool default_scene = o.layout.empty() && o.hex == 0;
   Layout layout = !o.layout.empty() ? read_any_layout(o.layout, model)
                                     : hex_layout(default_scene ? 1051 : o.hex, model.pitch_mm);
-  std::string name = !o.layout.empty() ? o.layout : "hex " + std::to_string(layout.positioners.size());
+  std::string name =
+      !o.layout.empty() ? o.layout : "hex " + std::to_string(layout.positioners.size());
   TargetSet targets;
   if (!o.targets.empty()) {
     targets = read_any_targets(o.targets, layout, &model);
@@ -51,7 +57,8 @@ Scene load_scene(const SceneOptions& o) {
 
 int report_error(const std::exception& e) {
   std::cerr << "fibertwin: " << e.what() << "\n";
-  if (const auto* input = dynamic_cast<const InputError*>(&e)) return static_cast<int>(input->code());
+  if (const auto* input = dynamic_cast<const InputError*>(&e))
+    return static_cast<int>(input->code());
   if (dynamic_cast<const InternalError*>(&e)) return static_cast<int>(ExitCode::kInternal);
   return static_cast<int>(ExitCode::kInternal);
 }

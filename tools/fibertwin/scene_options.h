@@ -12,9 +12,9 @@ namespace fibertwin::cli {
 
 struct SceneOptions {
   std::string model = "moons";
-  std::string layout;        ///< CSV or MOONS .cfg
-  std::string targets;       ///< CSV or MOONS target list
-  int hex = 0;               ///< generate a hex layout of this many positioners
+  std::string layout;           ///< CSV or MOONS .cfg
+  std::string targets;          ///< CSV or MOONS target list
+  int hex = 0;                  ///< generate a hex layout of this many positioners
   int64_t random_targets = -1;  ///< generate a random field with this seed
   double fill = 1.0;
   bool open_parities = false;

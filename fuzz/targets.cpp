@@ -14,9 +14,13 @@
 #include "planner/check.h"
 #include "planner/planner.h"
 #include "planner/report.h"
+#include "scenes/desi.h"
 #include "scenes/generate.h"
 #include "scenes/moons.h"
+#include "scenes/recorded.h"
+#include "scenes/sdssv.h"
 #include "scenes/trajectory.h"
+#include "twin/closed_loop.h"
 
 namespace fibertwin::fuzz {
 
@@ -58,6 +62,22 @@ const Model& moons() {
 // A fixed small layout the target and trajectory readers are checked against (ids 1..7).
 const Layout& small_layout() {
   static const Layout l = hex_layout(7, moons().pitch_mm);
+  return l;
+}
+
+const Model& sdssv() {
+  static const Model m = load_model("sdssv");
+  return m;
+}
+
+const Model& desi() {
+  static const Model m = load_model("desi");
+  return m;
+}
+
+// SDSS-V confSummary rows name robots by positionerId: a 19-unit layout gives ids 1..19.
+const Layout& sdssv_layout() {
+  static const Layout l = hex_layout(19, sdssv().pitch_mm);
   return l;
 }
 
@@ -136,7 +156,8 @@ void planner_target(const uint8_t* data, size_t size) {
 
 const std::vector<std::string>& target_names() {
   static const std::vector<std::string> names = {
-      "layout", "targets", "trajectory", "model", "moons_paf", "moons_targets", "planner"};
+      "layout",        "targets", "trajectory", "model", "moons_paf", "moons_targets",
+      "planner",       "yanny",   "recorded",   "faults", "desi"};
   return names;
 }
 
@@ -169,6 +190,18 @@ void run_one(const std::string& target, const uint8_t* data, size_t size) {
       (void)make_scene(moons(), small_layout(), std::move(t), "", true);
     } else if (target == "planner") {
       planner_target(data, size);
+    } else if (target == "yanny") {
+      // Yanny parsing and both SDSS-V field forms (confSummary, plug plate) on one reader.
+      TargetSet t = read_sdssv_targets(as_file(data, size, ".par"), sdssv_layout(), &sdssv());
+      (void)make_scene(sdssv(), sdssv_layout(), std::move(t), "", true);
+    } else if (target == "recorded") {
+      const RecordedField f = read_recorded_field(as_file(data, size, ".json"));
+      (void)resolve_field_path(f, f.layout, "/nonexistent");
+    } else if (target == "faults") {
+      (void)read_faults(as_file(data, size, ".json"));
+    } else if (target == "desi") {
+      const Layout l = read_desi_layout(as_file(data, size, ".csv"), "");
+      (void)make_scene(desi(), l, TargetSet{}, "", true);
     } else {
       fail("unknown fuzz target '" + target + "'");
     }

@@ -10,7 +10,8 @@
 namespace fibertwin::fuzz {
 
 /// The targets: "layout", "targets", "trajectory", "model", "moons_paf", "moons_targets",
-/// "planner".
+/// "planner", "yanny" (SDSS-V fields), "recorded" (manifests), "faults" (twin fault files),
+/// "desi" (fp-metrology).
 const std::vector<std::string>& target_names();
 
 /// Runs one input through `target`. Bad input must end in InputError (caught here); anything

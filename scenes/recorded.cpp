@@ -42,6 +42,12 @@ T get(const std::string& path, const Json& object, const char* key, const char* 
   }
 }
 
+// A required object member, named in the error when it is missing.
+const Json& member(const std::string& path, const Json& object, const char* key) {
+  if (!object.contains(key)) throw InputError(path, 0, std::string("missing \"") + key + "\"");
+  return object.at(key);
+}
+
 RecordedOutcome parse_outcome(const std::string& path, const Json& o) {
   only_keys(path, o, "outcome",
             {"positioners", "targets", "converged", "unconverged_ids", "makespan_s",
@@ -83,7 +89,7 @@ RecordedField read_recorded_field(const std::string& path) {
   f.name = std::filesystem::path(path).stem().string();
   if (j.contains("description")) f.description = get<std::string>(path, j, "description", "field");
   f.model = get<std::string>(path, j, "model", "field");
-  const Json& layout = j.at("layout");
+  const Json& layout = member(path, j, "layout");
   only_keys(path, layout, "layout", {"hex", "path", "calibration"});
   if (layout.contains("hex") == layout.contains("path"))
     throw InputError(path, 0, "layout: give exactly one of \"hex\" and \"path\"");
@@ -92,7 +98,7 @@ RecordedField read_recorded_field(const std::string& path) {
   if (layout.contains("calibration"))
     f.calibration = get<std::string>(path, layout, "calibration", "layout");
   if (f.hex < 0) throw InputError(path, 0, "layout.hex: expected a positive count");
-  const Json& targets = j.at("targets");
+  const Json& targets = member(path, j, "targets");
   only_keys(path, targets, "targets", {"random_seed", "fill", "open_parities", "path"});
   if (targets.contains("random_seed") == targets.contains("path"))
     throw InputError(path, 0, "targets: give exactly one of \"random_seed\" and \"path\"");

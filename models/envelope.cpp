@@ -108,6 +108,43 @@ bool swept_clear(const Motion& a, const Motion& b, const EnvelopeLayer& layer, d
   return true;
 }
 
+bool swept_apart(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double threshold,
+                 double resolution_mm, int max_evaluations) {
+  // The clearance at (s, u), a at s and b at u along their moves, is Lipschitz with constants
+  // la in s and lb in u; a cell [s0,s1]x[u0,u1] with centre value c cannot fall below
+  // c - (la·ws + lb·wu) / 2. Cells are split across their longer side (in mm of sweep).
+  const double la = sweep_bound(*a.arm, layer, a.to.alpha - a.from.alpha, a.to.beta - a.from.beta);
+  const double lb = sweep_bound(*b.arm, layer, b.to.alpha - b.from.alpha, b.to.beta - b.from.beta);
+  auto clearance = [&](double s, double u) {
+    return capsule_clearance(layer_capsule(*a.arm, layer, lerp(a.from, a.to, s)),
+                             layer_capsule(*b.arm, layer, lerp(b.from, b.to, u)));
+  };
+  struct Cell {
+    double s0, s1, u0, u1;
+  };
+  Cell stack[128];
+  int top = 0, evaluations = 0;
+  stack[top++] = {0, 1, 0, 1};
+  while (top > 0) {
+    const Cell c = stack[--top];
+    const double ws = la * (c.s1 - c.s0), wu = lb * (c.u1 - c.u0);
+    const double centre = clearance(0.5 * (c.s0 + c.s1), 0.5 * (c.u0 + c.u1));
+    if (centre < threshold || ++evaluations > max_evaluations) return false;
+    if (centre - 0.5 * (ws + wu) >= threshold) continue;
+    if (ws + wu < resolution_mm || top + 2 > 128) return false;
+    if (ws >= wu) {
+      const double m = 0.5 * (c.s0 + c.s1);
+      stack[top++] = {c.s0, m, c.u0, c.u1};
+      stack[top++] = {m, c.s1, c.u0, c.u1};
+    } else {
+      const double m = 0.5 * (c.u0 + c.u1);
+      stack[top++] = {c.s0, c.s1, c.u0, m};
+      stack[top++] = {c.s0, c.s1, m, c.u1};
+    }
+  }
+  return true;
+}
+
 SweptClearance swept_min_clearance(const Motion& a, const Motion& b, const EnvelopeLayer& layer,
                                    double resolution_mm) {
   const double sweep = pair_sweep(a, b, layer);

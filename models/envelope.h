@@ -39,6 +39,14 @@ struct Motion {
 bool swept_clear(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double threshold,
                  double resolution_mm = 1e-3);
 
+/// Is the clearance of `layer` at least `threshold` between every pose of `a`'s motion and every
+/// pose of `b`'s, whatever their timing (the swept volumes are `threshold` apart)? This holds
+/// when either unit stops, starts late or runs slow within the interval: what a closed loop with
+/// dropped or delayed commands needs. Conservative like swept_clear: it may answer false within
+/// `resolution_mm` of the threshold, or after `max_evaluations`, never true for a violation.
+bool swept_apart(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double threshold,
+                 double resolution_mm = 1e-3, int max_evaluations = 4096);
+
 /// The minimum clearance over the interval, to within `resolution_mm` (the true minimum lies in
 /// [lower, value]), and the fraction of the interval at which it is reached.
 struct SweptClearance {

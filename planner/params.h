@@ -19,6 +19,11 @@ struct PlannerParams {
   int threads = 1;
   bool joint_parities = true;  ///< choose open parities jointly over neighbour pairs
   bool priorities = true;      ///< different zone sizes by priority (paper §2.4)
+  /// The guard keeps every neighbour pair's swept volumes of a step apart, so the step is safe
+  /// whatever the timing of the two moves within it (a dropped, late or slow command): the
+  /// closed loop's guard. Off, it guards the synchronous linear motion the trajectory file
+  /// commands.
+  bool async_guard = false;
 };
 
 }  // namespace fibertwin

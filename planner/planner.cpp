@@ -156,6 +156,25 @@ DnfStepper::DnfStepper(const Problem& problem) : problem_(problem) {
   best_.assign(n, 1e300);
 }
 
+DnfStepper::State DnfStepper::state() const {
+  return {heading_, escaping_, escapes_, stalled_steps_, best_, escapes_total_, steps_};
+}
+
+void DnfStepper::restore(const State& st) {
+  const size_t n = problem_.size();
+  FIBERTWIN_DEMAND(st.heading.size() == n && st.escaping.size() == n && st.escapes.size() == n &&
+                       st.stalled_steps.size() == n && st.best.size() == n,
+                   "DnfStepper: a state of another problem");
+  heading_ = st.heading;
+  escaping_ = st.escaping;
+  escapes_ = st.escapes;
+  stalled_steps_ = st.stalled_steps;
+  best_ = st.best;
+  escapes_total_ = st.escapes_total;
+  steps_ = st.steps;
+  last_next_.clear();  // the clearance cache is rebuilt from the next measured poses
+}
+
 std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
                                         const std::vector<bool>& frozen) {
   const Problem& p = problem_;
@@ -228,6 +247,39 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
     progressed_ = true;
   }
   return next;
+}
+
+void classify_outcomes(const Problem& p, const std::vector<JointPose>& final_poses,
+                       std::vector<Outcome>& outcome, std::vector<double>& final_error_mm) {
+  const Scene& s = *p.scene;
+  const size_t n = p.size();
+  FIBERTWIN_DEMAND(final_poses.size() == n, "classify_outcomes: one pose per positioner");
+  outcome.assign(n, Outcome::kHeld);
+  final_error_mm.assign(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    if (s.target_of[i] >= 0)
+      final_error_mm[i] =
+          (fiber_position(s.arms[i], final_poses[i]) - s.targets.targets[s.target_of[i]].position)
+              .norm();
+    switch (p.kind[i]) {
+      case GoalKind::kDisabled:
+        outcome[i] = Outcome::kDisabled;
+        break;
+      case GoalKind::kUnreachable:
+        outcome[i] = Outcome::kUnreachable;
+        break;
+      case GoalKind::kInfeasible:
+        outcome[i] = Outcome::kInfeasible;
+        break;
+      case GoalKind::kHold:
+        outcome[i] = Outcome::kHeld;
+        break;
+      case GoalKind::kTarget:
+        outcome[i] =
+            fiber_on_target(s, i, final_poses[i]) ? Outcome::kConverged : Outcome::kDeadlocked;
+        break;
+    }
+  }
 }
 
 PlanResult plan(const Problem& p, const ProgressFn& progress) {
@@ -311,42 +363,12 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   }
   r.escapes = stepper.escapes();
   // Trailing samples in which nothing moved carry no information: drop them.
-  const size_t keep = static_cast<size_t>(last_motion) + 1;
-  if (keep < r.trajectory.samples()) {
-    r.trajectory.times.resize(keep);
-    r.trajectory.alpha.resize(keep * n);
-    r.trajectory.beta.resize(keep * n);
-    r.converged_count.resize(keep);
-  }
+  r.trajectory.keep_samples(static_cast<size_t>(last_motion) + 1);
+  r.converged_count.resize(r.trajectory.samples());
   r.makespan_s = r.trajectory.times.back();
-
-  r.outcome.assign(n, Outcome::kHeld);
-  r.final_error_mm.assign(n, 0);
-  for (size_t i = 0; i < n; ++i) {
-    const JointPose final_pose = r.trajectory.pose(r.trajectory.samples() - 1, i);
-    if (s.target_of[i] >= 0)
-      r.final_error_mm[i] =
-          (fiber_position(s.arms[i], final_pose) - s.targets.targets[s.target_of[i]].position)
-              .norm();
-    switch (p.kind[i]) {
-      case GoalKind::kDisabled:
-        r.outcome[i] = Outcome::kDisabled;
-        break;
-      case GoalKind::kUnreachable:
-        r.outcome[i] = Outcome::kUnreachable;
-        break;
-      case GoalKind::kInfeasible:
-        r.outcome[i] = Outcome::kInfeasible;
-        break;
-      case GoalKind::kHold:
-        r.outcome[i] = Outcome::kHeld;
-        break;
-      case GoalKind::kTarget:
-        r.outcome[i] =
-            fiber_on_target(s, i, final_pose) ? Outcome::kConverged : Outcome::kDeadlocked;
-        break;
-    }
-  }
+  std::vector<JointPose> final_poses(n);
+  for (size_t i = 0; i < n; ++i) final_poses[i] = r.trajectory.pose(r.trajectory.samples() - 1, i);
+  classify_outcomes(p, final_poses, r.outcome, r.final_error_mm);
   for (double& c : r.min_clearance_mm)
     if (c > 1e299) c = 0;
   r.plan_seconds =

@@ -6,6 +6,7 @@
 // number of threads; O(N) per step.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -60,6 +61,20 @@ class DnfStepper {
   /// Escapes (retractions) started so far.
   int escapes() const { return escapes_total_; }
 
+  /// What the stepper carries from step to step, for a closed loop's checkpoint: restoring it
+  /// into a stepper of the same problem continues as if it had never stopped.
+  struct State {
+    std::vector<JointPose> heading;
+    std::vector<uint8_t> escaping;
+    std::vector<int> escapes, stalled_steps;
+    std::vector<double> best;
+    int escapes_total = 0;
+    long steps = 0;
+  };
+  State state() const;
+  /// Throws InternalError when `state` does not fit the problem.
+  void restore(const State& state);
+
  private:
   const Problem& problem_;
   std::vector<double> clearance_;
@@ -74,6 +89,11 @@ class DnfStepper {
   long steps_ = 0;
   bool progressed_ = false;
 };
+
+/// The outcome of every positioner with its joints at `final_poses`, and (for targeted ones) the
+/// distance of its fiber from the target: what plan() and the closed loop report.
+void classify_outcomes(const Problem& problem, const std::vector<JointPose>& final_poses,
+                       std::vector<Outcome>& outcome, std::vector<double>& final_error_mm);
 
 /// Does the fiber of positioner i lie within the model's tolerance of its target at `pose`?
 bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose);

@@ -88,7 +88,8 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
                      {"escape_time_s", q.escape_time_s},
                      {"max_escapes", q.max_escapes},
                      {"joint_parities", q.joint_parities},
-                     {"priorities", q.priorities}};
+                     {"priorities", q.priorities},
+                     {"async_guard", q.async_guard}};
   ordered_json zones = ordered_json::array();
   for (size_t l = 0; l < p.zones.size(); ++l)
     zones.push_back({{"layer", s.model.layers[l].name},

@@ -19,6 +19,13 @@ struct Trajectory {
   JointPose pose(size_t sample, size_t index) const {
     return {alpha[sample * positioners + index], beta[sample * positioners + index]};
   }
+  /// Keeps the first `count` samples (no-op when there are fewer).
+  void keep_samples(size_t count) {
+    if (count >= samples()) return;
+    times.resize(count);
+    alpha.resize(count * positioners);
+    beta.resize(count * positioners);
+  }
 };
 
 /// Angles are written in degrees with 6 decimals, times with 6 decimals. Atomic.

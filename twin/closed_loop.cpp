@@ -2,15 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <cstdio>
 #include <map>
 #include <numbers>
-#include <random>
-#include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "scenes/generate.h"
+#include "twin/internal/checkpoint.h"
 
 namespace fibertwin {
 
@@ -30,138 +31,107 @@ double speed_margin(double max_step) {
   return kGrid + 1e-5 * max_step;
 }
 
-int parse_joint(const std::string& s, const std::string& where) {
-  if (s == "alpha" || s == "0") return 0;
-  if (s == "beta" || s == "1") return 1;
-  throw InputError(where + ": joint '" + s + "': expected alpha or beta", ExitCode::kUsage);
-}
-
-double parse_number(const std::string& s, const std::string& where) {
-  size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
+// Counter-based randomness: a draw is a pure function of (seed, step, a, b), so a run resumed
+// from a checkpoint draws exactly what the uninterrupted run would have, with no generator
+// state to save.
+double uniform_at(uint64_t seed, long step, uint64_t a, uint64_t b) {
+  uint64_t state = seed;
+  for (const uint64_t v : {static_cast<uint64_t>(step), a, b}) {
+    (void)unit_uniform(state);
+    state ^= v * 0xD1B54A32D192ED03ull;
   }
-  if (used != s.size() || !std::isfinite(v))
-    throw InputError(where + ": '" + s + "' is not a number", ExitCode::kUsage);
-  return v;
+  return unit_uniform(state);
 }
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> parts;
-  std::stringstream in(s);
-  std::string part;
-  while (std::getline(in, part, sep)) parts.push_back(part);
-  return parts;
+double gaussian_at(uint64_t seed, long step, uint64_t a, uint64_t b) {
+  const double u1 = uniform_at(seed, step, a, 2 * b), u2 = uniform_at(seed, step, a, 2 * b + 1);
+  return std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+// Keeps per (pair, layer) the first, the last and the (first) deepest event: all merge_events
+// reads, so the episodes are the same and the list stays bounded over a long run.
+void compact_events(std::vector<ContactEvent>& events) {
+  std::map<std::tuple<int, int, int>, std::tuple<size_t, size_t, size_t>> keep;
+  for (size_t k = 0; k < events.size(); ++k) {
+    const ContactEvent& e = events[k];
+    auto [it, fresh] = keep.try_emplace({e.id_a, e.id_b, e.layer}, k, k, k);
+    if (fresh) continue;
+    auto& [first, last, deepest] = it->second;
+    if (e.t_s < events[first].t_s) first = k;
+    if (e.t_s >= events[last].t_s) last = k;
+    if (e.distance_mm < events[deepest].distance_mm) deepest = k;
+  }
+  std::vector<uint8_t> wanted(events.size(), 0);
+  for (const auto& [key, idx] : keep)
+    wanted[std::get<0>(idx)] = wanted[std::get<1>(idx)] = wanted[std::get<2>(idx)] = 1;
+  size_t out = 0;
+  for (size_t k = 0; k < events.size(); ++k)
+    if (wanted[k]) events[out++] = events[k];
+  events.resize(out);
+}
+
+// FNV-1a over every input the run depends on, printed exactly (%a): a checkpoint resumes only
+// the run that wrote it.
+std::string inputs_digest(const Problem& p, const ClosedLoopOptions& o) {
+  std::string text;
+  auto add = [&text](double v) {
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "%a,", v);
+    text += buffer;
+  };
+  const Scene& s = *p.scene;
+  text += s.model.name + ";";
+  for (size_t i = 0; i < p.size(); ++i) {
+    text += std::to_string(s.layout.positioners[i].id) + ":";
+    text += s.layout.positioners[i].enabled ? "1," : "0,";
+    for (double v : {s.arms[i].base.x(), s.arms[i].base.y(), s.arms[i].orient, s.start[i].alpha,
+                     s.start[i].beta, p.goal[i].alpha, p.goal[i].beta})
+      add(v);
+    text += std::to_string(static_cast<int>(p.kind[i])) + ";";
+  }
+  const PlannerParams& q = p.params;
+  for (double v : {q.dt_s, q.repulsion_gain, q.zone_margin_mm, q.avoid_min, q.avoid_max,
+                   q.guard_clearance_mm, q.stall_time_s, q.max_time_s, q.final_approach_s,
+                   q.escape_time_s, double(q.escape_to_goal_alpha), double(q.max_escapes),
+                   double(q.joint_parities), double(q.priorities), double(q.async_guard)})
+    add(v);
+  for (double v : {o.twin.substep_s, o.twin.near_margin_mm, o.twin.motor_torque,
+                   double(o.twin.solver_iterations), double(o.substeps_per_step), o.noise_deg,
+                   double(o.seed), o.detect_deg, double(o.detect_steps), o.retry_s})
+    add(v);
+  for (const Fault& f : o.faults) {
+    text += fault_kind_name(f.kind);
+    for (double v : {double(f.id), double(f.joint), f.t_s, f.fraction, f.probability, f.delay_s})
+      add(v);
+  }
+  uint64_t h = 14695981039346656037ull;
+  for (const char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
 }
 
 }  // namespace
-
-const char* fault_kind_name(Fault::Kind kind) {
-  switch (kind) {
-    case Fault::Kind::kStuck:
-      return "stuck";
-    case Fault::Kind::kDisabled:
-      return "disabled";
-    case Fault::Kind::kSlow:
-      return "slow";
-  }
-  return "?";
-}
-
-Fault parse_fault_flag(Fault::Kind kind, const std::string& text) {
-  const std::string where = std::string("--") + fault_kind_name(kind) + " " + text;
-  const std::vector<std::string> p = split(text, ':');
-  const size_t expected = kind == Fault::Kind::kStuck ? 3 : kind == Fault::Kind::kSlow ? 2 : 1;
-  if (p.size() != expected)
-    throw InputError(where + ": expected " +
-                         (kind == Fault::Kind::kStuck  ? std::string("ID:JOINT:T")
-                          : kind == Fault::Kind::kSlow ? std::string("ID:FRACTION")
-                                                       : std::string("ID")),
-                     ExitCode::kUsage);
-  Fault f;
-  f.kind = kind;
-  f.id = static_cast<int>(parse_number(p[0], where));
-  if (kind == Fault::Kind::kStuck) {
-    f.joint = parse_joint(p[1], where);
-    f.t_s = parse_number(p[2], where);
-    if (f.t_s < 0) throw InputError(where + ": the time must be >= 0", ExitCode::kUsage);
-  }
-  if (kind == Fault::Kind::kSlow) {
-    f.fraction = parse_number(p[1], where);
-    if (!(f.fraction >= 0 && f.fraction <= 1))
-      throw InputError(where + ": the fraction must be in [0, 1]", ExitCode::kUsage);
-  }
-  return f;
-}
-
-std::vector<Fault> read_faults(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open the faults file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, 0, std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object() || !j.contains("faults") || !j["faults"].is_array())
-    throw InputError(path, 0, "expected {\"faults\": [...]}");
-  std::vector<Fault> faults;
-  int k = 0;
-  for (const auto& e : j["faults"]) {
-    const std::string where = path + ": faults[" + std::to_string(k++) + "]";
-    try {
-      const std::string kind = e.at("kind").get<std::string>();
-      Fault f;
-      f.id = e.at("id").get<int>();
-      for (const auto& [key, value] : e.items())
-        if (key != "kind" && key != "id" && key != "joint" && key != "t_s" && key != "fraction")
-          throw InputError(where + ": unknown key '" + key + "'");
-      if (kind == "stuck") {
-        f.kind = Fault::Kind::kStuck;
-        f.joint = parse_joint(e.at("joint").get<std::string>(), where);
-        f.t_s = e.at("t_s").get<double>();
-      } else if (kind == "disabled") {
-        f.kind = Fault::Kind::kDisabled;
-      } else if (kind == "slow") {
-        f.kind = Fault::Kind::kSlow;
-        f.fraction = e.at("fraction").get<double>();
-        if (!(f.fraction >= 0 && f.fraction <= 1))
-          throw InputError(where + ": fraction must be in [0, 1]");
-      } else {
-        throw InputError(where + ": kind '" + kind + "': expected stuck, disabled or slow");
-      }
-      if (!(f.t_s >= 0) || !std::isfinite(f.t_s)) throw InputError(where + ": t_s must be >= 0");
-      faults.push_back(f);
-    } catch (const nlohmann::json::exception& ex) {
-      throw InputError(where + ": " + ex.what());
-    }
-  }
-  return faults;
-}
 
 ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
   const Scene& s = *p.scene;
   const size_t n = p.size();
   const double dt = p.params.dt_s;
-  if (o.substeps_per_step < 1 || !(o.noise_deg >= 0))
-    throw InputError("twin: substeps per step must be >= 1 and the noise >= 0", ExitCode::kUsage);
+  if (o.substeps_per_step < 1 || !(o.noise_deg >= 0) || o.detect_steps < 1 || !(o.retry_s > 0))
+    throw InputError(
+        "twin: substeps and detect steps must be >= 1, the noise >= 0 and the retry "
+        "time > 0",
+        ExitCode::kUsage);
+  if (o.resume && o.checkpoint.empty())
+    throw InputError("twin: resuming needs a checkpoint file", ExitCode::kUsage);
   std::map<int, size_t> index_of;
   for (size_t i = 0; i < n; ++i) index_of[s.layout.positioners[i].id] = i;
 
-  std::vector<JointPose> start(n);
-  for (size_t i = 0; i < n; ++i)
-    start[i] = {quantize_angle(s.start[i].alpha), quantize_angle(s.start[i].beta)};
-  TwinOptions to = o.twin;
-  to.substep_s = dt / o.substeps_per_step;
-  Twin twin(s, start, to);
-
   // Faults: the motors get them; the planner only knows what it is told (disabled) or detects.
-  ClosedLoopResult r;
-  std::vector<bool> frozen(n, false);
-  std::vector<int> fault_of(n, -1);
+  std::vector<std::vector<size_t>> faults_of(n);
+  std::vector<MotorFault> motor(2 * n);
+  std::vector<bool> known_disabled(n, false);
+  std::vector<FaultReport> reports;
   for (const Fault& f : o.faults) {
     auto it = index_of.find(f.id);
     if (it == index_of.end())
@@ -170,24 +140,48 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
     const size_t i = it->second;
     FaultReport fr;
     fr.fault = f;
-    switch (f.kind) {
-      case Fault::Kind::kStuck:
-        twin.set_fault(i, f.joint, {f.t_s, 1});
-        break;
-      case Fault::Kind::kDisabled:
-        twin.set_fault(i, 0, {0, 1});
-        twin.set_fault(i, 1, {0, 1});
-        frozen[i] = true;
-        fr.known_at_start = true;
-        break;
-      case Fault::Kind::kSlow:
-        twin.set_fault(i, 0, {-1, f.fraction});
-        twin.set_fault(i, 1, {-1, f.fraction});
-        break;
+    if (f.kind == Fault::Kind::kStuck) motor[2 * i + f.joint].stuck_from_s = f.t_s;
+    if (f.kind == Fault::Kind::kDisabled) {
+      motor[2 * i].stuck_from_s = motor[2 * i + 1].stuck_from_s = 0;
+      known_disabled[i] = fr.known_at_start = true;
     }
-    fault_of[i] = static_cast<int>(r.faults.size());
-    r.faults.push_back(fr);
+    if (f.kind == Fault::Kind::kSlow)
+      motor[2 * i].speed_fraction = motor[2 * i + 1].speed_fraction = f.fraction;
+    faults_of[i].push_back(reports.size());
+    reports.push_back(fr);
   }
+
+  const std::string digest = inputs_digest(p, o);
+  TwinOptions to = o.twin;
+  to.substep_s = dt / o.substeps_per_step;
+  ClosedLoopResult r;
+  LoopState st;
+  std::unique_ptr<Journal> journal;
+  if (!o.checkpoint.empty()) journal = std::make_unique<Journal>(o.checkpoint + ".journal", n);
+  if (o.resume) {
+    // The hardware is where the checkpoint found it, its drives stopped by their watchdogs when
+    // the controller died (zero velocity); what the loop knew (frozen units, escapes) goes on.
+    st = read_checkpoint(o.checkpoint, digest, n, o.faults);
+    for (size_t k = 0; k < reports.size(); ++k)
+      st.faults[k].known_at_start = reports[k].known_at_start;
+    r.trajectory = journal->resume(st.samples);
+    r.resumed_at_step = st.step;
+  } else {
+    st.hardware.resize(n);
+    st.units.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      st.hardware[i] = {quantize_angle(s.start[i].alpha), quantize_angle(s.start[i].beta)};
+      st.units[i].frozen = known_disabled[i];
+      st.units[i].best = move_time(s.arms[i], st.hardware[i], p.goal[i]);
+    }
+    st.faults = reports;
+  }
+  Twin twin(s, st.hardware, to);
+  twin.set_time(st.time_s);
+  for (size_t i = 0; i < n; ++i)
+    for (int j = 0; j < 2; ++j) twin.set_fault(i, j, motor[2 * i + j]);
+  DnfStepper stepper(p);
+  if (o.resume) stepper.restore(st.stepper);
 
   r.trajectory.positioners = n;
   auto record = [&] {
@@ -199,129 +193,175 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
       r.trajectory.alpha.push_back(quantize_angle(q.alpha));
       r.trajectory.beta.push_back(quantize_angle(q.beta));
     }
+    if (journal) journal->append(r.trajectory, r.trajectory.samples() - 1);
   };
-  record();
+  auto save = [&] {
+    if (o.checkpoint.empty()) return;
+    st.time_s = twin.time();
+    st.samples = r.trajectory.samples();
+    for (size_t i = 0; i < n; ++i) st.hardware[i] = twin.pose(i);
+    st.stepper = stepper.state();
+    write_checkpoint(o.checkpoint, digest, st);
+  };
+  if (!o.resume) {
+    if (journal) journal->start();
+    record();
+    save();
+  }
 
-  std::mt19937_64 rng(o.seed);
-  std::normal_distribution<double> noise(0.0, o.noise_deg * kDeg);
-  auto measure = [&](size_t i) {
+  auto measure = [&](long step, size_t i) {
     JointPose q = twin.pose(i);
-    if (o.noise_deg > 0) q.alpha += noise(rng), q.beta += noise(rng);
+    if (o.noise_deg > 0) {
+      q.alpha += o.noise_deg * kDeg * gaussian_at(o.seed, step, i, 0);
+      q.beta += o.noise_deg * kDeg * gaussian_at(o.seed, step, i, 1);
+    }
     return JointPose{quantize_angle(q.alpha), quantize_angle(q.beta)};
   };
-  // A joint is stuck when it moved less than a quarter of a command that is clearly above the
-  // measurement noise (a slow motor still moves, and is left to the planner's feedback).
+  // A joint does not follow when it moved less than a quarter of a command that is clearly
+  // above the measurement noise (a slow motor still moves, and is left to the planner's
+  // feedback); `detect_steps` in a row freeze it, so that one lost command does not.
   const double detect = std::max(o.detect_deg * kDeg, 6 * o.noise_deg * kDeg);
+  const long retry_steps = std::max(1L, static_cast<long>(std::ceil(o.retry_s / dt)));
 
   const double max_time = p.params.max_time_s > 0 ? p.params.max_time_s : 3 * p.lower_bound_s + 20;
   const long max_steps = static_cast<long>(std::ceil(max_time / dt));
   const long stall_steps = std::max(1L, static_cast<long>(std::ceil(p.params.stall_time_s / dt)));
-  std::vector<double> best(n);
-  for (size_t i = 0; i < n; ++i) best[i] = move_time(s.arms[i], start[i], p.goal[i]);
-  long last_progress = 0, last_motion = 0;
-  std::vector<ContactEvent> events;
-  std::vector<JointPose> measured(n), next;
-  DnfStepper stepper(p);
+  std::vector<JointPose> measured(n), next, before(n);
+  std::vector<bool> frozen(n);
+  std::vector<int> arrival(n);  // substep at which this step's command reaches the drive
+  const long first_step = st.step + 1;
   r.stop_reason = "time limit";
-  for (long step = 1; step <= max_steps; ++step) {
-    for (size_t i = 0; i < n; ++i) measured[i] = measure(i);
+  for (long step = first_step; step <= max_steps; ++step) {
+    if (o.interrupt_after_steps > 0 && step - first_step >= o.interrupt_after_steps) {
+      r.interrupted = true;
+      r.stop_reason = "interrupted";
+      break;
+    }
+    const double t0 = twin.time();
+    for (size_t i = 0; i < n; ++i) {
+      measured[i] = measure(step, i);
+      UnitLoopState& u = st.units[i];
+      if (u.frozen && !known_disabled[i] && u.retry_at >= 0 && step >= u.retry_at) {
+        u.frozen = false;  // quarantine over: command it again, and watch
+        u.retry_at = -1;
+        u.misses[0] = u.misses[1] = 0;
+        st.last_progress = step;  // a fresh chance: not a stall
+        for (size_t k : faults_of[i]) ++st.faults[k].retries;
+      }
+      frozen[i] = u.frozen;
+    }
     next = stepper.step(measured, frozen);
-    // Hardware-like: one velocity command per joint for the whole step, below the speed limit
-    // by the margin of the written file (speed_margin).
+    // The command link: each drive gets one velocity command per joint for the whole step, below
+    // the speed limit by the margin of the written file (speed_margin), unless a fault loses it
+    // or makes it late. A drive without a valid command for its step holds (its watchdog).
+    for (size_t i = 0; i < n; ++i) {
+      arrival[i] = 0;
+      for (size_t k : faults_of[i]) {
+        const Fault& f = st.faults[k].fault;
+        if (t0 + 1e-12 < f.t_s) continue;
+        if (f.kind == Fault::Kind::kDropped &&
+            uniform_at(o.seed, step, 1000 + k, 0) < f.probability) {
+          arrival[i] = o.substeps_per_step;
+          ++st.faults[k].commands_dropped;
+        } else if (f.kind == Fault::Kind::kDelayed && f.delay_s > 0) {
+          const double late = f.delay_s * uniform_at(o.seed, step, 1000 + k, 1);
+          const int at = static_cast<int>(std::ceil(late / to.substep_s - 1e-9));
+          if (at >= o.substeps_per_step) {
+            ++st.faults[k].commands_late;  // past its step: the drive discards it
+          } else if (at > 0) {
+            ++st.faults[k].commands_delayed;
+          }
+          arrival[i] = std::max(arrival[i], std::min(at, o.substeps_per_step));
+        }
+      }
+    }
+    std::vector<double> speed(2 * n);
     for (size_t i = 0; i < n; ++i) {
       const Arm& arm = s.arms[i];
       const double cap_alpha = arm.alpha.max_speed * dt - speed_margin(arm.alpha.max_speed * dt);
       const double cap_beta = arm.beta.max_speed * dt - speed_margin(arm.beta.max_speed * dt);
-      twin.command(i, std::clamp(next[i].alpha - measured[i].alpha, -cap_alpha, cap_alpha) / dt,
-                   std::clamp(next[i].beta - measured[i].beta, -cap_beta, cap_beta) / dt);
+      speed[2 * i] = std::clamp(next[i].alpha - measured[i].alpha, -cap_alpha, cap_alpha) / dt;
+      speed[2 * i + 1] = std::clamp(next[i].beta - measured[i].beta, -cap_beta, cap_beta) / dt;
+      before[i] = twin.pose(i);
     }
-    std::vector<JointPose> before(n);
-    for (size_t i = 0; i < n; ++i) before[i] = twin.pose(i);
+    std::vector<ContactEvent>& events = st.events;
     for (int k = 0; k < o.substeps_per_step; ++k) {
+      for (size_t i = 0; i < n; ++i) {
+        if (k == 0 && arrival[i] > 0) twin.command(i, 0, 0);
+        if (arrival[i] == k) twin.command(i, speed[2 * i], speed[2 * i + 1]);
+      }
       twin.step(to.substep_s);
       events.insert(events.end(), twin.events().begin(), twin.events().end());
     }
+    compact_events(events);
     record();
     bool moved = false, improved = false;
     const double t = twin.time();
     for (size_t i = 0; i < n; ++i) {
       const JointPose q = twin.pose(i);
+      UnitLoopState& u = st.units[i];
       const double cmd[2] = {next[i].alpha - measured[i].alpha, next[i].beta - measured[i].beta};
       const double got[2] = {q.alpha - before[i].alpha, q.beta - before[i].beta};
       if (got[0] != 0 || got[1] != 0) moved = true;
       for (int j = 0; j < 2; ++j) {
         const double err = std::abs(got[j] - cmd[j]);
-        const bool stuck = std::abs(cmd[j]) > detect && std::abs(got[j]) < 0.25 * std::abs(cmd[j]);
-        if (stuck && !frozen[i]) {
-          frozen[i] = true;  // from now on an obstacle for its neighbours
-          if (fault_of[i] >= 0) {
-            r.faults[fault_of[i]].detected = true;
-            r.faults[fault_of[i]].detected_s = t;
-          }
+        const bool behind = std::abs(cmd[j]) > detect && std::abs(got[j]) < 0.25 * std::abs(cmd[j]);
+        u.misses[j] = behind ? u.misses[j] + 1 : 0;
+        if (u.misses[j] >= o.detect_steps && !u.frozen) {
+          u.frozen = true;  // from now on an obstacle for its neighbours, until the retry
+          u.backoff = u.backoff == 0 ? retry_steps : 2 * u.backoff;
+          u.retry_at = step + u.backoff;
+          for (size_t k : faults_of[i])
+            if (!st.faults[k].detected) st.faults[k].detected = true, st.faults[k].detected_s = t;
         }
-        if (fault_of[i] < 0) r.max_tracking_error_rad = std::max(r.max_tracking_error_rad, err);
+        if (faults_of[i].empty())
+          st.max_tracking_error_rad = std::max(st.max_tracking_error_rad, err);
       }
       const double ttg = move_time(s.arms[i], q, p.goal[i]);
-      if (!frozen[i] && ttg < best[i] - 0.1 * dt) best[i] = ttg, improved = true;
+      if (!u.frozen && ttg < u.best - 0.1 * dt) {
+        u.best = ttg;
+        u.backoff = 0;  // it follows again: a later freeze starts with the short quarantine
+        improved = true;
+      }
     }
-    r.steps = static_cast<int>(step);
-    if (moved) last_motion = step;
-    if (improved) last_progress = step;
+    st.step = step;
+    if (moved) st.last_motion = step;
+    if (improved) st.last_progress = step;
+    save();
     bool done = true;
     for (size_t i = 0; i < n && done; ++i)
-      done = frozen[i] || p.kind[i] != GoalKind::kTarget || fiber_on_target(s, i, twin.pose(i));
+      done = st.units[i].frozen || p.kind[i] != GoalKind::kTarget ||
+             fiber_on_target(s, i, twin.pose(i));
     if (done) {
       r.stop_reason = "converged";
       break;
     }
-    if (step - last_progress >= stall_steps) {
+    if (step - st.last_progress >= stall_steps) {
       r.stop_reason = "stalled";
       break;
     }
   }
+  r.steps = static_cast<int>(st.step);
+  r.max_tracking_error_rad = st.max_tracking_error_rad;
+  r.faults = st.faults;
+  if (r.interrupted) return r;  // the checkpoint holds the run: nothing else is final
   twin.detect_now();
+  std::vector<ContactEvent> events = st.events;
   events.insert(events.end(), twin.events().begin(), twin.events().end());
   merge_events(events, r.contacts, r.near_contacts);
   // Trailing samples in which nothing moved carry no information (as in plan()).
-  const size_t keep = static_cast<size_t>(last_motion) + 1;
-  if (keep < r.trajectory.samples()) {
-    r.trajectory.times.resize(keep);
-    r.trajectory.alpha.resize(keep * n);
-    r.trajectory.beta.resize(keep * n);
-  }
+  r.trajectory.keep_samples(static_cast<size_t>(st.last_motion) + 1);
   r.makespan_s = r.trajectory.times.back();
 
-  r.outcome.assign(n, Outcome::kHeld);
-  r.final_error_mm.assign(n, 0);
+  std::vector<JointPose> final_poses(n);
+  for (size_t i = 0; i < n; ++i) final_poses[i] = twin.pose(i);
+  classify_outcomes(p, final_poses, r.outcome, r.final_error_mm);
   for (size_t i = 0; i < n; ++i) {
-    const JointPose q = twin.pose(i);
-    const int t = s.target_of[i];
-    if (t >= 0) {
-      ++r.targets;
-      r.final_error_mm[i] = (fiber_position(s.arms[i], q) - s.targets.targets[t].position).norm();
-    }
-    const bool on = fiber_on_target(s, i, q);
-    r.converged += on;
-    switch (p.kind[i]) {
-      case GoalKind::kDisabled:
-        r.outcome[i] = Outcome::kDisabled;
-        break;
-      case GoalKind::kUnreachable:
-        r.outcome[i] = Outcome::kUnreachable;
-        break;
-      case GoalKind::kInfeasible:
-        r.outcome[i] = Outcome::kInfeasible;
-        break;
-      case GoalKind::kHold:
-        r.outcome[i] = Outcome::kHeld;
-        break;
-      case GoalKind::kTarget:
-        r.outcome[i] = on ? Outcome::kConverged : Outcome::kDeadlocked;
-        break;
-    }
-    if (fault_of[i] >= 0) {
-      r.faults[fault_of[i]].outcome = r.outcome[i];
-      r.faults[fault_of[i]].final_error_mm = r.final_error_mm[i];
+    r.targets += s.target_of[i] >= 0;
+    r.converged += fiber_on_target(s, i, final_poses[i]);
+    for (size_t k : faults_of[i]) {
+      r.faults[k].outcome = r.outcome[i];
+      r.faults[k].final_error_mm = r.final_error_mm[i];
     }
   }
   return r;
@@ -349,6 +389,8 @@ std::string closed_loop_report_json(const Problem& p, const ClosedLoopResult& r,
   j["makespan_s"] = r.makespan_s;
   j["lower_bound_s"] = p.lower_bound_s;
   j["stop_reason"] = r.stop_reason;
+  j["resumed_at_step"] = r.resumed_at_step;
+  j["guard"] = p.params.async_guard ? "asynchronous" : "synchronous";
   j["dt_s"] = p.params.dt_s;
   j["substeps_per_step"] = o.substeps_per_step;
   j["noise_deg"] = o.noise_deg;
@@ -368,23 +410,42 @@ std::string closed_loop_report_json(const Problem& p, const ClosedLoopResult& r,
     if (f.fault.kind == Fault::Kind::kStuck) {
       e["joint"] = f.fault.joint == 0 ? "alpha" : "beta";
       e["t_s"] = f.fault.t_s;
-      e["detected"] = f.detected;
       if (f.detected) {
         e["detected_s"] = f.detected_s;
         what = "stuck from " + std::to_string(f.fault.t_s) + " s; detected at " +
                std::to_string(f.detected_s) +
-               " s and frozen: an obstacle for its neighbours from then on";
+               " s and frozen: an obstacle for its neighbours (retried " +
+               std::to_string(f.retries) + " times)";
       } else {
         what = "stuck, never detected (the joint was not commanded to move after the fault)";
       }
     } else if (f.fault.kind == Fault::Kind::kDisabled) {
       e["known_at_start"] = true;
       what = "disabled from the start: frozen, an obstacle for its neighbours";
-    } else {
+    } else if (f.fault.kind == Fault::Kind::kSlow) {
       e["fraction"] = f.fault.fraction;
       what = "motors at " + std::to_string(f.fault.fraction) +
              " of the commanded speed; the planner "
              "re-planned every step from the measured angles";
+    } else {
+      if (f.fault.kind == Fault::Kind::kDropped) e["probability"] = f.fault.probability;
+      if (f.fault.kind == Fault::Kind::kDelayed) e["delay_s"] = f.fault.delay_s;
+      e["t_s"] = f.fault.t_s;
+      e["commands_dropped"] = f.commands_dropped;
+      e["commands_delayed"] = f.commands_delayed;
+      e["commands_late"] = f.commands_late;
+      what = std::to_string(f.commands_dropped + f.commands_late) +
+             " commands lost (the drive held for those steps), " +
+             std::to_string(f.commands_delayed) + " started late";
+    }
+    if (f.fault.kind != Fault::Kind::kDisabled) {
+      e["detected"] = f.detected;
+      e["retries"] = f.retries;
+      if (f.detected && f.fault.kind != Fault::Kind::kStuck) {
+        e["detected_s"] = f.detected_s;
+        what += "; seen not to follow at " + std::to_string(f.detected_s) + " s and frozen, " +
+                std::to_string(f.retries) + " retries";
+      }
     }
     e["what_happened"] = what + "; " + outcome_name(f.outcome);
     j["faults"].push_back(e);

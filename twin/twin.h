@@ -57,6 +57,8 @@ class Twin {
   /// The joint angles the encoders read now (rad, continuous, not wrapped).
   JointPose pose(size_t index) const;
   double time() const { return time_; }
+  /// Sets the clock: a run resumed from a checkpoint goes on at the time it stopped.
+  void set_time(double t) { time_ = t; }
   /// Contacts and near-contacts of the poses at the start of the last step, sorted by (time, a,
   /// b, layer); cleared by every step.
   const std::vector<ContactEvent>& events() const { return events_; }

@@ -76,8 +76,11 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
         const double limit = now >= threshold ? threshold
                              : now > 0        ? std::max(now - 1e-3, 0.5 * now)
                                               : now;
+        // (The bound holds for any timing of the two moves, so it proves swept_apart as well.)
         if (now - reach >= limit) continue;
-        if (!swept_clear(mi, mj, layer, limit)) {
+        const bool clear = problem.params.async_guard ? swept_apart(mi, mj, layer, limit)
+                                                      : swept_clear(mi, mj, layer, limit);
+        if (!clear) {
           bad[d] = 1;
           break;
         }

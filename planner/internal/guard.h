@@ -9,7 +9,8 @@ namespace fibertwin {
 
 /// Given the safe current poses and each positioner's proposed next pose, shortens (to half) and
 /// then holds moves until every neighbour pair's linearly interpolated motion keeps its reference
-/// envelope clearance at or above the guard clearance. Holding everyone is safe, so this always
+/// envelope clearance at or above the guard clearance (with params.async_guard: for any timing of
+/// the two moves, swept_apart). Holding everyone is safe, so this always
 /// ends. `next` is overwritten with the accepted poses; returns the number of moves cut.
 /// `clearance` holds [pair * layers + layer] at the current poses and is updated to `next`.
 int guard_step(const Problem& problem, const std::vector<JointPose>& current,

@@ -88,5 +88,105 @@ TEST(Envelope, AMotionThatCollidesOnlyMidwayIsCaught) {
   EXPECT_LT(swept_min_clearance(ma, mb, upper).value, 0.0);
 }
 
+// Dense sampling of every (s, u) timing of two motions: the truth swept_apart must respect.
+double dense_apart(const Arm& a, const Arm& b, const EnvelopeLayer& layer, const Motion& ma,
+                   const Motion& mb, int samples) {
+  double least = 1e300;
+  for (int i = 0; i <= samples; ++i)
+    for (int j = 0; j <= samples; ++j) {
+      const double s = double(i) / samples, u = double(j) / samples;
+      const JointPose pa{ma.from.alpha + (ma.to.alpha - ma.from.alpha) * s,
+                         ma.from.beta + (ma.to.beta - ma.from.beta) * s};
+      const JointPose pb{mb.from.alpha + (mb.to.alpha - mb.from.alpha) * u,
+                         mb.from.beta + (mb.to.beta - mb.from.beta) * u};
+      least = std::min(least,
+                       capsule_clearance(layer_capsule(a, layer, pa), layer_capsule(b, layer, pb)));
+    }
+  return least;
+}
+
+TEST(Envelope, ApartCheckNeverPassesATimingThatTouches) {
+  const Model model = load_model("moons");
+  const Arm a = make_arm(model, Vec2(0, 0), 0), b = make_arm(model, Vec2(model.pitch_mm, 0), 0);
+  const double deg = std::numbers::pi / 180;
+  uint64_t rng = 11;
+  int refused = 0, proved = 0;
+  for (int k = 0; k < 200; ++k) {
+    auto random_pose = [&]() {
+      return JointPose{(-90 + 360 * unit_uniform(rng)) * deg, (30 + 330 * unit_uniform(rng)) * deg};
+    };
+    const JointPose a0 = random_pose(), b0 = random_pose();
+    const Motion ma{&a,
+                    a0,
+                    {a0.alpha + (unit_uniform(rng) - 0.5) * 6 * deg,
+                     a0.beta + (unit_uniform(rng) - 0.5) * 6 * deg}};
+    const Motion mb{&b,
+                    b0,
+                    {b0.alpha + (unit_uniform(rng) - 0.5) * 6 * deg,
+                     b0.beta + (unit_uniform(rng) - 0.5) * 6 * deg}};
+    for (const EnvelopeLayer& layer : model.layers) {
+      const double dense = dense_apart(a, b, layer, ma, mb, 120);
+      const double threshold = 0.02;
+      const bool apart = swept_apart(ma, mb, layer, threshold);
+      if (apart) {
+        ++proved;
+        EXPECT_GE(dense, threshold - 1e-9);
+        // Apart for every timing implies clear for the synchronous one.
+        EXPECT_TRUE(swept_clear(ma, mb, layer, threshold));
+      }
+      if (dense < threshold) {
+        ++refused;
+        EXPECT_FALSE(apart);
+      }
+      // Conservative by no more than the resolution plus the sampling step of dense_apart.
+      if (dense > threshold + 0.05) {
+        EXPECT_TRUE(apart) << "dense " << dense;
+      }
+    }
+  }
+  EXPECT_GT(refused, 5);
+  EXPECT_GT(proved, 100);
+}
+
+TEST(Envelope, FollowingIntoTheSpaceANeighbourLeavesIsNotApart) {
+  // b's fiber holder chases a's as a turns away: clear when both move together, but if a's
+  // command is dropped (a holds) b runs into it.
+  const Model model = load_model("moons");
+  const Arm a = make_arm(model, Vec2(0, 0), 0), b = make_arm(model, Vec2(model.pitch_mm, 0), 0);
+  const double deg = std::numbers::pi / 180;
+  const EnvelopeLayer& upper = model.layers[0];
+  // Found by a random search over pose pairs: clear when both move together, not when a holds.
+  const Motion ma{&a, {163.8 * deg, 206.5 * deg}, {158.7 * deg, 206.5 * deg}};
+  const Motion mb{&b, {170.9 * deg, 319.7 * deg}, {178.8 * deg, 319.7 * deg}};
+  const Motion held{&a, ma.from, ma.from};
+  ASSERT_GT(capsule_clearance(layer_capsule(a, upper, ma.from), layer_capsule(b, upper, mb.from)),
+            1.0);
+  ASSERT_TRUE(swept_clear(ma, mb, upper, 0.02));
+  ASSERT_FALSE(swept_clear(held, mb, upper, 0.0));
+  EXPECT_FALSE(swept_apart(ma, mb, upper, 0.02));
+  EXPECT_FALSE(swept_apart(held, mb, upper, 0.0));
+}
+
+TEST(Envelope, ApartWithOneUnitHoldingIsTheSweptCheck) {
+  const Model model = load_model("moons");
+  const Arm a = make_arm(model, Vec2(0, 0), 0), b = make_arm(model, Vec2(model.pitch_mm, 0), 0);
+  const double deg = std::numbers::pi / 180;
+  uint64_t rng = 5;
+  int agree = 0;
+  for (int k = 0; k < 200; ++k) {
+    const JointPose a0{(-90 + 360 * unit_uniform(rng)) * deg, (30 + 330 * unit_uniform(rng)) * deg};
+    const JointPose b0{(-90 + 360 * unit_uniform(rng)) * deg, (30 + 330 * unit_uniform(rng)) * deg};
+    const Motion held{&a, a0, a0};
+    const Motion mb{&b, b0, {b0.alpha + 5 * deg, b0.beta - 5 * deg}};
+    for (const EnvelopeLayer& layer : model.layers) {
+      const SweptClearance truth = swept_min_clearance(held, mb, layer, 1e-5);
+      if (std::abs(truth.value - 0.02) < 2e-3) continue;  // within the resolutions
+      EXPECT_EQ(swept_apart(held, mb, layer, 0.02), truth.value >= 0.02) << truth.value;
+      ++agree;
+    }
+  }
+  EXPECT_GT(agree, 300);
+}
+
 }  // namespace
 }  // namespace fibertwin

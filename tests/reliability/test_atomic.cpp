@@ -1,7 +1,8 @@
 // Outputs are atomic (issue 6 point 2): a large `fibertwin plan` writing over an existing
 // trajectory is killed with SIGKILL at several moments, among them while it writes; the file
 // must be the old one or a complete new one, never a partial one, and the next run removes the
-// temporary file the killed run left.
+// temporary file the killed run left. A `fibertwin twin` run killed again and again resumes
+// from its checkpoint and writes the whole move (point 5).
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "scenes/generate.h"
 #include "scenes/trajectory.h"
@@ -20,21 +22,6 @@ namespace fibertwin {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Starts `fibertwin plan` with `args` (split on spaces) in the background; returns its pid.
-pid_t spawn_plan(const std::vector<std::string>& args) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    static std::string binary = FIBERTWIN_BINARY;
-    argv.push_back(binary.data());
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(binary.c_str(), argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
 
 // The temporary file of writer `pid` for `path`, if any.
 std::string temporary_of(const std::string& path, pid_t pid) {
@@ -61,7 +48,7 @@ TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
   const Layout layout = hex_layout(n, load_model("moons").pitch_mm);
   // The old file: a complete plan of another field.
   {
-    const pid_t pid = spawn_plan(args(2));
+    const pid_t pid = testing::spawn_fibertwin(args(2));
     int status = 0;
     ASSERT_EQ(::waitpid(pid, &status, 0), pid);
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
@@ -79,7 +66,7 @@ TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
                                        {0, 1}, {0, 1 << 20}, {0, 8 << 20}};
   int during_write = 0, replaced = 0;
   for (const Moment& m : moments) {
-    const pid_t pid = spawn_plan(args(1));
+    const pid_t pid = testing::spawn_fibertwin(args(1));
     const std::string tmp = temporary_of(out, pid);
     if (m.tmp_bytes > 0) {
       // Poll until the writer's temporary has the size wanted (or the process ended).
@@ -113,7 +100,7 @@ TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
     if (name == "traj.csv") continue;
     EXPECT_EQ(name.rfind("traj.csv.tmp", 0), 0u) << "stray file " << name;
   }
-  const pid_t pid = spawn_plan(args(1));
+  const pid_t pid = testing::spawn_fibertwin(args(1));
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
@@ -123,6 +110,69 @@ TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
     left.push_back(entry.path().filename().string());
   EXPECT_EQ(left, std::vector<std::string>{"traj.csv"});
   (void)replaced;
+}
+
+// The checkpoint's step, or -1 while there is none (it is replaced atomically: never partial).
+long checkpoint_step(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return -1;
+  const std::string text = testing::read_text(path);
+  const auto at = text.find("\"step\":");
+  return at == std::string::npos ? -1 : std::stol(text.substr(at + 7));
+}
+
+TEST(Atomic, KilledTwinRunResumesFromItsCheckpointAndFinishesWhole) {
+  const std::string dir = testing::temp_dir();
+  const std::string ckpt = dir + "/run.ckpt", out = dir + "/traj.csv", report = dir + "/r.json";
+  std::vector<std::string> args = {
+      "twin",  "--hex",   "61",     "--random-targets", "2",        "--drop",
+      "3:0.3", "--delay", "4:0.03", "--stuck",          "5:beta:1", "--checkpoint",
+      ckpt,    "--out",   out,      "--report",         report,     "--quiet"};
+  auto wait_for_step = [&](pid_t pid, long step) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(600);
+    while (std::chrono::steady_clock::now() < give_up && checkpoint_step(ckpt) < step) {
+      if (::waitpid(pid, nullptr, WNOHANG) == pid) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return true;
+  };
+  // Killed once a checkpoint exists, then its resumptions are killed in turn: at a later step,
+  // at once (before it wrote anything), and at a later step again.
+  pid_t pid = testing::spawn_fibertwin(args);
+  ASSERT_TRUE(wait_for_step(pid, 30)) << "the run ended before step 30";
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  EXPECT_FALSE(fs::exists(out)) << "a killed run wrote its output";
+  args.push_back("--resume");
+  for (const long step : {80L, -1L, 140L}) {
+    const long before = checkpoint_step(ckpt);
+    ASSERT_GE(before, 30);
+    pid = testing::spawn_fibertwin(args);
+    if (step > 0) {
+      ASSERT_TRUE(wait_for_step(pid, step)) << "the run ended before step " << step;
+    }
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+    EXPECT_GE(checkpoint_step(ckpt), before) << "a resumed run went back";
+  }
+  std::string text;
+  const std::string command = [&] {
+    std::string c;
+    for (const std::string& a : args) c += a + " ";
+    return c;
+  }();
+  ASSERT_EQ(testing::run_fibertwin(command, &text), 0) << text;
+  // The whole move, from t = 0, passes the swept checker; the checkpoint is gone.
+  ASSERT_EQ(
+      testing::run_fibertwin("check --hex 61 --random-targets 2 --quiet --traj " + out, &text), 0)
+      << text;
+  EXPECT_GE(nlohmann::json::parse(testing::read_text(report))["resumed_at_step"].get<long>(), 140);
+  EXPECT_FALSE(fs::exists(ckpt));
+  EXPECT_FALSE(fs::exists(ckpt + ".journal"));
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name == "traj.csv" || name == "r.json") << "stray file " << name;
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -23,6 +24,10 @@ std::string read_text(const std::string& path);
 
 /// Runs the fibertwin binary with `args`; returns its exit code, stdout+stderr in `output`.
 int run_fibertwin(const std::string& args, std::string* output = nullptr);
+
+/// Starts the fibertwin binary with `args` in the background (output to /dev/null); returns its
+/// pid, for tests that kill it.
+int spawn_fibertwin(const std::vector<std::string>& args);
 
 /// A layout entry (aggregate initialisation breaks whenever LayoutEntry grows a field).
 LayoutEntry layout_entry(int id, Vec2 base, std::optional<JointPose> start = std::nullopt,

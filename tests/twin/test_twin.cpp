@@ -231,7 +231,12 @@ const Problem& problem37() {
     fo.seed = 3;
     return make_scene(model, layout, random_field(model, layout, fo), "hex37");
   }();
-  static const Problem problem = make_problem(scene, PlannerParams{});
+  // The closed loop's guard (fibertwin twin's default): safe whatever a fault does to the timing.
+  static const Problem problem = [] {
+    PlannerParams params;
+    params.async_guard = true;
+    return make_problem(scene, params);
+  }();
   return problem;
 }
 
@@ -268,6 +273,27 @@ TEST_P(ClosedLoopFault, WrittenTrajectoryPassesTheCheckerAndNeighboursStayClear)
     EXPECT_FALSE(report["faults"][k]["what_happened"].get<std::string>().empty());
   }
   EXPECT_DOUBLE_EQ(report["noise_deg"].get<double>(), o.noise_deg);
+  EXPECT_EQ(report["guard"], "asynchronous");
+  for (size_t k = 0; k < o.faults.size(); ++k) {
+    const FaultReport& f = r.faults[k];
+    if (f.fault.kind == Fault::Kind::kDropped) {
+      EXPECT_GT(f.commands_dropped, 0);
+    }
+    if (f.fault.kind == Fault::Kind::kDelayed) {
+      EXPECT_GT(f.commands_delayed, 0);
+      // A delay up to more than a step makes some commands arrive after their step.
+      EXPECT_EQ(f.commands_late > 0, f.fault.delay_s > p.params.dt_s) << f.fault.delay_s;
+    }
+  }
+  // Lost or late commands slow a move down but lose nothing: about as many targets are reached
+  // as without faults (which ones may differ, as the DNF's deadlocks depend on the timing).
+  static const ClosedLoopResult clean = run_closed_loop(p, ClosedLoopOptions{});
+  bool link_only = true;
+  for (const Fault& f : o.faults)
+    link_only &= f.kind == Fault::Kind::kDropped || f.kind == Fault::Kind::kDelayed;
+  if (link_only) {
+    EXPECT_GE(r.converged, clean.converged - 2);
+  }
   // What each fault does to its positioner, seen in the written trajectory.
   for (const Fault& f : o.faults) {
     size_t i = 0;
@@ -296,6 +322,9 @@ TEST_P(ClosedLoopFault, WrittenTrajectoryPassesTheCheckerAndNeighboursStayClear)
                         1e-4 * kDeg);
           }
           break;
+        case Fault::Kind::kDropped:
+        case Fault::Kind::kDelayed:
+          break;  // the link: its counts are checked below
       }
     }
   }
@@ -311,12 +340,44 @@ INSTANTIATE_TEST_SUITE_P(
                       FaultCase{"disabled", {make_fault(Fault::Kind::kDisabled, "1")}},
                       FaultCase{"slow", {make_fault(Fault::Kind::kSlow, "1:0.3")}},
                       FaultCase{"noise", {}, 0.02},
+                      FaultCase{"dropped", {make_fault(Fault::Kind::kDropped, "1:0.4")}},
+                      FaultCase{"delayed", {make_fault(Fault::Kind::kDelayed, "1:0.08")}},
+                      FaultCase{"link",
+                                {make_fault(Fault::Kind::kDropped, "1:0.3"),
+                                 make_fault(Fault::Kind::kDropped, "2:0.3"),
+                                 make_fault(Fault::Kind::kDelayed, "3:0.04"),
+                                 make_fault(Fault::Kind::kDelayed, "4:0.06"),
+                                 make_fault(Fault::Kind::kStuck, "5:beta:2")},
+                                0.01},
                       FaultCase{"all",
                                 {make_fault(Fault::Kind::kStuck, "2:alpha:1"),
                                  make_fault(Fault::Kind::kDisabled, "1"),
                                  make_fault(Fault::Kind::kSlow, "5:0.5")},
                                 0.01}),
     [](const ::testing::TestParamInfo<FaultCase>& param) { return std::string(param.param.name); });
+
+// Lost commands on every unit of a 91-positioner field: the synchronous guard (which assumes
+// that both units of a pair execute their step) lets pairs touch, the asynchronous one never.
+TEST(Twin, LostCommandsBreakTheSynchronousGuardButNotTheAsynchronousOne) {
+  const Model model = load_model("moons");
+  const Layout layout = hex_layout(91, model.pitch_mm);
+  FieldOptions fo;
+  fo.seed = 1;
+  const Scene scene = make_scene(model, layout, random_field(model, layout, fo), "hex91");
+  ClosedLoopOptions o;
+  for (const LayoutEntry& e : layout.positioners)
+    o.faults.push_back(make_fault(Fault::Kind::kDropped, std::to_string(e.id) + ":0.3"));
+  PlannerParams params;
+  params.async_guard = false;
+  const ClosedLoopResult sync = run_closed_loop(make_problem(scene, params), o);
+  EXPECT_FALSE(sync.contacts.empty()) << "the synchronous guard survived: pick a harder field";
+  params.async_guard = true;
+  const Problem async_problem = make_problem(scene, params);
+  const ClosedLoopResult async = run_closed_loop(async_problem, o);
+  EXPECT_TRUE(async.contacts.empty());
+  EXPECT_TRUE(check_trajectory(scene, async.trajectory).collisions.empty());
+  EXPECT_GT(async.converged, 0.85 * async.targets);
+}
 
 TEST(Twin, RealMoons2016FieldPlanValidatesWithoutContactAndAgreesWithTheChecker) {
   const Scene s = testing::moons_2016_scene(1);
@@ -348,6 +409,37 @@ TEST(Twin, FaultFlagsAreParsedStrictly) {
   EXPECT_DOUBLE_EQ(f.fraction, 0.5);
   EXPECT_THROW(parse_fault_flag(Fault::Kind::kStuck, "3:gamma:1"), InputError);
   EXPECT_THROW(parse_fault_flag(Fault::Kind::kSlow, "3:1.5"), InputError);
+  const Fault drop = parse_fault_flag(Fault::Kind::kDropped, "4:0.25");
+  EXPECT_EQ(drop.kind, Fault::Kind::kDropped);
+  EXPECT_DOUBLE_EQ(drop.probability, 0.25);
+  EXPECT_DOUBLE_EQ(parse_fault_flag(Fault::Kind::kDelayed, "4:0.03").delay_s, 0.03);
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_fault_flag(Fault::Kind::kDropped, "4:1.5"), InputError,
+                                  "--drop 4:1.5: the probability must be in [0, 1]");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_fault_flag(Fault::Kind::kDelayed, "4"), InputError,
+                                  "--delay 4: expected ID:SECONDS");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_fault_flag(Fault::Kind::kDelayed, "4.5:0.1"), InputError,
+                                  "the id must be an integer");
+}
+
+TEST(Twin, FaultFilesNameTheEntryAndKey) {
+  const std::string dir = testing::temp_dir();
+  testing::write_text(dir + "/f.json",
+                      R"({"faults": [{"kind": "dropped", "id": 3, "probability": 0.2},
+                                     {"kind": "delayed", "id": 4, "delay_s": 0.02, "t_s": 1}]})");
+  const std::vector<Fault> f = read_faults(dir + "/f.json");
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_DOUBLE_EQ(f[0].probability, 0.2);
+  EXPECT_DOUBLE_EQ(f[1].delay_s, 0.02);
+  EXPECT_DOUBLE_EQ(f[1].t_s, 1.0);
+  testing::write_text(dir + "/g.json",
+                      R"({"faults": [{"kind": "dropped", "id": 3, "fraction": 0.2}]})");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_faults(dir + "/g.json"), InputError,
+                                  "faults[0]: unknown key 'fraction' for a dropped fault");
+  testing::write_text(dir + "/h.json", R"({"faults": [{"kind": "delayed", "id": 3}]})");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_faults(dir + "/h.json"), InputError, "faults[0]");
+  testing::write_text(dir + "/i.json", R"({"faults": [{"kind": "lost", "id": 3}]})");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_faults(dir + "/i.json"), InputError,
+                                  "expected stuck, disabled, slow, dropped or delayed");
 }
 
 }  // namespace

@@ -59,13 +59,7 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--threads", o->threads, "threads")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  cmd->callback([o, &exit_code] {
-    try {
-      exit_code = run_bench(*o);
-    } catch (const std::exception& e) {
-      exit_code = report_error(e);
-    }
-  });
+  cmd->callback(guarded(exit_code, [o] { return run_bench(*o); }));
 }
 
 }  // namespace fibertwin::cli

@@ -66,13 +66,7 @@ void add_check_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--report", o->report, "write the result as JSON");
   cmd->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 256));
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
-  cmd->callback([o, &exit_code] {
-    try {
-      exit_code = run_check(*o);
-    } catch (const std::exception& e) {
-      exit_code = report_error(e);
-    }
-  });
+  cmd->callback(guarded(exit_code, [o] { return run_check(*o); }));
 }
 
 }  // namespace fibertwin::cli

@@ -160,13 +160,7 @@ void add_plan_command(CLI::App& app, int& exit_code) {
                 "keep the faster parity of each target");
   cmd->add_flag("!--no-priorities", o->params.priorities,
                 "give every positioner the same zone size");
-  cmd->callback([o, &exit_code] {
-    try {
-      exit_code = run_plan(*o);
-    } catch (const std::exception& e) {
-      exit_code = report_error(e);
-    }
-  });
+  cmd->callback(guarded(exit_code, [o] { return run_plan(*o); }));
 }
 
 }  // namespace fibertwin::cli

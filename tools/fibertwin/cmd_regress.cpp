@@ -208,13 +208,7 @@ void add_regress_command(CLI::App& app, int& exit_code) {
                 "accept a changed digest when the outcome is within the tolerances");
   cmd->add_flag("!--no-twin", o->replay.twin,
                 "skip the twin replays (their stored verdicts are kept)");
-  cmd->callback([o, &exit_code] {
-    try {
-      exit_code = run_regress(*o);
-    } catch (const std::exception& e) {
-      exit_code = report_error(e);
-    }
-  });
+  cmd->callback(guarded(exit_code, [o] { return run_regress(*o); }));
 }
 
 }  // namespace fibertwin::cli

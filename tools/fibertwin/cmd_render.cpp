@@ -114,13 +114,7 @@ void add_render_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] {
-    try {
-      exit_code = run_render(*o);
-    } catch (const std::exception& e) {
-      exit_code = report_error(e);
-    }
-  });
+  cmd->callback(guarded(exit_code, [o] { return run_render(*o); }));
 }
 
 }  // namespace fibertwin::cli

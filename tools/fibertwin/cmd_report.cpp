@@ -54,13 +54,7 @@ void add_report_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.0, 240.0));
   cmd->add_option("--out", o->out, "HTML file to write")->required();
   cmd->add_flag("--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] {
-    try {
-      exit_code = run_report(*o);
-    } catch (const std::exception& e) {
-      exit_code = report_error(e);
-    }
-  });
+  cmd->callback(guarded(exit_code, [o] { return run_report(*o); }));
 }
 
 }  // namespace fibertwin::cli

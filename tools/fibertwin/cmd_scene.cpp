@@ -20,19 +20,15 @@ void add_scene_command(CLI::App& app, int& exit_code) {
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--layout-out", o->layout_out, "layout CSV to write")->required();
   cmd->add_option("--targets-out", o->targets_out, "targets CSV to write")->required();
-  cmd->callback([o, &exit_code] {
-    try {
-      const Scene scene = load_scene(o->scene);
-      write_layout(o->layout_out, scene.layout);
-      write_targets(o->targets_out, scene.targets);
-      std::printf("%s: %zu positioners, %zu targets\nlayout: %s\ntargets: %s\n", scene.name.c_str(),
-                  scene.arms.size(), scene.targets.targets.size(), o->layout_out.c_str(),
-                  o->targets_out.c_str());
-      exit_code = 0;
-    } catch (const std::exception& e) {
-      exit_code = report_error(e);
-    }
-  });
+  cmd->callback(guarded(exit_code, [o] {
+    const Scene scene = load_scene(o->scene);
+    write_layout(o->layout_out, scene.layout);
+    write_targets(o->targets_out, scene.targets);
+    std::printf("%s: %zu positioners, %zu targets\nlayout: %s\ntargets: %s\n", scene.name.c_str(),
+                scene.arms.size(), scene.targets.targets.size(), o->layout_out.c_str(),
+                o->targets_out.c_str());
+    return 0;
+  }));
 }
 
 }  // namespace fibertwin::cli

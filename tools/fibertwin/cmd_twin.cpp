@@ -16,8 +16,9 @@ namespace {
 struct TwinCommandOptions {
   SceneOptions scene;
   std::string out, report, faults_file;
-  std::vector<std::string> stuck, disable, slow;
+  std::vector<std::string> stuck, disable, slow, drop, delay;
   ClosedLoopOptions loop;
+  bool sync_guard = false;
   bool quiet = false;
 };
 
@@ -29,13 +30,29 @@ int run_twin(const TwinCommandOptions& o) {
   for (const auto& s : o.disable)
     loop.faults.push_back(parse_fault_flag(Fault::Kind::kDisabled, s));
   for (const auto& s : o.slow) loop.faults.push_back(parse_fault_flag(Fault::Kind::kSlow, s));
-  const Problem problem = make_problem(scene, PlannerParams{});
+  for (const auto& s : o.drop) loop.faults.push_back(parse_fault_flag(Fault::Kind::kDropped, s));
+  for (const auto& s : o.delay) loop.faults.push_back(parse_fault_flag(Fault::Kind::kDelayed, s));
+  PlannerParams params;
+  params.async_guard = !o.sync_guard;
+  const Problem problem = make_problem(scene, params);
   const ClosedLoopResult r = run_closed_loop(problem, loop);
+  if (r.interrupted) {
+    std::printf("interrupted after step %d (drill): resume with --checkpoint %s --resume\n",
+                r.steps, loop.checkpoint.c_str());
+    return 0;
+  }
   if (!o.out.empty()) write_trajectory(o.out, r.trajectory, scene.layout);
   if (!o.report.empty())
     write_file_atomically(
         o.report, [&](std::ostream& out) { out << closed_loop_report_json(problem, r, loop); });
+  // The outputs hold the whole run now: the checkpoint has nothing left to resume.
+  if (!loop.checkpoint.empty()) {
+    std::remove((loop.checkpoint + ".journal").c_str());
+    std::remove(loop.checkpoint.c_str());
+  }
   if (!o.quiet) {
+    if (r.resumed_at_step >= 0)
+      std::printf("resumed at step %ld from %s\n", r.resumed_at_step, loop.checkpoint.c_str());
     std::printf("closed loop: %zu positioners, %d steps, makespan %.2f s (%s)\n", problem.size(),
                 r.steps, r.makespan_s, r.stop_reason.c_str());
     std::printf("converged %d / %d targets; contacts %zu, near contacts %zu\n", r.converged,
@@ -61,19 +78,32 @@ void add_twin_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--stuck", o->stuck, "ID:JOINT:T, a joint (alpha/beta) stuck from T s");
   cmd->add_option("--disable", o->disable, "ID, a positioner frozen from the start");
   cmd->add_option("--slow", o->slow, "ID:FRACTION, motors at a fraction of the commanded speed");
+  cmd->add_option("--drop", o->drop, "ID:PROBABILITY, each step's command lost with this chance");
+  cmd->add_option("--delay", o->delay,
+                  "ID:SECONDS, each command up to this late (past its step: discarded)");
+  cmd->add_flag("--sync-guard", o->sync_guard,
+                "guard the synchronous motion only (unsafe with lost or late commands)");
+  cmd->add_option("--checkpoint", o->loop.checkpoint,
+                  "write the run's state after every step (FILE and FILE.journal)");
+  cmd->add_flag("--resume", o->loop.resume, "continue the run of --checkpoint after a kill");
+  cmd->add_option("--interrupt-after", o->loop.interrupt_after_steps,
+                  "drill: stop after this many steps, as a kill would")
+      ->check(CLI::Range(0L, 1000000000L));
+  cmd->add_option("--detect-steps", o->loop.detect_steps,
+                  "steps in a row a joint must not follow to be frozen")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--retry", o->loop.retry_s,
+                  "a frozen positioner is commanded again after this, doubling (s)")
+      ->check(CLI::Range(0.01, 1e6))
+      ->capture_default_str();
   cmd->add_option("--noise-deg", o->loop.noise_deg, "sigma of the noise on measured angles, deg")
       ->check(CLI::Range(0.0, 10.0));
   cmd->add_option("--seed", o->loop.seed, "seed of the noise");
   cmd->add_option("--substeps", o->loop.substeps_per_step, "physics substeps per planner step")
       ->check(CLI::Range(1, 1000));
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
-  cmd->callback([o, &exit_code] {
-    try {
-      exit_code = run_twin(*o);
-    } catch (const std::exception& e) {
-      exit_code = report_error(e);
-    }
-  });
+  cmd->callback(guarded(exit_code, [o] { return run_twin(*o); }));
 }
 
 }  // namespace fibertwin::cli

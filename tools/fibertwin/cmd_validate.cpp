@@ -60,13 +60,7 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--substep", o->twin.substep_s, "physics substep, s")
       ->check(CLI::Range(1e-5, 1.0));
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
-  cmd->callback([o, &exit_code] {
-    try {
-      exit_code = run_validate(*o);
-    } catch (const std::exception& e) {
-      exit_code = report_error(e);
-    }
-  });
+  cmd->callback(guarded(exit_code, [o] { return run_validate(*o); }));
 }
 
 }  // namespace fibertwin::cli

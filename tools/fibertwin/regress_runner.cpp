@@ -48,6 +48,8 @@ void set_planner_param(PlannerParams& p, const std::string& name, double v,
     boolean(p.joint_parities);
   else if (name == "priorities")
     boolean(p.priorities);
+  else if (name == "async_guard")
+    boolean(p.async_guard);
   else
     throw InputError(origin, 0, "unknown planner parameter '" + name + "' (see planner/params.h)");
 }

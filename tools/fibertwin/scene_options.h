@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -28,7 +29,20 @@ void add_scene_options(CLI::App& app, SceneOptions& options);
 /// focal plane of 1051 positioners with random targets, seed 1). Throws InputError.
 Scene load_scene(const SceneOptions& options);
 
-/// Prints the error and returns its exit code; for the catch blocks of every subcommand.
+/// Prints the error and returns its exit code.
 int report_error(const std::exception& e);
+
+/// A subcommand's CLI11 callback: runs `run` and stores its exit code, or the exit code of
+/// the error it throws (printed by report_error).
+template <typename Run>
+std::function<void()> guarded(int& exit_code, Run run) {
+  return [&exit_code, run] {
+    try {
+      exit_code = run();
+    } catch (const std::exception& e) {
+      exit_code = report_error(e);
+    }
+  };
+}
 
 }  // namespace fibertwin::cli

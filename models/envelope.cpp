@@ -146,20 +146,28 @@ bool swept_apart(const Motion& a, const Motion& b, const EnvelopeLayer& layer, d
 }
 
 SweptClearance swept_min_clearance(const Motion& a, const Motion& b, const EnvelopeLayer& layer,
-                                   double resolution_mm) {
+                                   double resolution_mm, int max_evaluations) {
   const double sweep = pair_sweep(a, b, layer);
   SweptClearance best;
   const double c0 = clearance_at(a, b, layer, 0), c1 = clearance_at(a, b, layer, 1);
   best.value = c0;
   best.at = 0;
-  if (c1 < best.value) best = {c1, 0, 1};
+  if (c1 < best.value) best = {c1, 0, 1, true};
   best.lower = best.value;
   struct Interval {
     double t0, t1, c0, c1;
   };
   std::vector<Interval> work{{0, 1, c0, c1}};
   double lower = best.value;
+  int evaluations = 0;
   while (!work.empty()) {
+    if (++evaluations > max_evaluations) {
+      // Out of budget: what is left is bounded from below, not resolved.
+      for (const Interval& iv : work)
+        lower = std::min(lower, interval_lower_bound(iv.c0, iv.c1, sweep, iv.t1 - iv.t0));
+      best.complete = false;
+      break;
+    }
     const Interval iv = work.back();
     work.pop_back();
     const double width = iv.t1 - iv.t0;
@@ -174,7 +182,7 @@ SweptClearance swept_min_clearance(const Motion& a, const Motion& b, const Envel
     }
     const double tm = 0.5 * (iv.t0 + iv.t1);
     const double cm = clearance_at(a, b, layer, tm);
-    if (cm < best.value) best = {cm, 0, tm};
+    if (cm < best.value) best = {cm, 0, tm, true};
     work.push_back({tm, iv.t1, cm, iv.c1});
     work.push_back({iv.t0, tm, iv.c0, cm});
   }

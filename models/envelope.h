@@ -48,13 +48,16 @@ bool swept_apart(const Motion& a, const Motion& b, const EnvelopeLayer& layer, d
                  double resolution_mm = 1e-3, int max_evaluations = 4096);
 
 /// The minimum clearance over the interval, to within `resolution_mm` (the true minimum lies in
-/// [lower, value]), and the fraction of the interval at which it is reached.
+/// [lower, value]), and the fraction of the interval at which it is reached. A move too large
+/// to resolve within `max_evaluations` (many turns in one interval) stops early with
+/// `complete` false and `lower` still a true bound.
 struct SweptClearance {
   double value = 0;
   double lower = 0;
   double at = 0;
+  bool complete = true;
 };
 SweptClearance swept_min_clearance(const Motion& a, const Motion& b, const EnvelopeLayer& layer,
-                                   double resolution_mm = 1e-4);
+                                   double resolution_mm = 1e-4, int max_evaluations = 20000);
 
 }  // namespace fibertwin

@@ -66,6 +66,8 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
   struct PairResult {
     double min = kInterest;
     double t = 0;
+    bool certified = true;
+    double uncertified_t = 0;
   };
   std::vector<PairResult> result(pairs.size() * layers);
   const long count = static_cast<long>(pairs.size());
@@ -87,8 +89,15 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
             sweep_bound(*mj.arm, layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
         if (c0 - reach >= out.min) continue;
         const SweptClearance c = swept_min_clearance(mi, mj, layer, kResolution);
-        if (c.value < out.min) {
-          out.min = c.value;
+        // A move too large to resolve (turns within one interval) counts at its lower bound:
+        // what cannot be proved clear is not clear.
+        const double least = c.complete ? c.value : c.lower;
+        if (!c.complete && out.certified) {
+          out.certified = false;
+          out.uncertified_t = tr.times[s];
+        }
+        if (least < out.min) {
+          out.min = least;
           out.t = tr.times[s] + c.at * (tr.times[e] - tr.times[s]);
         }
       }
@@ -102,6 +111,12 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
         r.collisions.push_back({scene.layout.positioners[pairs[k].first].id,
                                 scene.layout.positioners[pairs[k].second].id, r.layer_names[l],
                                 pr.t, pr.min});
+      if (!pr.certified)
+        r.violations.push_back({scene.layout.positioners[pairs[k].first].id,
+                                "sweep too large to verify against " +
+                                    std::to_string(scene.layout.positioners[pairs[k].second].id) +
+                                    " on " + r.layer_names[l],
+                                pr.uncertified_t, pr.min, 0});
     }
   return r;
 }

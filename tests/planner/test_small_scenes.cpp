@@ -44,6 +44,28 @@ double fiber_error(const Scene& s, const Trajectory& tr, size_t sample, size_t i
       .norm();
 }
 
+TEST(SmallScenes, AMoveOfManyTurnsInOneIntervalIsNotCertifiedAndEndsQuickly) {
+  // Found by fuzz_trajectory (kept in tests/fuzz_regressions/trajectory): an alpha of 1.5e9
+  // degrees for one sample made the swept checker bisect for minutes. Now it stops at its
+  // evaluation budget, counts the pair at the lower bound and says it could not verify.
+  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})}, {});
+  Trajectory tr;
+  tr.positioners = 2;
+  for (int k = 0; k < 3; ++k) {
+    tr.times.push_back(0.05 * k);
+    for (size_t i = 0; i < 2; ++i) {
+      tr.alpha.push_back(k == 1 && i == 0 ? 1.5e9 * std::numbers::pi / 180 : s.start[i].alpha);
+      tr.beta.push_back(s.start[i].beta);
+    }
+  }
+  const CheckResult c = check_trajectory(s, tr);
+  EXPECT_FALSE(c.ok());
+  bool unverified = false;
+  for (const auto& v : c.violations)
+    if (v.what.rfind("sweep too large to verify", 0) == 0) unverified = true;
+  EXPECT_TRUE(unverified);
+}
+
 TEST(SmallScenes, TwoPositionersSwapSidesWithoutContact) {
   // Each fiber crosses the midline between the bases to the other positioner's side.
   const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})},

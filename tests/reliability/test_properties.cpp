@@ -1,11 +1,13 @@
 // Property tests (issue 6 point 6): random small scenes, 2-50 positioners on jittered hex
 // layouts with random fields and random disabled units, seeds looped deterministically; every
 // plan has zero collisions by the swept reference envelope, no joint-range or speed violation,
-// and the same trajectory for 1 and 2 threads.
+// and the same trajectory for 1 and 2 threads; with the asynchronous guard every step is safe
+// for any timing of the two moves of a pair.
 #include <cstdint>
 
 #include <gtest/gtest.h>
 
+#include "models/envelope.h"
 #include "models/error.h"
 #include "planner/check.h"
 #include "planner/planner.h"
@@ -63,6 +65,39 @@ TEST(Properties, RandomSmallScenesAreSafeAndDeterministic) {
     EXPECT_EQ(beta[0], beta[1]);
   }
   EXPECT_EQ(planned, 24);
+}
+
+// With the closed loop's asynchronous guard, every step of every neighbour pair is apart for any
+// timing of the two moves: checked per sample interval by swept_apart on the written grid (a
+// hair under the guard clearance, for the rounding of the file). The synchronous guard fails
+// this on the same scenes.
+TEST(Properties, AsynchronousGuardKeepsEverySteppedPairApartForAnyTiming) {
+  int intervals = 0;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Scene scene = random_scene(seed);
+    PlannerParams params;
+    params.async_guard = true;
+    params.max_time_s = 20;
+    const Problem problem = make_problem(scene, params);
+    const PlanResult r = plan(problem);
+    const Trajectory& tr = r.trajectory;
+    EXPECT_TRUE(check_trajectory(scene, tr).collisions.empty());
+    for (size_t k = 0; k + 1 < tr.samples(); ++k)
+      for (const auto& [i, j] : problem.pairs) {
+        const Motion a{&scene.arms[i], tr.pose(k, i), tr.pose(k + 1, i)};
+        const Motion b{&scene.arms[j], tr.pose(k, j), tr.pose(k + 1, j)};
+        for (const EnvelopeLayer& layer : scene.model.layers) {
+          const double now = capsule_clearance(layer_capsule(*a.arm, layer, a.from),
+                                               layer_capsule(*b.arm, layer, b.from));
+          const double limit = std::min(params.guard_clearance_mm, 0.5 * now) - 1e-4;
+          ASSERT_TRUE(swept_apart(a, b, layer, limit, 1e-4, 1 << 20))
+              << "pair " << i << "-" << j << " step " << k;
+          ++intervals;
+        }
+      }
+  }
+  EXPECT_GT(intervals, 1000);
 }
 
 }  // namespace

@@ -160,6 +160,9 @@ void add_plan_command(CLI::App& app, int& exit_code) {
                 "keep the faster parity of each target");
   cmd->add_flag("!--no-priorities", o->params.priorities,
                 "give every positioner the same zone size");
+  cmd->add_flag("--async-guard", o->params.async_guard,
+                "keep every step safe for any timing of a pair's two moves (electronics that may "
+                "start, stop or lose a step's command per positioner)");
   cmd->callback(guarded(exit_code, [o] { return run_plan(*o); }));
 }
 

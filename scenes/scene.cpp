@@ -30,6 +30,17 @@ int read_id(const csv::Table& t, const csv::Row& row, int col) {
                      "column 'id': " + std::to_string(id) + " is out of range");
   return static_cast<int>(id);
 }
+
+// read_id, refusing an id met on an earlier row; `repeat` says what a repeat is.
+int read_unique_id(const csv::Table& t, const csv::Row& row, int col, std::map<int, long>& seen,
+                   const std::string& repeat) {
+  const int id = read_id(t, row, col);
+  if (auto [it, fresh] = seen.emplace(id, row.line); !fresh)
+    throw InputError(
+        t.origin(), row.line,
+        repeat + " " + std::to_string(id) + " (first on line " + std::to_string(it->second) + ")");
+  return id;
+}
 // Applies a unit's measured geometry to the model's arm; a length must be positive and a range
 // non-empty (and keep the speeds of the model: only the hard stops are per unit).
 void apply_overrides(const std::string& origin, const LayoutEntry& e, const Model& model,
@@ -88,11 +99,7 @@ Layout read_layout(const std::string& path) {
   for (const csv::Row& row : t.rows()) {
     LayoutEntry e;
     e.line = row.line;
-    e.id = read_id(t, row, c_id);
-    if (auto [it, fresh] = seen.emplace(e.id, row.line); !fresh)
-      throw InputError(path, row.line,
-                       "duplicate id " + std::to_string(e.id) + " (first on line " +
-                           std::to_string(it->second) + ")");
+    e.id = read_unique_id(t, row, c_id, seen, "duplicate id");
     e.base = Vec2(t.number(row, c_x), t.number(row, c_y));
     // Both angle cells empty: the model's datum (what write_layout writes for it).
     if (c_a >= 0 && !(t.text(row, c_a).empty() && t.text(row, c_b).empty()))
@@ -122,11 +129,7 @@ TargetSet read_targets(const std::string& path) {
   for (const csv::Row& row : t.rows()) {
     Target target;
     target.line = row.line;
-    target.id = read_id(t, row, c_id);
-    if (auto [it, fresh] = seen.emplace(target.id, row.line); !fresh)
-      throw InputError(path, row.line,
-                       "a second target for id " + std::to_string(target.id) + " (first on line " +
-                           std::to_string(it->second) + ")");
+    target.id = read_unique_id(t, row, c_id, seen, "a second target for id");
     target.position = Vec2(t.number(row, c_x), t.number(row, c_y));
     if (c_p >= 0) {
       const std::string& p = t.text(row, c_p);

@@ -292,5 +292,39 @@ TEST_F(BadInput, MoonsFilesClasses) {
   expect_failure(targs, kBadInput, "targets.txt:1: binary data", out());
 }
 
+TEST_F(BadInput, TwinFaultsAndCheckpointClasses) {
+  constexpr int kUsage = static_cast<int>(ExitCode::kUsage);
+  const std::string twin =
+      "twin --layout " + dir + "/l.csv --targets " + dir + "/t.csv --out " + out() + " ";
+  expect_failure(twin + "--drop 1:1.5", kUsage, "--drop 1:1.5: the probability must be in [0, 1]",
+                 out());
+  expect_failure(twin + "--delay 1", kUsage, "--delay 1: expected ID:SECONDS", out());
+  expect_failure(twin + "--stuck 1:gamma:1", kUsage, "joint 'gamma': expected alpha or beta",
+                 out());
+  expect_failure(twin + "--drop 9:0.5", kBadInput, "fault on positioner 9: no such id", out());
+  write_text(dir + "/f.json", R"({"faults": [{"kind": "delayed", "id": 1, "delay": 0.1}]})");
+  expect_failure(twin + "--faults " + dir + "/f.json", kBadInput,
+                 "f.json: faults[0]: unknown key 'delay' for a delayed fault", out());
+  write_text(dir + "/g.json", "{\"faults\": [");
+  expect_failure(twin + "--faults " + dir + "/g.json", kBadInput, "g.json: not valid JSON", out());
+  expect_failure(twin + "--resume", kUsage, "resuming needs a checkpoint file", out());
+  expect_failure(twin + "--checkpoint " + dir + "/c.json --resume", kBadInput,
+                 "c.json: cannot open the checkpoint (nothing to resume)", out());
+  write_text(dir + "/c.json", "{\"format\": \"fibertwin-field/1\"}");
+  expect_failure(twin + "--checkpoint " + dir + "/c.json --resume", kBadInput,
+                 "c.json: not a checkpoint", out());
+}
+
+TEST_F(BadInput, RecordedFieldClasses) {
+  write_text(dir + "/x.json", R"({"format": "fibertwin-field/1", "model": "moons",
+                                  "layout": {"hex": 7}})");
+  expect_failure("regress " + dir + "/x.json", kBadInput, "x.json: missing \"targets\"", "");
+  write_text(dir + "/y.json", R"({"format": "fibertwin-field/1", "model": "moons",
+                                  "layout": {"hex": 7}, "targets": {"random_seed": 1},
+                                  "colour": 3})");
+  expect_failure("regress " + dir + "/y.json", kBadInput, "y.json: field: unknown key 'colour'",
+                 "");
+}
+
 }  // namespace
 }  // namespace fibertwin

@@ -16,7 +16,8 @@ constexpr double kResolution = 1e-4;                             // mm
 constexpr double kInterest = 1.0;  // mm: clearances above are not refined further
 }  // namespace
 
-CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threads) {
+CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threads,
+                             bool any_timing) {
   CheckResult r;
   const size_t n = scene.arms.size(), layers = scene.model.layers.size();
   for (const EnvelopeLayer& l : scene.model.layers) r.layer_names.push_back(l.name);
@@ -68,6 +69,8 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
     double t = 0;
     bool certified = true;
     double uncertified_t = 0;
+    bool apart = true;
+    double skew_t = 0, skew_clearance = 0;
   };
   std::vector<PairResult> result(pairs.size() * layers);
   const long count = static_cast<long>(pairs.size());
@@ -87,6 +90,15 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
         const double reach =
             sweep_bound(*mi.arm, layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
             sweep_bound(*mj.arm, layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
+        if (any_timing && out.apart && c0 - reach < 0 && !swept_apart(mi, mj, layer, 0.0)) {
+          out.apart = false;
+          out.skew_t = tr.times[s];
+          const auto skew = [&](const JointPose& pi, const JointPose& pj) {
+            return capsule_clearance(layer_capsule(*mi.arm, layer, pi),
+                                     layer_capsule(*mj.arm, layer, pj));
+          };
+          out.skew_clearance = std::min(skew(mi.from, mj.to), skew(mi.to, mj.from));
+        }
         if (c0 - reach >= out.min) continue;
         const SweptClearance c = swept_min_clearance(mi, mj, layer, kResolution);
         // A move too large to resolve (turns within one interval) counts at its lower bound:
@@ -111,6 +123,10 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
         r.collisions.push_back({scene.layout.positioners[pairs[k].first].id,
                                 scene.layout.positioners[pairs[k].second].id, r.layer_names[l],
                                 pr.t, pr.min});
+      if (!pr.apart)
+        r.timing_collisions.push_back({scene.layout.positioners[pairs[k].first].id,
+                                       scene.layout.positioners[pairs[k].second].id,
+                                       r.layer_names[l], pr.skew_t, pr.skew_clearance});
       if (!pr.certified)
         r.violations.push_back({scene.layout.positioners[pairs[k].first].id,
                                 "sweep too large to verify against " +

@@ -24,6 +24,10 @@ struct CheckResult {
     double value = 0, limit = 0;
   };
   std::vector<Collision> collisions;  ///< one per colliding pair and layer
+  /// With `any_timing`: per pair and layer, the first interval whose two moves are not proved
+  /// apart for every timing within it (clearance: the worse of the two extreme skews, one unit
+  /// at the end of its move while the other has not started).
+  std::vector<Collision> timing_collisions;
   std::vector<Violation> violations;
   std::vector<std::string> layer_names;
   std::vector<double> min_clearance_mm;  ///< per layer, swept, to within 1e-4 mm
@@ -31,10 +35,13 @@ struct CheckResult {
   std::vector<int> unconverged_ids;
   double makespan_s = 0;
 
-  bool ok() const { return collisions.empty() && violations.empty(); }
+  bool ok() const { return collisions.empty() && violations.empty() && timing_collisions.empty(); }
 };
 
-/// Verifies `trajectory` for `scene`. Deterministic for any `threads`.
-CheckResult check_trajectory(const Scene& scene, const Trajectory& trajectory, int threads = 1);
+/// Verifies `trajectory` for `scene`. Deterministic for any `threads`. With `any_timing`, also
+/// that every step stays clear whatever the timing of each pair's two moves within it (what
+/// `plan --async-guard` promises, for electronics that may start, stop or lose one unit's step).
+CheckResult check_trajectory(const Scene& scene, const Trajectory& trajectory, int threads = 1,
+                             bool any_timing = false);
 
 }  // namespace fibertwin

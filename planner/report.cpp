@@ -127,6 +127,13 @@ std::string check_report_json(const Scene& s, const CheckResult& r) {
                           {"t_s", rounded(c.t_s)},
                           {"clearance_mm", rounded(c.clearance_mm)}});
   j["collisions"] = collisions;
+  ordered_json timing = ordered_json::array();
+  for (const auto& c : r.timing_collisions)
+    timing.push_back({{"ids", {c.id_a, c.id_b}},
+                      {"layer", c.layer},
+                      {"t_s", rounded(c.t_s)},
+                      {"skew_clearance_mm", rounded(c.clearance_mm)}});
+  j["timing_collisions"] = timing;
   ordered_json violations = ordered_json::array();
   for (const auto& v : r.violations) {
     const bool angle = v.what.find("speed") != std::string::npos ||

@@ -7,6 +7,7 @@
 #include "models/error.h"
 #include "planner/check.h"
 #include "planner/planner.h"
+#include "scenes/generate.h"
 #include "tests/testing/helpers.h"
 
 namespace fibertwin {
@@ -64,6 +65,25 @@ TEST(SmallScenes, AMoveOfManyTurnsInOneIntervalIsNotCertifiedAndEndsQuickly) {
   for (const auto& v : c.violations)
     if (v.what.rfind("sweep too large to verify", 0) == 0) unverified = true;
   EXPECT_TRUE(unverified);
+}
+
+TEST(SmallScenes, OnlyTheAsynchronousGuardPassesTheAnyTimingCheck) {
+  const Model model = load_model("moons");
+  const Layout layout = hex_layout(91, model.pitch_mm);
+  FieldOptions fo;
+  fo.seed = 1;
+  const Scene s = make_scene(model, layout, random_field(model, layout, fo), "hex91");
+  PlannerParams params;
+  const PlanResult plain = plan(make_problem(s, params));
+  EXPECT_TRUE(check_trajectory(s, plain.trajectory).ok());
+  const CheckResult skewed = check_trajectory(s, plain.trajectory, 1, true);
+  EXPECT_FALSE(skewed.timing_collisions.empty()) << "pick a field where the plain guard is tight";
+  EXPECT_TRUE(skewed.collisions.empty());
+  for (const auto& c : skewed.timing_collisions) EXPECT_LT(c.clearance_mm, 0.02);
+  params.async_guard = true;
+  const PlanResult async = plan(make_problem(s, params));
+  const CheckResult c = check_trajectory(s, async.trajectory, 2, true);
+  EXPECT_TRUE(c.ok()) << c.timing_collisions.size() << " steps not apart";
 }
 
 TEST(SmallScenes, TwoPositionersSwapSidesWithoutContact) {

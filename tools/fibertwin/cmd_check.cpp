@@ -17,13 +17,14 @@ struct CheckOptions {
   std::string traj;
   std::string report;
   int threads = 1;
+  bool any_timing = false;
   bool quiet = false;
 };
 
 int run_check(const CheckOptions& o) {
   const Scene scene = load_scene(o.scene);
   const Trajectory tr = read_trajectory(o.traj, scene.layout);
-  const CheckResult r = check_trajectory(scene, tr, o.threads);
+  const CheckResult r = check_trajectory(scene, tr, o.threads, o.any_timing);
   if (!o.report.empty())
     write_file_atomically(o.report, [&](std::ostream& out) { out << check_report_json(scene, r); });
   if (!o.quiet) {
@@ -38,6 +39,13 @@ int run_check(const CheckOptions& o) {
     for (const auto& c : r.collisions)
       std::printf("  positioners %d and %d, layer %s, t = %.3f s, overlap %.4f mm\n", c.id_a,
                   c.id_b, c.layer.c_str(), c.t_s, -c.clearance_mm);
+    if (o.any_timing) {
+      std::printf("steps not apart for every timing: %zu\n", r.timing_collisions.size());
+      for (const auto& c : r.timing_collisions)
+        std::printf(
+            "  positioners %d and %d, layer %s, from t = %.3f s (skewed clearance %.4f mm)\n",
+            c.id_a, c.id_b, c.layer.c_str(), c.t_s, c.clearance_mm);
+    }
     std::printf("violations: %zu\n", r.violations.size());
     size_t shown = 0;
     for (const auto& v : r.violations) {
@@ -65,6 +73,9 @@ void add_check_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--traj", o->traj, "trajectory CSV to check")->required();
   cmd->add_option("--report", o->report, "write the result as JSON");
   cmd->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 256));
+  cmd->add_flag("--any-timing", o->any_timing,
+                "also prove every step clear for any timing of each pair's two moves "
+                "(what plan --async-guard promises)");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
   cmd->callback(guarded(exit_code, [o] { return run_check(*o); }));
 }

@@ -3,8 +3,10 @@
 // rest (PAF files, target lists, real CSV tables, the built-in models) as they are. Run at fuzz
 // time into the build directory: nothing of shared/data is ever committed.
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
+#include "fuzz/targets.h"
 #include "models/error.h"
 #include "planner/planner.h"
 #include "scenes/generate.h"
@@ -43,6 +45,14 @@ int main(int argc, char** argv) {
       const PlanResult r = plan(make_problem(scene, PlannerParams{}));
       write_trajectory((out / "trajectory" / ("hex7-" + std::to_string(seed) + ".csv")).string(),
                        r.trajectory, small);
+    }
+    // Seeds made in code (a real checkpoint for the checkpoint target).
+    for (const std::string& t : fuzz::target_names()) {
+      int k = 0;
+      for (const std::string& seed : fuzz::generated_seeds(t)) {
+        fs::create_directories(out / t);
+        std::ofstream(out / t / ("generated" + std::to_string(++k)), std::ios::binary) << seed;
+      }
     }
   } catch (const std::exception& e) {
     std::cerr << "fuzz_seeds: " << e.what() << "\n";

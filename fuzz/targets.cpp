@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <iterator>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 
@@ -152,12 +154,64 @@ void planner_target(const uint8_t* data, size_t size) {
   }
 }
 
+// The closed loop the checkpoint target resumes: 7 MOONS positioners, random targets (seed 1),
+// one stuck joint and one lossy link, so that every section of a checkpoint has content.
+struct LoopRun {
+  Scene scene;
+  Problem problem;
+  ClosedLoopOptions options;
+  std::string journal_bytes;  // the journal of the first 4 samples, restored before each input
+};
+
+const LoopRun& loop_run() {
+  static const std::unique_ptr<LoopRun> run = [] {
+    auto r = std::make_unique<LoopRun>();
+    r->scene = make_scene(moons(), small_layout(), random_field(moons(), small_layout(), {}));
+    PlannerParams params;
+    params.async_guard = true;
+    params.max_time_s = 2.0;
+    r->problem = make_problem(r->scene, params);
+    r->options.faults = {parse_fault_flag(Fault::Kind::kStuck, "2:beta:0.05"),
+                         parse_fault_flag(Fault::Kind::kDropped, "3:0.5")};
+    r->options.checkpoint = scratch_file(".ckpt");
+    r->options.interrupt_after_steps = 3;
+    (void)run_closed_loop(r->problem, r->options);
+    std::ifstream in(r->options.checkpoint + ".journal", std::ios::binary);
+    r->journal_bytes.assign(std::istreambuf_iterator<char>(in), {});
+    return r;
+  }();
+  return *run;
+}
+
+// A checkpoint as a reader: the bytes are the checkpoint of loop_run, resumed for one step.
+void checkpoint_target(const uint8_t* data, size_t size) {
+  const LoopRun& run = loop_run();
+  {
+    std::ofstream(run.options.checkpoint, std::ios::binary | std::ios::trunc)
+        .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+    std::ofstream(run.options.checkpoint + ".journal", std::ios::binary | std::ios::trunc)
+        .write(run.journal_bytes.data(), static_cast<std::streamsize>(run.journal_bytes.size()));
+  }
+  ClosedLoopOptions o = run.options;
+  o.resume = true;
+  o.interrupt_after_steps = 1;
+  const ClosedLoopResult r = run_closed_loop(run.problem, o);
+  for (double a : r.trajectory.alpha)
+    if (!std::isfinite(a)) fail("a non-finite angle after resuming");
+}
+
 }  // namespace
+
+std::vector<std::string> generated_seeds(const std::string& target) {
+  if (target != "checkpoint") return {};
+  std::ifstream in(loop_run().options.checkpoint, std::ios::binary);
+  return {std::string(std::istreambuf_iterator<char>(in), {})};
+}
 
 const std::vector<std::string>& target_names() {
   static const std::vector<std::string> names = {
-      "layout",        "targets", "trajectory", "model", "moons_paf", "moons_targets",
-      "planner",       "yanny",   "recorded",   "faults", "desi"};
+      "layout",  "targets", "trajectory", "model",  "moons_paf", "moons_targets",
+      "planner", "yanny",   "recorded",   "faults", "desi",      "checkpoint"};
   return names;
 }
 
@@ -199,6 +253,8 @@ void run_one(const std::string& target, const uint8_t* data, size_t size) {
       (void)resolve_field_path(f, f.layout, "/nonexistent");
     } else if (target == "faults") {
       (void)read_faults(as_file(data, size, ".json"));
+    } else if (target == "checkpoint") {
+      checkpoint_target(data, size);
     } else if (target == "desi") {
       const Layout l = read_desi_layout(as_file(data, size, ".csv"), "");
       (void)make_scene(desi(), l, TargetSet{}, "", true);

@@ -11,8 +11,11 @@ namespace fibertwin::fuzz {
 
 /// The targets: "layout", "targets", "trajectory", "model", "moons_paf", "moons_targets",
 /// "planner", "yanny" (SDSS-V fields), "recorded" (manifests), "faults" (twin fault files),
-/// "desi" (fp-metrology).
+/// "desi" (fp-metrology), "checkpoint" (a closed-loop checkpoint, resumed for one step).
 const std::vector<std::string>& target_names();
+
+/// Seed inputs made in code (a real checkpoint of the run "checkpoint" resumes); may be empty.
+std::vector<std::string> generated_seeds(const std::string& target);
 
 /// Runs one input through `target`. Bad input must end in InputError (caught here); anything
 /// else (another exception, a crash, a sanitizer report, a broken invariant) escapes or aborts.

@@ -26,5 +26,27 @@ TEST(FuzzRegressions, EveryKeptInputRunsClean) {
   EXPECT_GT(replayed, 0) << "no regression inputs under " << root;
 }
 
+// The targets with seeds made in code run them clean, and clean on damaged copies (cut short,
+// a byte flipped here and there): the harness itself works before libFuzzer runs it for hours.
+TEST(FuzzRegressions, GeneratedSeedsAndDamagedCopiesRunClean) {
+  int ran = 0;
+  for (const std::string& target : fuzz::target_names())
+    for (const std::string& seed : fuzz::generated_seeds(target)) {
+      SCOPED_TRACE(target);
+      ASSERT_FALSE(seed.empty());
+      std::vector<std::string> inputs = {seed, seed.substr(0, seed.size() / 2), ""};
+      for (size_t at : {size_t(10), seed.size() / 3, seed.size() - 5}) {
+        std::string damaged = seed;
+        damaged[at] = damaged[at] == '1' ? '9' : '1';
+        inputs.push_back(damaged);
+      }
+      for (const std::string& in : inputs) {
+        fuzz::run_one(target, reinterpret_cast<const uint8_t*>(in.data()), in.size());
+        ++ran;
+      }
+    }
+  EXPECT_GE(ran, 6);
+}
+
 }  // namespace
 }  // namespace fibertwin

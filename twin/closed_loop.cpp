@@ -231,7 +231,10 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
   std::vector<int> arrival(n);  // substep at which this step's command reaches the drive
   const long first_step = st.step + 1;
   r.stop_reason = "time limit";
-  for (long step = first_step; step <= max_steps; ++step) {
+  // A checkpoint of a run that had ended (killed before its outputs were final) only finishes.
+  const long last_step = st.stop_reason.empty() ? max_steps : st.step;
+  if (!st.stop_reason.empty()) r.stop_reason = st.stop_reason;
+  for (long step = first_step; step <= last_step; ++step) {
     if (o.interrupt_after_steps > 0 && step - first_step >= o.interrupt_after_steps) {
       r.interrupted = true;
       r.stop_reason = "interrupted";
@@ -345,6 +348,8 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
   r.max_tracking_error_rad = st.max_tracking_error_rad;
   r.faults = st.faults;
   if (r.interrupted) return r;  // the checkpoint holds the run: nothing else is final
+  st.stop_reason = r.stop_reason;
+  save();
   twin.detect_now();
   std::vector<ContactEvent> events = st.events;
   events.insert(events.end(), twin.events().begin(), twin.events().end());

@@ -118,6 +118,28 @@ TEST(Resume, ARunKilledAgainAndAgainStillFinishesWhole) {
   EXPECT_NEAR(r.converged, whole.converged, 2);
 }
 
+TEST(Resume, ARunKilledAfterItEndedOnlyFinishesAgain) {
+  // Killed after the loop ended but before the outputs were final: the resumed run does no step,
+  // and gives the same result.
+  const Scene& scene = scene37();
+  const Problem& problem = problem37();
+  const std::string dir = testing::temp_dir(), ckpt = dir + "/run.ckpt";
+  ClosedLoopOptions o = faulty_options(ckpt);
+  const ClosedLoopResult done = run_closed_loop(problem, o);
+  ASSERT_FALSE(done.interrupted);
+  ASSERT_TRUE(fs::exists(ckpt));
+  o.resume = true;
+  const ClosedLoopResult again = run_closed_loop(problem, o);
+  EXPECT_EQ(again.steps, done.steps);
+  EXPECT_EQ(again.stop_reason, done.stop_reason);
+  EXPECT_EQ(again.converged, done.converged);
+  EXPECT_EQ(again.trajectory.alpha, done.trajectory.alpha);
+  EXPECT_EQ(again.trajectory.beta, done.trajectory.beta);
+  EXPECT_EQ(again.contacts.size(), done.contacts.size());
+  EXPECT_EQ(again.near_contacts.size(), done.near_contacts.size());
+  expect_whole_and_clean(scene, again, problem.params.dt_s);
+}
+
 TEST(Resume, ACheckpointIsOnlyResumedByTheRunThatWroteIt) {
   const Problem& problem = problem37();
   const std::string dir = testing::temp_dir(), ckpt = dir + "/run.ckpt";

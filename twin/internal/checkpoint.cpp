@@ -57,6 +57,7 @@ void write_checkpoint(const std::string& path, const std::string& inputs, const 
   j["last_progress"] = s.last_progress;
   j["last_motion"] = s.last_motion;
   j["max_tracking_error_rad"] = s.max_tracking_error_rad;
+  j["stop_reason"] = s.stop_reason;
   j["hardware"] = {{"alpha", column(s.hardware, [](const JointPose& q) { return q.alpha; })},
                    {"beta", column(s.hardware, [](const JointPose& q) { return q.beta; })}};
   j["units"] = {
@@ -106,6 +107,10 @@ LoopState read_checkpoint(const std::string& path, const std::string& inputs, si
     s.last_progress = j.at("last_progress").get<long>();
     s.last_motion = j.at("last_motion").get<long>();
     s.max_tracking_error_rad = j.at("max_tracking_error_rad").get<double>();
+    s.stop_reason = j.at("stop_reason").get<std::string>();
+    if (!s.stop_reason.empty() && s.stop_reason != "converged" && s.stop_reason != "stalled" &&
+        s.stop_reason != "time limit")
+      throw InputError(path, 0, "stop_reason: '" + s.stop_reason + "' is not a way a run ends");
     if (s.step < 0 || s.samples != static_cast<size_t>(s.step) + 1 || !std::isfinite(s.time_s))
       throw InputError(path, 0, "step, samples and time_s do not agree");
     const Json& hw = j.at("hardware");

@@ -31,6 +31,7 @@ struct LoopState {
   double max_tracking_error_rad = 0;
   std::vector<FaultReport> faults;
   std::vector<ContactEvent> events;  ///< compacted: what merge_events needs
+  std::string stop_reason;           ///< empty while the run goes on; set once it has ended
 };
 
 /// Writes `state` to `path` atomically; `inputs` is the digest of what the run was started with.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -183,6 +184,27 @@ const LoopRun& loop_run() {
   return *run;
 }
 
+// The SDSS-V layout reader takes a folder: the bytes up to a line "@@" are positionerTable.csv,
+// the rest wokCoords.csv (and a second "@@" starts fiducialCoords.csv).
+void sdssv_layout_target(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  const std::string dir = scratch_file("-sdssv");
+  std::filesystem::create_directories(dir);
+  const char* names[] = {"positionerTable.csv", "wokCoords.csv", "fiducialCoords.csv"};
+  size_t from = 0;
+  for (int part = 0; part < 3; ++part) {
+    const std::string path = dir + "/" + names[part];
+    std::filesystem::remove(path);
+    if (from > text.size()) continue;
+    size_t end = part < 2 ? text.find("\n@@\n", from) : std::string::npos;
+    if (end == std::string::npos) end = text.size();
+    std::ofstream(path, std::ios::binary) << text.substr(from, end - from);
+    from = end + 4;
+  }
+  const Layout l = read_sdssv_layout(dir + "/positionerTable.csv");
+  (void)make_scene(sdssv(), l, TargetSet{}, "", true);
+}
+
 // A checkpoint as a reader: the bytes are the checkpoint of loop_run, resumed for one step.
 void checkpoint_target(const uint8_t* data, size_t size) {
   const LoopRun& run = loop_run();
@@ -253,6 +275,8 @@ void run_one(const std::string& target, const uint8_t* data, size_t size) {
       (void)resolve_field_path(f, f.layout, "/nonexistent");
     } else if (target == "faults") {
       (void)read_faults(as_file(data, size, ".json"));
+    } else if (target == "sdssv_layout") {
+      sdssv_layout_target(data, size);
     } else if (target == "checkpoint") {
       checkpoint_target(data, size);
     } else if (target == "desi") {

@@ -11,7 +11,8 @@ namespace fibertwin::fuzz {
 
 /// The targets: "layout", "targets", "trajectory", "model", "moons_paf", "moons_targets",
 /// "planner", "yanny" (SDSS-V fields), "recorded" (manifests), "faults" (twin fault files),
-/// "desi" (fp-metrology), "checkpoint" (a closed-loop checkpoint, resumed for one step).
+/// "desi" (fp-metrology), "checkpoint" (a closed-loop checkpoint, resumed for one step),
+/// "sdssv_layout" (positionerTable, wokCoords and fiducialCoords joined by "@@" lines).
 const std::vector<std::string>& target_names();
 
 /// Seed inputs made in code (a real checkpoint of the run "checkpoint" resumes); may be empty.

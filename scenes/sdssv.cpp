@@ -29,7 +29,7 @@ csv::Table read_pandas_csv(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   std::string s = text.str();
-  if (!s.empty() && s[0] == ',') s.insert(0, "index");
+  if (!s.empty() && s[0] == ',') s.insert(0, "_pandas_index");
   return csv::Table::parse(s, path);
 }
 
@@ -61,7 +61,7 @@ Layout read_sdssv_layout(const std::string& positioner_table) {
     throw InputError(positioner_table, 0,
                      "wokCoords.csv is missing beside it (the holes are joined on holeID)");
   const std::map<std::string, Hole> holes = read_wok(wok_path);
-  const csv::Table t = csv::Table::read(positioner_table);
+  const csv::Table t = read_pandas_csv(positioner_table);
   const int c_hole = t.column("holeID", true), c_id = t.column("positionerID", true);
   const int c_len = t.column("alphaArmLen", true), c_ao = t.column("alphaOffset", true);
   const int c_bo = t.column("betaOffset", true), c_dx = t.column("dx", true),

@@ -116,6 +116,18 @@ TEST(Sdssv, RobotsJoinTheirHolesAndFiducialsAreObstacles) {
   EXPECT_EQ(conf.targets.size(), 460u);
 }
 
+TEST(Sdssv, KaijusTablesWithAnUnnamedIndexColumnLoadToo) {
+  // kaiju/etc holds older pandas dumps: an unnamed first column in every table (and an "index"
+  // column of its own in fiducialCoords). Found while seeding fuzz_sdssv_layout.
+  REQUIRE_SHARED_DATA();
+  const Layout layout =
+      read_sdssv_layout(testing::shared_data("sdssv/kaiju/etc/positionerTable.csv"));
+  int robots = 0, fiducials = 0;
+  for (const LayoutEntry& e : layout.positioners) (e.enabled ? robots : fiducials) += 1;
+  EXPECT_EQ(robots, 500);
+  EXPECT_EQ(fiducials, 60);
+}
+
 TEST(Sdssv, BrokenPositionerTableNamesTheLine) {
   REQUIRE_SHARED_DATA();
   const std::string dir = testing::temp_dir();

@@ -68,11 +68,7 @@ TEST(SmallScenes, AMoveOfManyTurnsInOneIntervalIsNotCertifiedAndEndsQuickly) {
 }
 
 TEST(SmallScenes, OnlyTheAsynchronousGuardPassesTheAnyTimingCheck) {
-  const Model model = load_model("moons");
-  const Layout layout = hex_layout(91, model.pitch_mm);
-  FieldOptions fo;
-  fo.seed = 1;
-  const Scene s = make_scene(model, layout, random_field(model, layout, fo), "hex91");
+  const Scene s = testing::hex_scene(91, 1);
   PlannerParams params;
   const PlanResult plain = plan(make_problem(s, params));
   EXPECT_TRUE(check_trajectory(s, plain.trajectory).ok());

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "models/model.h"
+#include "scenes/generate.h"
 
 namespace fibertwin::testing {
 
@@ -90,6 +91,15 @@ LayoutEntry layout_entry(int id, Vec2 base, std::optional<JointPose> start, bool
   e.orient = orient;
   e.line = line;
   return e;
+}
+
+Scene hex_scene(int n, uint64_t seed) {
+  const Model model = load_model("moons");
+  const Layout layout = hex_layout(n, model.pitch_mm);
+  FieldOptions field;
+  field.seed = seed;
+  return make_scene(model, layout, random_field(model, layout, field),
+                    "hex" + std::to_string(n) + " seed " + std::to_string(seed));
 }
 
 Scene moons_2016_scene(int k) {

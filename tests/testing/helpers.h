@@ -1,6 +1,7 @@
 // Small helpers shared by the tests (style.md: write them once).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,9 @@ int spawn_fibertwin(const std::vector<std::string>& args);
 /// A layout entry (aggregate initialisation breaks whenever LayoutEntry grows a field).
 LayoutEntry layout_entry(int id, Vec2 base, std::optional<JointPose> start = std::nullopt,
                          bool enabled = true, double orient = 0, long line = 0);
+
+/// A generated MOONS scene: `n` positioners on the hex grid, a random field of `seed`.
+Scene hex_scene(int n, uint64_t seed);
 
 /// The MOONS 2016 scene with target set k (1..9); empty name when the data is absent.
 Scene moons_2016_scene(int k);

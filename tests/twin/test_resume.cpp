@@ -19,13 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const Scene& scene37() {
-  static const Scene scene = [] {
-    const Model model = load_model("moons");
-    const Layout layout = hex_layout(37, model.pitch_mm);
-    FieldOptions fo;
-    fo.seed = 3;
-    return make_scene(model, layout, random_field(model, layout, fo), "hex37");
-  }();
+  static const Scene scene = testing::hex_scene(37, 3);
   return scene;
 }
 

@@ -224,13 +224,7 @@ TEST(Twin, ArmThatWaitsLongerThanBulletsSleepTimeoutStillFollowsItsCommands) {
 // The 37-positioner field on which the closed loop first wrote a speed violation (22.50006 deg/s,
 // positioner 8 at 7.45 s, with any fault): the motors' residual plus the file's rounding.
 const Problem& problem37() {
-  static const Scene scene = [] {
-    const Model model = load_model("moons");
-    const Layout layout = hex_layout(37, model.pitch_mm);
-    FieldOptions fo;
-    fo.seed = 3;
-    return make_scene(model, layout, random_field(model, layout, fo), "hex37");
-  }();
+  static const Scene scene = testing::hex_scene(37, 3);
   // The closed loop's guard (fibertwin twin's default): safe whatever a fault does to the timing.
   static const Problem problem = [] {
     PlannerParams params;
@@ -359,13 +353,9 @@ INSTANTIATE_TEST_SUITE_P(
 // Lost commands on every unit of a 91-positioner field: the synchronous guard (which assumes
 // that both units of a pair execute their step) lets pairs touch, the asynchronous one never.
 TEST(Twin, LostCommandsBreakTheSynchronousGuardButNotTheAsynchronousOne) {
-  const Model model = load_model("moons");
-  const Layout layout = hex_layout(91, model.pitch_mm);
-  FieldOptions fo;
-  fo.seed = 1;
-  const Scene scene = make_scene(model, layout, random_field(model, layout, fo), "hex91");
+  const Scene scene = testing::hex_scene(91, 1);
   ClosedLoopOptions o;
-  for (const LayoutEntry& e : layout.positioners)
+  for (const LayoutEntry& e : scene.layout.positioners)
     o.faults.push_back(make_fault(Fault::Kind::kDropped, std::to_string(e.id) + ":0.3"));
   PlannerParams params;
   params.async_guard = false;

@@ -11,6 +11,12 @@
 namespace fibertwin {
 namespace {
 
+// A MOONS pose anywhere within the hard stops (alpha -90..270, beta 30..360 degrees).
+JointPose random_pose(uint64_t& rng) {
+  const double deg = std::numbers::pi / 180;
+  return {(-90 + 360 * unit_uniform(rng)) * deg, (30 + 330 * unit_uniform(rng)) * deg};
+}
+
 TEST(Envelope, SegmentDistancesMatchGeometry) {
   // Parallel, offset by 3.
   EXPECT_NEAR(segment_distance({0, 0}, {4, 0}, {1, 3}, {5, 3}), 3.0, 1e-12);
@@ -40,10 +46,7 @@ TEST(Envelope, SweptCheckNeverMissesWhatDenseSamplingFinds) {
   uint64_t rng = 7;
   int collisions = 0;
   for (int k = 0; k < 300; ++k) {
-    auto random_pose = [&]() {
-      return JointPose{(-90 + 360 * unit_uniform(rng)) * deg, (30 + 330 * unit_uniform(rng)) * deg};
-    };
-    JointPose a0 = random_pose(), b0 = random_pose();
+    JointPose a0 = random_pose(rng), b0 = random_pose(rng);
     JointPose a1{a0.alpha + (unit_uniform(rng) - 0.5) * 10 * deg,
                  a0.beta + (unit_uniform(rng) - 0.5) * 10 * deg};
     JointPose b1{b0.alpha + (unit_uniform(rng) - 0.5) * 10 * deg,
@@ -112,10 +115,7 @@ TEST(Envelope, ApartCheckNeverPassesATimingThatTouches) {
   uint64_t rng = 11;
   int refused = 0, proved = 0;
   for (int k = 0; k < 200; ++k) {
-    auto random_pose = [&]() {
-      return JointPose{(-90 + 360 * unit_uniform(rng)) * deg, (30 + 330 * unit_uniform(rng)) * deg};
-    };
-    const JointPose a0 = random_pose(), b0 = random_pose();
+    const JointPose a0 = random_pose(rng), b0 = random_pose(rng);
     const Motion ma{&a,
                     a0,
                     {a0.alpha + (unit_uniform(rng) - 0.5) * 6 * deg,
@@ -174,8 +174,7 @@ TEST(Envelope, ApartWithOneUnitHoldingIsTheSweptCheck) {
   uint64_t rng = 5;
   int agree = 0;
   for (int k = 0; k < 200; ++k) {
-    const JointPose a0{(-90 + 360 * unit_uniform(rng)) * deg, (30 + 330 * unit_uniform(rng)) * deg};
-    const JointPose b0{(-90 + 360 * unit_uniform(rng)) * deg, (30 + 330 * unit_uniform(rng)) * deg};
+    const JointPose a0 = random_pose(rng), b0 = random_pose(rng);
     const Motion held{&a, a0, a0};
     const Motion mb{&b, b0, {b0.alpha + 5 * deg, b0.beta - 5 * deg}};
     for (const EnvelopeLayer& layer : model.layers) {

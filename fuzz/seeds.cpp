@@ -48,10 +48,10 @@ int main(int argc, char** argv) {
     }
     // Seeds made in code (a real checkpoint for the checkpoint target).
     for (const std::string& t : fuzz::target_names()) {
-      int k = 0;
+      int made = 0;
       for (const std::string& seed : fuzz::generated_seeds(t)) {
         fs::create_directories(out / t);
-        std::ofstream(out / t / ("generated" + std::to_string(++k)), std::ios::binary) << seed;
+        std::ofstream(out / t / ("generated" + std::to_string(++made)), std::ios::binary) << seed;
       }
     }
   } catch (const std::exception& e) {

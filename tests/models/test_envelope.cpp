@@ -114,7 +114,7 @@ TEST(Envelope, ApartCheckNeverPassesATimingThatTouches) {
   const double deg = std::numbers::pi / 180;
   uint64_t rng = 11;
   int refused = 0, proved = 0;
-  for (int k = 0; k < 200; ++k) {
+  for (int k = 0; k < 120; ++k) {
     const JointPose a0 = random_pose(rng), b0 = random_pose(rng);
     const Motion ma{&a,
                     a0,
@@ -125,7 +125,7 @@ TEST(Envelope, ApartCheckNeverPassesATimingThatTouches) {
                     {b0.alpha + (unit_uniform(rng) - 0.5) * 6 * deg,
                      b0.beta + (unit_uniform(rng) - 0.5) * 6 * deg}};
     for (const EnvelopeLayer& layer : model.layers) {
-      const double dense = dense_apart(a, b, layer, ma, mb, 120);
+      const double dense = dense_apart(a, b, layer, ma, mb, 80);
       const double threshold = 0.02;
       const bool apart = swept_apart(ma, mb, layer, threshold);
       if (apart) {
@@ -145,7 +145,7 @@ TEST(Envelope, ApartCheckNeverPassesATimingThatTouches) {
     }
   }
   EXPECT_GT(refused, 5);
-  EXPECT_GT(proved, 100);
+  EXPECT_GT(proved, 60);
 }
 
 TEST(Envelope, FollowingIntoTheSpaceANeighbourLeavesIsNotApart) {

@@ -68,7 +68,8 @@ TEST(SmallScenes, AMoveOfManyTurnsInOneIntervalIsNotCertifiedAndEndsQuickly) {
 }
 
 TEST(SmallScenes, OnlyTheAsynchronousGuardPassesTheAnyTimingCheck) {
-  const Scene s = testing::hex_scene(91, 1);
+  // A field on which the plain guard leaves one pair's step clear only when both move together.
+  const Scene s = testing::hex_scene(37, 1);
   PlannerParams params;
   const PlanResult plain = plan(make_problem(s, params));
   EXPECT_TRUE(check_trajectory(s, plain.trajectory).ok());

@@ -114,7 +114,7 @@ TEST(Envelope, ApartCheckNeverPassesATimingThatTouches) {
   const double deg = std::numbers::pi / 180;
   uint64_t rng = 11;
   int refused = 0, proved = 0;
-  for (int k = 0; k < 120; ++k) {
+  for (int k = 0; k < 160; ++k) {
     const JointPose a0 = random_pose(rng), b0 = random_pose(rng);
     const Motion ma{&a,
                     a0,

@@ -77,7 +77,7 @@ RecordedField read_recorded_field(const std::string& path) {
   Json j;
   try {
     j = Json::parse(in);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {
     throw InputError(path, 0, std::string("not valid JSON: ") + e.what());
   }
   only_keys(path, j, "field",

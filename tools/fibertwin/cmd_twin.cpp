@@ -1,6 +1,7 @@
 // `fibertwin twin`: the DNF planner in closed loop with the Bullet twin, with injected faults.
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "models/error.h"
 #include "planner/problem.h"
@@ -57,10 +58,18 @@ int run_twin(const TwinCommandOptions& o) {
                 r.steps, r.makespan_s, r.stop_reason.c_str());
     std::printf("converged %d / %d targets; contacts %zu, near contacts %zu\n", r.converged,
                 r.targets, r.contacts.size(), r.near_contacts.size());
-    for (const auto& f : r.faults)
+    for (const auto& f : r.faults) {
+      std::string what;
+      if (f.known_at_start) what = "frozen as an obstacle, ";
+      if (f.commands_dropped + f.commands_late + f.commands_delayed > 0)
+        what += std::to_string(f.commands_dropped + f.commands_late) + " commands lost, " +
+                std::to_string(f.commands_delayed) + " late, ";
+      if (f.detected)
+        what += "seen not to follow at " + std::to_string(f.detected_s) + " s and frozen (" +
+                std::to_string(f.retries) + " retries), ";
       std::printf("  fault %s on %d: %s%s\n", fault_kind_name(f.fault.kind), f.fault.id,
-                  f.detected || f.known_at_start ? "frozen as an obstacle, " : "",
-                  outcome_name(f.outcome));
+                  what.c_str(), outcome_name(f.outcome));
+    }
   }
   return r.contacts.empty() ? 0 : static_cast<int>(ExitCode::kCollision);
 }

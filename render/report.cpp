@@ -13,6 +13,7 @@
 
 #include "models/envelope.h"
 #include "models/error.h"
+#include "models/json_integer.h"
 #include "render/internal/plots.h"
 #include "render/movie.h"
 #include "render/renderer.h"
@@ -126,11 +127,12 @@ std::vector<Deadlocked> deadlocked_list(const Scene& scene, const Trajectory& tr
   if (auto it = plan.find("deadlocked"); it != plan.end() && it->is_array()) {
     for (const auto& d : *it) {
       if (d.is_number_integer())
-        out.push_back({d.get<int>(), -1});
+        out.push_back({json_integer<int>(d, "plan report: deadlocked"), -1});
       else if (d.is_object() && d.contains("id") && d["id"].is_number_integer())
-        out.push_back({d["id"].get<int>(), d.contains("error_mm") && d["error_mm"].is_number()
-                                               ? d["error_mm"].get<double>()
-                                               : -1});
+        out.push_back({json_integer<int>(d["id"], "plan report: deadlocked id"),
+                       d.contains("error_mm") && d["error_mm"].is_number()
+                           ? d["error_mm"].get<double>()
+                           : -1});
     }
     return out;
   }

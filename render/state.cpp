@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/json_integer.h"
 #include "models/kinematics.h"
 
 namespace fibertwin::render {
@@ -57,11 +58,11 @@ std::vector<Contact> read_contacts(const std::string& path) {
     if (c.last_s < c.first_s) std::swap(c.first_s, c.last_s);
     if (auto it = e.find("ids"); it != e.end() && it->is_array()) {
       for (const auto& id : *it)
-        if (id.is_number_integer()) c.ids.push_back(id.get<int>());
+        if (id.is_number_integer()) c.ids.push_back(json_integer<int>(id, "contacts: ids"));
     } else {
       for (const char* k : {"id_a", "id_b", "a", "b", "id"})
         if (auto f = e.find(k); f != e.end() && f->is_number_integer())
-          c.ids.push_back(f->get<int>());
+          c.ids.push_back(json_integer<int>(*f, std::string("contacts: ") + k));
     }
     if (!c.ids.empty()) out.push_back(std::move(c));
   }

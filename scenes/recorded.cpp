@@ -6,10 +6,12 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/json_integer.h"
 #include "scenes/atomic_file.h"
 #include "scenes/internal/format.h"
 
@@ -35,8 +37,19 @@ void only_keys(const std::string& path, const Json& object, const char* where,
 
 template <typename T>
 T get(const std::string& path, const Json& object, const char* key, const char* where) {
+  const std::string name = path + ": " + where + "." + key;
   try {
-    return object.at(key).get<T>();
+    const Json& v = object.at(key);
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      return json_integer<T>(v, name);
+    } else if constexpr (std::is_same_v<T, std::vector<int>>) {
+      if (!v.is_array()) throw InputError(name + ": expected an array of integers");
+      std::vector<int> out;
+      for (const Json& item : v) out.push_back(json_integer<int>(item, name));
+      return out;
+    } else {
+      return v.get<T>();
+    }
   } catch (const Json::exception& e) {
     throw InputError(path, 0, std::string(where) + "." + key + ": " + e.what());
   }

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/json_integer.h"
 
 namespace fibertwin {
 
@@ -150,7 +151,7 @@ std::vector<Fault> read_faults(const std::string& path) {
       for (const auto& [key, value] : e.items())
         if (key != "kind" && key != "id" && !keys.count(key))
           throw InputError(where + ": unknown key '" + key + "' for a " + kind + " fault");
-      f.id = e.at("id").get<int>();
+      f.id = json_integer<int>(e.at("id"), where + ": id");
       if (f.kind == Fault::Kind::kStuck) {
         f.joint = parse_joint(e.at("joint").get<std::string>(), where);
         f.t_s = e.at("t_s").get<double>();

@@ -1,1 +1,2 @@
-fibertwin_test(test_models test_kinematics.cpp test_model_files.cpp test_envelope.cpp)
+fibertwin_test(test_models test_kinematics.cpp test_model_files.cpp test_envelope.cpp test_json_integer.cpp)
+target_link_libraries(test_models PRIVATE nlohmann_json::nlohmann_json)

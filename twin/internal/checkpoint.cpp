@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/json_integer.h"
 #include "scenes/atomic_file.h"
 
 namespace fibertwin {
@@ -37,10 +38,13 @@ std::vector<V> read_column(const std::string& path, const Json& j, const char* k
   std::vector<V> out;
   out.reserve(n);
   for (const Json& v : j.at(key)) {
-    out.push_back(v.get<V>());
-    if constexpr (std::is_floating_point_v<V>)
+    if constexpr (std::is_floating_point_v<V>) {
+      out.push_back(v.get<V>());
       if (!std::isfinite(out.back()))
         throw InputError(path, 0, std::string(key) + ": a value is not finite");
+    } else {
+      out.push_back(json_integer<V>(v, path + ": " + key));
+    }
   }
   return out;
 }
@@ -101,11 +105,14 @@ LoopState read_checkpoint(const std::string& path, const std::string& inputs, si
       throw InputError(path, 0,
                        "the checkpoint was written for other inputs (scene, planner parameters, "
                        "faults or loop options differ): resume with the command that started it");
-    s.step = j.at("step").get<long>();
+    auto integer = [&](const Json& v, const char* key) {
+      return json_integer<long>(v.at(key), path + ": " + key);
+    };
+    s.step = integer(j, "step");
     s.time_s = j.at("time_s").get<double>();
-    s.samples = j.at("samples").get<size_t>();
-    s.last_progress = j.at("last_progress").get<long>();
-    s.last_motion = j.at("last_motion").get<long>();
+    s.samples = json_integer<size_t>(j.at("samples"), path + ": samples");
+    s.last_progress = integer(j, "last_progress");
+    s.last_motion = integer(j, "last_motion");
     s.max_tracking_error_rad = j.at("max_tracking_error_rad").get<double>();
     s.stop_reason = j.at("stop_reason").get<std::string>();
     if (!s.stop_reason.empty() && s.stop_reason != "converged" && s.stop_reason != "stalled" &&
@@ -137,8 +144,8 @@ LoopState read_checkpoint(const std::string& path, const std::string& inputs, si
     s.stepper.escapes = read_column<int>(path, st, "escapes", n);
     s.stepper.stalled_steps = read_column<int>(path, st, "stalled_steps", n);
     s.stepper.best = read_column<double>(path, st, "best", n);
-    s.stepper.escapes_total = st.at("escapes_total").get<int>();
-    s.stepper.steps = st.at("steps").get<long>();
+    s.stepper.escapes_total = json_integer<int>(st.at("escapes_total"), path + ": escapes_total");
+    s.stepper.steps = integer(st, "steps");
     const Json& fs = j.at("faults");
     if (!fs.is_array() || fs.size() != faults.size())
       throw InputError(path, 0, "faults: expected " + std::to_string(faults.size()) + " entries");
@@ -147,15 +154,18 @@ LoopState read_checkpoint(const std::string& path, const std::string& inputs, si
       f.fault = faults[k];
       f.detected = fs[k].at("detected").get<bool>();
       f.detected_s = fs[k].at("detected_s").get<double>();
-      f.retries = fs[k].at("retries").get<int>();
-      f.commands_dropped = fs[k].at("dropped").get<int>();
-      f.commands_delayed = fs[k].at("delayed").get<int>();
-      f.commands_late = fs[k].at("late").get<int>();
+      const std::string where = path + ": faults";
+      f.retries = json_integer<int>(fs[k].at("retries"), where);
+      f.commands_dropped = json_integer<int>(fs[k].at("dropped"), where);
+      f.commands_delayed = json_integer<int>(fs[k].at("delayed"), where);
+      f.commands_late = json_integer<int>(fs[k].at("late"), where);
       s.faults.push_back(f);
     }
     for (const Json& e : j.at("events")) {
       if (!e.is_array() || e.size() != 8) throw InputError(path, 0, "events: expected 8 values");
-      s.events.push_back({e[0].get<double>(), e[1].get<int>(), e[2].get<int>(), e[3].get<int>(),
+      const std::string where = path + ": events";
+      s.events.push_back({e[0].get<double>(), json_integer<int>(e[1], where),
+                          json_integer<int>(e[2], where), json_integer<int>(e[3], where),
                           e[4].get<double>(), e[5].get<double>(), e[6].get<double>(),
                           e[7].get<double>()});
     }

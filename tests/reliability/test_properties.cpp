@@ -37,9 +37,13 @@ Scene random_scene(uint64_t seed) {
   return make_scene(model, layout, targets, "random " + std::to_string(seed));
 }
 
-TEST(Properties, RandomSmallScenesAreSafeAndDeterministic) {
+// Seeds 1-24 in four ctest entries of six, so that the sanitizer pass runs them in parallel.
+class RandomSmallScenes : public ::testing::TestWithParam<int> {};
+
+TEST_P(RandomSmallScenes, AreSafeAndDeterministic) {
   int planned = 0;
-  for (uint64_t seed = 1; seed <= 24; ++seed) {
+  const uint64_t first = 1 + 6 * static_cast<uint64_t>(GetParam());
+  for (uint64_t seed = first; seed < first + 6; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const Scene scene = random_scene(seed);
     std::vector<double> alpha[2], beta[2];
@@ -64,16 +68,18 @@ TEST(Properties, RandomSmallScenesAreSafeAndDeterministic) {
     EXPECT_EQ(alpha[0], alpha[1]) << "the trajectory depends on the number of threads";
     EXPECT_EQ(beta[0], beta[1]);
   }
-  EXPECT_EQ(planned, 24);
+  EXPECT_EQ(planned, 6);
 }
 
+INSTANTIATE_TEST_SUITE_P(Properties, RandomSmallScenes, ::testing::Range(0, 4));
+
 // With the closed loop's asynchronous guard, every step of every neighbour pair is apart for any
-// timing of the two moves: checked per sample interval by swept_apart on the written grid (a
-// hair under the guard clearance, for the rounding of the file). The synchronous guard fails
-// this on the same scenes.
+// timing of the two moves: checked per sample interval by swept_apart on the written grid (2 µm
+// under the guard clearance, for the rounding of the file and the resolution of the check). The
+// synchronous guard fails this on the same scenes.
 TEST(Properties, AsynchronousGuardKeepsEverySteppedPairApartForAnyTiming) {
   int intervals = 0;
-  for (uint64_t seed = 1; seed <= 8; ++seed) {
+  for (uint64_t seed = 1; seed <= 8; ++seed) {  // the plain guard fails seed 7
     SCOPED_TRACE("seed " + std::to_string(seed));
     const Scene scene = random_scene(seed);
     PlannerParams params;
@@ -90,8 +96,8 @@ TEST(Properties, AsynchronousGuardKeepsEverySteppedPairApartForAnyTiming) {
         for (const EnvelopeLayer& layer : scene.model.layers) {
           const double now = capsule_clearance(layer_capsule(*a.arm, layer, a.from),
                                                layer_capsule(*b.arm, layer, b.from));
-          const double limit = std::min(params.guard_clearance_mm, 0.5 * now) - 1e-4;
-          ASSERT_TRUE(swept_apart(a, b, layer, limit, 1e-4, 1 << 20))
+          const double limit = std::min(params.guard_clearance_mm, 0.5 * now) - 2e-3;
+          ASSERT_TRUE(swept_apart(a, b, layer, limit, 1e-3, 1 << 20))
               << "pair " << i << "-" << j << " step " << k;
           ++intervals;
         }

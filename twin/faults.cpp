@@ -41,20 +41,26 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return parts;
 }
 
-const char* flag_form(Fault::Kind kind) {
-  switch (kind) {
-    case Fault::Kind::kStuck:
-      return "ID:JOINT:T";
-    case Fault::Kind::kSlow:
-      return "ID:FRACTION";
-    case Fault::Kind::kDropped:
-      return "ID:PROBABILITY";
-    case Fault::Kind::kDelayed:
-      return "ID:SECONDS";
-    case Fault::Kind::kDisabled:
-      break;
-  }
-  return "ID";
+// Everything the readers know of a kind, in Fault::Kind order: its name (the file's "kind"),
+// its flag and the flag's form, and the keys a file entry takes besides "kind" and "id".
+struct KindInfo {
+  Fault::Kind kind;
+  const char* name;
+  const char* flag;
+  const char* form;
+  std::set<std::string> keys;
+};
+const KindInfo kKinds[] = {
+    {Fault::Kind::kStuck, "stuck", "--stuck", "ID:JOINT:T", {"joint", "t_s"}},
+    {Fault::Kind::kDisabled, "disabled", "--disable", "ID", {}},
+    {Fault::Kind::kSlow, "slow", "--slow", "ID:FRACTION", {"fraction"}},
+    {Fault::Kind::kDropped, "dropped", "--drop", "ID:PROBABILITY", {"probability", "t_s"}},
+    {Fault::Kind::kDelayed, "delayed", "--delay", "ID:SECONDS", {"delay_s", "t_s"}}};
+
+const KindInfo& info(Fault::Kind kind) {
+  const KindInfo& k = kKinds[static_cast<int>(kind)];
+  FIBERTWIN_DEMAND(k.kind == kind, "faults: kKinds is not in Fault::Kind order");
+  return k;
 }
 
 // The one place the value ranges live: for flags and files alike. `where` names the source.
@@ -72,28 +78,15 @@ void check_values(const Fault& f, const std::string& where, ExitCode code) {
 }  // namespace
 
 const char* fault_kind_name(Fault::Kind kind) {
-  switch (kind) {
-    case Fault::Kind::kStuck:
-      return "stuck";
-    case Fault::Kind::kDisabled:
-      return "disabled";
-    case Fault::Kind::kSlow:
-      return "slow";
-    case Fault::Kind::kDropped:
-      return "dropped";
-    case Fault::Kind::kDelayed:
-      return "delayed";
-  }
-  return "?";
+  return info(kind).name;
 }
 
 Fault parse_fault_flag(Fault::Kind kind, const std::string& text) {
-  static const char* const kFlag[] = {"--stuck", "--disable", "--slow", "--drop", "--delay"};
-  const std::string where = std::string(kFlag[static_cast<int>(kind)]) + " " + text;
+  const std::string where = std::string(info(kind).flag) + " " + text;
   const std::vector<std::string> p = split(text, ':');
   const size_t expected = kind == Fault::Kind::kStuck ? 3 : kind == Fault::Kind::kDisabled ? 1 : 2;
   if (p.size() != expected)
-    throw InputError(where + ": expected " + flag_form(kind), ExitCode::kUsage);
+    throw InputError(where + ": expected " + info(kind).form, ExitCode::kUsage);
   Fault f;
   f.kind = kind;
   const double id = parse_number(p[0], where);
@@ -122,9 +115,6 @@ std::vector<Fault> read_faults(const std::string& path) {
   }
   if (!j.is_object() || !j.contains("faults") || !j["faults"].is_array())
     throw InputError(path, 0, "expected {\"faults\": [...]}");
-  // The keys each kind takes besides "kind" and "id".
-  static const std::set<std::string> kKeys[] = {
-      {"joint", "t_s"}, {}, {"fraction"}, {"probability", "t_s"}, {"delay_s", "t_s"}};
   std::vector<Fault> faults;
   int k = 0;
   for (const auto& e : j["faults"]) {
@@ -132,24 +122,16 @@ std::vector<Fault> read_faults(const std::string& path) {
     try {
       if (!e.is_object()) throw InputError(where + ": expected an object");
       const std::string kind = e.at("kind").get<std::string>();
-      Fault f;
-      if (kind == "stuck") {
-        f.kind = Fault::Kind::kStuck;
-      } else if (kind == "disabled") {
-        f.kind = Fault::Kind::kDisabled;
-      } else if (kind == "slow") {
-        f.kind = Fault::Kind::kSlow;
-      } else if (kind == "dropped") {
-        f.kind = Fault::Kind::kDropped;
-      } else if (kind == "delayed") {
-        f.kind = Fault::Kind::kDelayed;
-      } else {
+      const KindInfo* found = nullptr;
+      for (const KindInfo& candidate : kKinds)
+        if (kind == candidate.name) found = &candidate;
+      if (!found)
         throw InputError(where + ": kind '" + kind +
                          "': expected stuck, disabled, slow, dropped or delayed");
-      }
-      const std::set<std::string>& keys = kKeys[static_cast<int>(f.kind)];
+      Fault f;
+      f.kind = found->kind;
       for (const auto& [key, value] : e.items())
-        if (key != "kind" && key != "id" && !keys.count(key))
+        if (key != "kind" && key != "id" && !found->keys.count(key))
           throw InputError(where + ": unknown key '" + key + "' for a " + kind + " fault");
       f.id = json_integer<int>(e.at("id"), where + ": id");
       if (f.kind == Fault::Kind::kStuck) {

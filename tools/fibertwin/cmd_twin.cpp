@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "models/error.h"
 #include "planner/problem.h"
@@ -27,12 +28,14 @@ int run_twin(const TwinCommandOptions& o) {
   const Scene scene = load_scene(o.scene);
   ClosedLoopOptions loop = o.loop;
   if (!o.faults_file.empty()) loop.faults = read_faults(o.faults_file);
-  for (const auto& s : o.stuck) loop.faults.push_back(parse_fault_flag(Fault::Kind::kStuck, s));
-  for (const auto& s : o.disable)
-    loop.faults.push_back(parse_fault_flag(Fault::Kind::kDisabled, s));
-  for (const auto& s : o.slow) loop.faults.push_back(parse_fault_flag(Fault::Kind::kSlow, s));
-  for (const auto& s : o.drop) loop.faults.push_back(parse_fault_flag(Fault::Kind::kDropped, s));
-  for (const auto& s : o.delay) loop.faults.push_back(parse_fault_flag(Fault::Kind::kDelayed, s));
+  const std::pair<Fault::Kind, const std::vector<std::string>*> flags[] = {
+      {Fault::Kind::kStuck, &o.stuck},
+      {Fault::Kind::kDisabled, &o.disable},
+      {Fault::Kind::kSlow, &o.slow},
+      {Fault::Kind::kDropped, &o.drop},
+      {Fault::Kind::kDelayed, &o.delay}};
+  for (const auto& [kind, texts] : flags)
+    for (const std::string& text : *texts) loop.faults.push_back(parse_fault_flag(kind, text));
   PlannerParams params;
   params.async_guard = !o.sync_guard;
   const Problem problem = make_problem(scene, params);

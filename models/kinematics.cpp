@@ -63,8 +63,8 @@ std::optional<JointPose> inverse_kinematics(const Arm& arm, const Vec2& target, 
                                             double near_alpha) {
   const Vec2 d = target - arm.base;
   const double r2 = d.squaredNorm();
+  if (!reachable(arm, target, kReachSlackMm)) return std::nullopt;
   double c = (r2 - arm.l1 * arm.l1 - arm.l2 * arm.l2) / (2 * arm.l1 * arm.l2);
-  if (c > 1 + 1e-9 || c < -1 - 1e-9) return std::nullopt;
   c = std::clamp(c, -1.0, 1.0);
   double beta = std::acos(c);  // in [0, π]: parity R
   if (parity == Parity::kL) beta = -beta;

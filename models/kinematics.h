@@ -38,12 +38,17 @@ Vec2 elbow_position(const Arm& arm, double alpha);
 /// Position of the fiber (eq. 1).
 Vec2 fiber_position(const Arm& arm, const JointPose& pose);
 
+/// How far outside the patrol annulus inverse_kinematics still answers with the nearest pose: a
+/// target on the annulus' edge, in a file rounded to the micrometre, is reachable.
+constexpr double kReachSlackMm = 0.1;
+
 /// Is `target` inside the patrol annulus (within `slack_mm`)?
 bool reachable(const Arm& arm, const Vec2& target, double slack_mm = 1e-9);
 
 /// The pose with the given parity that puts the fiber on `target` within the arm's hard stops;
 /// of the alpha values that differ by whole turns, the one closest to `near_alpha`. Empty when
-/// the target is outside the annulus or the pose is outside the hard stops.
+/// the target is outside the annulus by more than kReachSlackMm (within it, the nearest pose:
+/// the arm fully extended or folded) or the pose is outside the hard stops.
 std::optional<JointPose> inverse_kinematics(const Arm& arm, const Vec2& target, Parity parity,
                                             double near_alpha);
 

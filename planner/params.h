@@ -3,6 +3,12 @@
 
 namespace fibertwin {
 
+/// How plan() builds the move (docs/method.md, "Deadlocks").
+enum class Strategy {
+  kForward,  ///< the DNF from the start to the targets
+  kReverse,  ///< the DNF from the targets back to the start, played backwards, then forward
+};
+
 struct PlannerParams {
   double dt_s = 0.05;                ///< planner step = trajectory sample interval
   double repulsion_gain = 0.6;       ///< lambda2 / lambda1 of eq. (7)
@@ -16,6 +22,7 @@ struct PlannerParams {
   double escape_time_s = 1.0;     ///< no progress for this long: retract and go round
   bool escape_to_goal_alpha = true;  ///< retract while turning to the goal's alpha (else in place)
   int max_escapes = 1;               ///< retractions per positioner
+  int max_yields = 0;  ///< times a positioner steps aside for a stuck neighbour (0 = never)
   int threads = 1;
   bool joint_parities = true;  ///< choose open parities jointly over neighbour pairs
   bool priorities = true;      ///< different zone sizes by priority (paper §2.4)
@@ -24,6 +31,16 @@ struct PlannerParams {
   /// closed loop's guard. Off, it guards the synchronous linear motion the trajectory file
   /// commands.
   bool async_guard = false;
+  Strategy strategy = Strategy::kReverse;
+  /// The attraction moves beta at full speed from the start and alpha once it needs as long as
+  /// beta to finish (the way back folds first; reversed, the arm extends last).
+  bool beta_first = false;
+  /// Ways back planned; after each but the last, the positioners it left short go ahead (leg A).
+  int reverse_rounds = 1;
+  /// A descent back, or leg A, ends at this many lower bounds (or the bound plus the stall time).
+  double reverse_time_factor = 1.5;
+  int reverse_yields = 3;        ///< max_yields on the way back
+  double overlap_step_s = 0.25;  ///< the delays tried when joining leg A and the way back
 };
 
 }  // namespace fibertwin

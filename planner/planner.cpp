@@ -1,13 +1,13 @@
 #include "planner/planner.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numbers>
 
 #include "models/envelope.h"
 #include "models/error.h"
 #include "planner/internal/guard.h"
+#include "planner/internal/make_way.h"
 #include "planner/internal/zones.h"
 
 namespace fibertwin {
@@ -112,8 +112,16 @@ JointPose propose(const Problem& p, size_t i, const JointPose& pose, const Joint
   // Attraction: reach the goal in one step if the speed allows (so it converges exactly), else
   // head straight for it in time-normalised coordinates at full speed.
   double ua = (goal.alpha - pose.alpha) / (dt * wa), ub = (goal.beta - pose.beta) / (dt * wb);
-  const double att = std::max(std::abs(ua), std::abs(ub));
-  if (att > 1) ua /= att, ub /= att;
+  if (p.params.beta_first) {
+    // Beta at full speed from the start; alpha only once it needs as long as beta to finish, and
+    // then at full speed: the same time as the straight line, with the arm folded soonest.
+    if (std::abs(ua) + 1 < std::abs(ub)) ua = 0;
+    ua = std::clamp(ua, -1.0, 1.0);
+    ub = std::clamp(ub, -1.0, 1.0);
+  } else {
+    const double att = std::max(std::abs(ua), std::abs(ub));
+    if (att > 1) ua /= att, ub /= att;
+  }
   // Repulsion: the gradient in time-normalised coordinates τ = θ / ω_max.
   double ga = 0, gb = 0;
   for (int k : p.pairs_of[i]) {
@@ -152,25 +160,29 @@ DnfStepper::DnfStepper(const Problem& problem) : problem_(problem) {
   heading_ = problem.goal;
   escaping_.assign(n, 0);
   escapes_.assign(n, 0);
+  yields_.assign(n, 0);
   stalled_steps_.assign(n, 0);
   best_.assign(n, 1e300);
 }
 
 DnfStepper::State DnfStepper::state() const {
-  return {heading_, escaping_, escapes_, stalled_steps_, best_, escapes_total_, steps_};
+  return {heading_, escaping_,      escapes_,      stalled_steps_, best_,
+          yields_,  escapes_total_, yields_total_, steps_};
 }
 
 void DnfStepper::restore(const State& st) {
   const size_t n = problem_.size();
   FIBERTWIN_DEMAND(st.heading.size() == n && st.escaping.size() == n && st.escapes.size() == n &&
-                       st.stalled_steps.size() == n && st.best.size() == n,
+                       st.stalled_steps.size() == n && st.best.size() == n && st.yields.size() == n,
                    "DnfStepper: a state of another problem");
   heading_ = st.heading;
   escaping_ = st.escaping;
   escapes_ = st.escapes;
   stalled_steps_ = st.stalled_steps;
   best_ = st.best;
+  yields_ = st.yields;
   escapes_total_ = st.escapes_total;
+  yields_total_ = st.yields_total;
   steps_ = st.steps;
   last_next_.clear();  // the clearance cache is rebuilt from the next measured poses
 }
@@ -202,11 +214,13 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
   if (!same) pair_clearances(p, measured, clearance_);
   last_cuts_ = guard_step(p, measured, next, clearance_);
   last_next_ = next;
-  // 3. Progress, and the escapes of positioners that make none (each its own state only).
+  // 3. Progress; the escapes of positioners that make none, and the neighbours that make way
+  // for those that have no escape left (in index order: the result is the same for any threads).
   const double dt = p.params.dt_s;
   const int escape_steps = std::max(1, static_cast<int>(std::ceil(p.params.escape_time_s / dt)));
   progressed_ = false;
   const double elapsed = static_cast<double>(++steps_) * dt;
+  std::vector<size_t> asking;
   for (size_t i = 0; i < n; ++i) {
     FIBERTWIN_DEMAND(std::isfinite(next[i].alpha) && std::isfinite(next[i].beta),
                      "planner: a joint angle became non-finite");
@@ -214,7 +228,10 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
     const Arm& arm = p.scene->arms[i];
     const double to_go = move_time(arm, next[i], heading_[i]);
     const bool arrived = next[i].alpha == heading_[i].alpha && next[i].beta == heading_[i].beta;
-    if (arrived) {
+    if (arrived && escaping_[i] == kMakingWay) {
+      // Out of the way: sit there for the escape time before heading home again.
+      if (++stalled_steps_[i] < escape_steps) continue;
+    } else if (arrived) {
       // Sitting at the goal is not being stuck: a push off it starts a fresh count.
       stalled_steps_[i] = 0;
       if (!escaping_[i]) {
@@ -232,18 +249,47 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
       escaping_[i] = 0;
       heading_[i] = p.goal[i];
     } else if (!escaping_[i] && !arrived && p.kind[i] == GoalKind::kTarget &&
-               stalled_steps_[i] >= escape_steps && escapes_[i] < p.params.max_escapes &&
+               stalled_steps_[i] >= escape_steps &&
                elapsed >= move_time(arm, p.scene->start[i], p.goal[i])) {
-      // Stuck after the time it needs alone: a deadlock, not a detour.
-      escaping_[i] = 1;
+      // Stuck after the time it needs alone (a deadlock, not a detour): retract on the way
+      // round, or (with no escape left, or when retracted is where it heads anyway) ask the
+      // neighbour in the way to step aside.
+      const JointPose round = retracted(p, i, next[i]);
+      if (escapes_[i] >= p.params.max_escapes ||
+          (round.alpha == heading_[i].alpha && round.beta == heading_[i].beta)) {
+        stalled_steps_[i] = 0;  // ask again after another escape time
+        asking.push_back(i);
+        continue;
+      }
+      escaping_[i] = kEscaping;
       ++escapes_[i];
       ++escapes_total_;
-      heading_[i] = retracted(p, i, next[i]);
+      heading_[i] = round;
     } else {
       continue;
     }
     best_[i] = move_time(arm, next[i], heading_[i]);
     stalled_steps_[i] = 0;
+    progressed_ = true;
+  }
+  if (asking.empty() || p.params.max_yields <= 0) return next;
+  std::vector<uint8_t> may_yield(n, 0);
+  for (size_t j = 0; j < n; ++j)
+    may_yield[j] = p.movable(j) && (frozen.empty() || !frozen[j]) && !escaping_[j] &&
+                   yields_[j] < p.params.max_yields;
+  for (size_t i : asking) {
+    if (escaping_[i]) continue;  // asked to make way itself, earlier in this loop
+    const int j = nearest_blocker(p, i, clearance_, may_yield);
+    if (j < 0) continue;
+    const auto aside = make_way_pose(p, static_cast<size_t>(j), i, heading_[i], next);
+    if (!aside) continue;
+    heading_[j] = *aside;
+    escaping_[j] = kMakingWay;
+    may_yield[j] = 0;
+    ++yields_[j];
+    ++yields_total_;
+    best_[j] = move_time(p.scene->arms[j], next[j], heading_[j]);
+    stalled_steps_[j] = 0;
     progressed_ = true;
   }
   return next;
@@ -280,100 +326,6 @@ void classify_outcomes(const Problem& p, const std::vector<JointPose>& final_pos
         break;
     }
   }
-}
-
-PlanResult plan(const Problem& p, const ProgressFn& progress) {
-  const auto clock_start = std::chrono::steady_clock::now();
-  const Scene& s = *p.scene;
-  const size_t n = p.size(), layers = s.model.layers.size();
-  const double dt = p.params.dt_s;
-  FIBERTWIN_DEMAND(dt > 0 && std::isfinite(dt), "planner: dt must be positive");
-  const double max_time = p.params.max_time_s > 0
-                              ? p.params.max_time_s
-                              : std::max(2 * p.lower_bound_s, p.lower_bound_s + 10);
-  const long max_steps = static_cast<long>(std::floor(max_time / dt + 1e-9));
-  const long stall_steps = std::max(1L, static_cast<long>(std::ceil(p.params.stall_time_s / dt)));
-
-  PlanResult r;
-  r.trajectory.positioners = n;
-  std::vector<JointPose> pose(n), next(n);
-  for (size_t i = 0; i < n; ++i)
-    pose[i] = {quantize_angle(s.start[i].alpha), quantize_angle(s.start[i].beta)};
-  auto record = [&](double t) {
-    r.trajectory.times.push_back(t);
-    for (size_t i = 0; i < n; ++i) {
-      r.trajectory.alpha.push_back(pose[i].alpha);
-      r.trajectory.beta.push_back(pose[i].beta);
-    }
-  };
-  int targets = 0;
-  for (size_t i = 0; i < n; ++i) targets += s.target_of[i] >= 0;
-  auto count_converged = [&]() {
-    int c = 0;
-    for (size_t i = 0; i < n; ++i) c += fiber_on_target(s, i, pose[i]);
-    return c;
-  };
-
-  std::vector<double> clearance;
-  pair_clearances(p, pose, clearance);
-  r.min_clearance_mm.assign(layers, 1e300);
-  auto track_clearance = [&](const std::vector<double>& c) {
-    for (size_t k = 0; k < c.size(); ++k)
-      r.min_clearance_mm[k % layers] = std::min(r.min_clearance_mm[k % layers], c[k]);
-  };
-  track_clearance(clearance);
-  record(0);
-  r.converged_count.push_back(count_converged());
-
-  DnfStepper stepper(p);
-  long last_progress = 0, last_motion = 0;
-  r.stop_reason = "time limit";
-  for (long step = 1; step <= max_steps; ++step) {
-    next = stepper.step(pose);
-    r.guard_holds += stepper.last_cuts();
-    // Commit, with the always-on check that protects hardware.
-    bool moved = false;
-    for (size_t i = 0; i < n; ++i) {
-      if (next[i].alpha != pose[i].alpha || next[i].beta != pose[i].beta) moved = true;
-      pose[i] = next[i];
-    }
-    for (double c : stepper.clearance())
-      FIBERTWIN_DEMAND(c > 0, "planner: two reference envelopes touch");
-    track_clearance(stepper.clearance());
-    record(static_cast<double>(step) * dt);
-    const int converged = count_converged();
-    r.converged_count.push_back(converged);
-    r.steps = static_cast<int>(step);
-    if (moved) last_motion = step;
-    if (stepper.progressed()) last_progress = step;
-    if (progress) progress(static_cast<double>(step) * dt, converged, targets);
-
-    bool all_home = true;
-    for (size_t i = 0; i < n && all_home; ++i)
-      all_home =
-          !p.movable(i) || (pose[i].alpha == p.goal[i].alpha && pose[i].beta == p.goal[i].beta);
-    if (all_home) {
-      r.stop_reason = "converged";
-      break;
-    }
-    if (step - last_progress >= stall_steps) {
-      r.stop_reason = "stalled";
-      break;
-    }
-  }
-  r.escapes = stepper.escapes();
-  // Trailing samples in which nothing moved carry no information: drop them.
-  r.trajectory.keep_samples(static_cast<size_t>(last_motion) + 1);
-  r.converged_count.resize(r.trajectory.samples());
-  r.makespan_s = r.trajectory.times.back();
-  std::vector<JointPose> final_poses(n);
-  for (size_t i = 0; i < n; ++i) final_poses[i] = r.trajectory.pose(r.trajectory.samples() - 1, i);
-  classify_outcomes(p, final_poses, r.outcome, r.final_error_mm);
-  for (double& c : r.min_clearance_mm)
-    if (c > 1e299) c = 0;
-  r.plan_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
-  return r;
 }
 
 }  // namespace fibertwin

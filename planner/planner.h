@@ -29,9 +29,12 @@ struct PlanResult {
   int steps = 0;
   int guard_holds = 0;  ///< moves the guard shortened or held
   int escapes = 0;      ///< retractions of stalled positioners
+  int yields = 0;       ///< neighbours that stepped aside for a stalled positioner
   double makespan_s = 0;
   double plan_seconds = 0;
   std::string stop_reason;  ///< "converged", "stalled" or "time limit"
+  int reverse_rounds = 0;   ///< descents from the targets back to the start (reverse strategy)
+  int reverse_dropped = 0;  ///< positioners the way back left at their start, for the forward leg
 };
 
 /// Called after each step with (time, converged, targets); for progress display.
@@ -45,8 +48,10 @@ PlanResult plan(const Problem& problem, const ProgressFn& progress = {});
 /// potential, then the guard shortens or holds moves so that the swept reference envelope keeps
 /// the guard clearance from the measured poses. A positioner that makes no progress for
 /// `escape_time_s` retracts its beta arm on the way to its goal's alpha (the retract-rotate-extend
-/// move of DESI) and then heads for its goal again, at most `max_escapes` times. `frozen[i]`
-/// (optional) marks positioners to treat as obstacles this step (a stuck joint, a disabled unit).
+/// move of DESI) and then heads for its goal again, at most `max_escapes` times; with none left,
+/// its nearest neighbour steps aside (make_way.h), at most `max_yields` times per neighbour.
+/// `frozen[i]` (optional) marks positioners to treat as obstacles this step (a stuck joint, a
+/// disabled unit).
 class DnfStepper {
  public:
   explicit DnfStepper(const Problem& problem);
@@ -60,17 +65,23 @@ class DnfStepper {
   const std::vector<double>& clearance() const { return clearance_; }
   /// Escapes (retractions) started so far.
   int escapes() const { return escapes_total_; }
+  /// Times a neighbour stepped aside for a stuck positioner, so far.
+  int yields() const { return yields_total_; }
 
   /// What the stepper carries from step to step, for a closed loop's checkpoint: restoring it
   /// into a stepper of the same problem continues as if it had never stopped.
   struct State {
     std::vector<JointPose> heading;
-    std::vector<uint8_t> escaping;
+    std::vector<uint8_t> escaping;  ///< 0, kEscaping or kMakingWay
     std::vector<int> escapes, stalled_steps;
     std::vector<double> best;
+    std::vector<int> yields;
     int escapes_total = 0;
+    int yields_total = 0;
     long steps = 0;
   };
+  static constexpr uint8_t kEscaping = 1;   ///< retracting on its way round
+  static constexpr uint8_t kMakingWay = 2;  ///< stepped aside for a stuck neighbour
   State state() const;
   /// Throws InternalError when `state` does not fit the problem.
   void restore(const State& state);
@@ -82,10 +93,12 @@ class DnfStepper {
   std::vector<JointPose> heading_;  // the goal, or the retracted waypoint while escaping
   std::vector<uint8_t> escaping_;
   std::vector<int> escapes_;
+  std::vector<int> yields_;
   std::vector<int> stalled_steps_;
   std::vector<double> best_;
   int last_cuts_ = 0;
   int escapes_total_ = 0;
+  int yields_total_ = 0;
   long steps_ = 0;
   bool progressed_ = false;
 };

@@ -70,6 +70,9 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
   j["stop_reason"] = r.stop_reason;
   j["guard_cuts"] = r.guard_holds;
   j["escapes"] = r.escapes;
+  j["yields"] = r.yields;
+  j["reverse_rounds_run"] = r.reverse_rounds;
+  j["reverse_dropped"] = r.reverse_dropped;
   j["parity_flips"] = p.parity_flips;
   j["plan_seconds"] = rounded(r.plan_seconds, 1e4);
   j["threads"] = p.params.threads;
@@ -87,9 +90,12 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
                      {"final_approach_s", q.final_approach_s},
                      {"escape_time_s", q.escape_time_s},
                      {"max_escapes", q.max_escapes},
+                     {"max_yields", q.max_yields},
                      {"joint_parities", q.joint_parities},
                      {"priorities", q.priorities},
-                     {"async_guard", q.async_guard}};
+                     {"async_guard", q.async_guard},
+                     {"strategy", q.strategy == Strategy::kReverse ? "reverse" : "forward"},
+                     {"reverse_rounds", q.reverse_rounds}};
   ordered_json zones = ordered_json::array();
   for (size_t l = 0; l < p.zones.size(); ++l)
     zones.push_back({{"layer", s.model.layers[l].name},

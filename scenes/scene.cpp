@@ -241,7 +241,10 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
     const Arm& arm = s.arms[it->second];
     const double r = (t.position - arm.base).norm();
     const double lo = std::abs(arm.l2 - arm.l1), hi = arm.l1 + arm.l2;
-    if (r < lo - 1e-9 || r > hi + 1e-9) {
+    // A target within the positioning tolerance of the annulus is reachable (its nearest pose
+    // puts the fiber within tolerance): MOONS's own test cases put targets on the edge.
+    const double slack = std::min(model.positioning_tolerance_mm, kReachSlackMm);
+    if (r < lo - slack || r > hi + slack) {
       const std::string miss = fixed(r < lo ? lo - r : r - hi, 3);
       reject(t, "outside the patrol annulus (misses by " + miss + " mm)",
              "target of positioner " + std::to_string(t.id) + " is " + fixed(r, 3) +

@@ -9,6 +9,7 @@ target_link_libraries(fibertwin PRIVATE fibertwin_render)
 target_sources(fibertwin PRIVATE fibertwin/cmd_validate.cpp fibertwin/cmd_twin.cpp)
 target_link_libraries(fibertwin PRIVATE fibertwin_twin)
 # regress command: recorded fields (scenes/fields/) replayed through the planner, checker and twin.
-target_sources(fibertwin PRIVATE fibertwin/cmd_regress.cpp fibertwin/regress_runner.cpp)
+target_sources(fibertwin PRIVATE fibertwin/cmd_regress.cpp fibertwin/regress_runner.cpp
+  fibertwin/cmd_campaign.cpp)
 target_compile_definitions(fibertwin PRIVATE FIBERTWIN_FIELDS_DIR="${CMAKE_SOURCE_DIR}/scenes/fields"
   FIBERTWIN_SHARED_DATA="${FIBERTWIN_SHARED_DIR}/data")

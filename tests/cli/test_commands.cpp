@@ -1,4 +1,5 @@
 // The fibertwin command as a user runs it: exit codes, messages, outputs.
+#include <algorithm>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -30,6 +31,41 @@ TEST(Cli, PlanThenCheckOnAGeneratedField) {
   ASSERT_EQ(run_fibertwin("check --hex 61 --random-targets 3 --traj " + dir + "/t.csv", &out), 0)
       << out;
   EXPECT_NE(out.find("collisions: 0"), std::string::npos) << out;
+}
+
+TEST(Cli, CampaignPlansAndChecksEveryField) {
+  const std::string dir = testing::temp_dir();
+  std::string out;
+  ASSERT_EQ(run_fibertwin("campaign --hex 37 --seeds 1 4 --parities alternate --threads 2 --out " +
+                              dir + "/c.csv",
+                          &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("campaign: 4 fields"), std::string::npos) << out;
+  EXPECT_NE(out.find(" 0 collisions or violations"), std::string::npos) << out;
+  const std::string csv = testing::read_text(dir + "/c.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5) << csv;  // header and four fields
+  EXPECT_NE(csv.find("seed 2 open,"), std::string::npos) << csv;
+  // The same rows whatever the threads (plan times aside).
+  ASSERT_EQ(run_fibertwin("campaign --hex 37 --seeds 1 4 --parities alternate --threads 1 --out " +
+                              dir + "/c1.csv",
+                          &out),
+            0);
+  auto without_time = [](std::string text) {
+    std::string kept;
+    size_t at = 0;
+    while (at < text.size()) {
+      const size_t end = text.find('\n', at);
+      std::string line = text.substr(at, end - at);
+      const size_t last = line.rfind(',', line.size() - 1);
+      const size_t time = line.rfind(',', last - 1);
+      kept += line.substr(0, time) + "\n";
+      at = end + 1;
+    }
+    return kept;
+  };
+  EXPECT_EQ(without_time(csv), without_time(testing::read_text(dir + "/c1.csv")));
+  EXPECT_EQ(run_fibertwin("campaign --hex 37 --seeds 1 2 --parities sometimes", &out), 2) << out;
 }
 
 TEST(Cli, PlansTheRealMoons2016Field) {

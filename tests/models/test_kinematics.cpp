@@ -60,9 +60,19 @@ TEST(Kinematics, FoldedMoonsDatumPutsTheFiberNineMillimetresBelowTheBase) {
 TEST(Kinematics, TargetsOutsideThePatrolAnnulusHaveNoSolution) {
   const Model model = load_model("moons");
   const Arm arm = make_arm(model, Vec2::Zero(), 0);
-  EXPECT_FALSE(inverse_kinematics(arm, Vec2(25.01, 0), Parity::kR, 0));
-  EXPECT_FALSE(inverse_kinematics(arm, Vec2(8.99, 0), Parity::kL, 0));
+  EXPECT_FALSE(inverse_kinematics(arm, Vec2(25.2, 0), Parity::kR, 0));
+  EXPECT_FALSE(inverse_kinematics(arm, Vec2(8.8, 0), Parity::kL, 0));
   EXPECT_TRUE(inverse_kinematics(arm, Vec2(20, 0), Parity::kR, 0));
+}
+
+TEST(Kinematics, TargetsOnTheAnnulusEdgeGetTheNearestPose) {
+  // MOONS test case 6fp 1 puts a target at 25.000 mm: reachable, the arm fully extended.
+  const Model model = load_model("moons");
+  const Arm arm = make_arm(model, Vec2::Zero(), 0);
+  const auto pose = inverse_kinematics(arm, Vec2(25.00001, 0), Parity::kR, 0);
+  ASSERT_TRUE(pose);
+  EXPECT_LT((fiber_position(arm, *pose) - Vec2(25.00001, 0)).norm(), 1e-4);
+  EXPECT_TRUE(inverse_kinematics(arm, Vec2(25.05, 0), Parity::kR, 0));
 }
 
 TEST(Kinematics, MoveTimeIsTheSlowerAxisAtFullSpeed) {

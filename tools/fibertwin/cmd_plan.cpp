@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <map>
 
 #include "models/error.h"
 #include "planner/report.h"
@@ -150,6 +151,14 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-escapes", o->params.max_escapes, "retractions per positioner (0 = none)")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();
+  cmd->add_option("--max-yields", o->params.max_yields,
+                  "times a positioner steps aside for a stuck neighbour (0 = never)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  cmd->add_option("--reverse-time-factor", o->params.reverse_time_factor,
+                  "a descent back ends at this many lower bounds")
+      ->check(CLI::Range(1.0, 100.0))
+      ->capture_default_str();
   cmd->add_option("--zone-margin", o->params.zone_margin_mm,
                   "zone ellipses contain the envelope grown by this (mm)")
       ->check(CLI::Range(0.0, 10.0))
@@ -163,6 +172,18 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--async-guard", o->params.async_guard,
                 "keep every step safe for any timing of a pair's two moves (electronics that may "
                 "start, stop or lose a step's command per positioner)");
+  cmd->add_option("--strategy", o->params.strategy,
+                  "reverse: plan from the targets back to the start and play it backwards, then "
+                  "forward for what is left; forward: the DNF from the start only")
+      ->transform(
+          CLI::CheckedTransformer(std::map<std::string, Strategy>{{"reverse", Strategy::kReverse},
+                                                                  {"forward", Strategy::kForward}},
+                                  CLI::ignore_case))
+      ->default_str("reverse");
+  cmd->add_option("--reverse-rounds", o->params.reverse_rounds,
+                  "descents back, each leaving out what the last could not bring home")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
   cmd->callback(guarded(exit_code, [o] { return run_plan(*o); }));
 }
 

@@ -93,18 +93,7 @@ std::string field_path(const RegressOptions& o, const std::string& name) {
 }
 
 int run_regress(RegressOptions& o) {
-  for (const std::string& s : o.set) {
-    const size_t eq = s.find('=');
-    const std::string text = eq == std::string::npos ? "" : s.substr(eq + 1);
-    char* end = nullptr;
-    const double v = std::strtod(text.c_str(), &end);
-    if (text.empty() || *end != '\0' || !std::isfinite(v))
-      throw InputError("--set " + s + ": expected NAME=NUMBER, e.g. repulsion_gain=0.3",
-                       ExitCode::kUsage);
-    PlannerParams probe;
-    set_planner_param(probe, s.substr(0, eq), v, "--set");
-    o.replay.set[s.substr(0, eq)] = v;
-  }
+  o.replay.set = parse_set_options(o.set);
   o.replay.shared_data = o.data;
   std::vector<std::string> paths;
   if (o.fields.empty()) paths = list_recorded_fields(o.fields_dir);

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   fibertwin::cli::add_validate_command(app, exit_code);
   fibertwin::cli::add_twin_command(app, exit_code);
   fibertwin::cli::add_regress_command(app, exit_code);
+  fibertwin::cli::add_campaign_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,6 +1,8 @@
 #include "tools/fibertwin/regress_runner.h"
 
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <map>
 
 #include "models/error.h"
@@ -50,8 +52,37 @@ void set_planner_param(PlannerParams& p, const std::string& name, double v,
     boolean(p.priorities);
   else if (name == "async_guard")
     boolean(p.async_guard);
+  else if (name == "reverse") {  // the strategy: 1 = reverse, 0 = forward
+    bool reverse = true;
+    boolean(reverse);
+    p.strategy = reverse ? Strategy::kReverse : Strategy::kForward;
+  } else if (name == "reverse_rounds")
+    integer(p.reverse_rounds);
+  else if (name == "reverse_time_factor")
+    p.reverse_time_factor = v;
+  else if (name == "reverse_yields")
+    integer(p.reverse_yields);
+  else if (name == "max_yields")
+    integer(p.max_yields);
   else
     throw InputError(origin, 0, "unknown planner parameter '" + name + "' (see planner/params.h)");
+}
+
+std::map<std::string, double> parse_set_options(const std::vector<std::string>& set) {
+  std::map<std::string, double> out;
+  for (const std::string& s : set) {
+    const size_t eq = s.find('=');
+    const std::string text = eq == std::string::npos ? "" : s.substr(eq + 1);
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(v))
+      throw InputError("--set " + s + ": expected NAME=NUMBER, e.g. repulsion_gain=0.3",
+                       ExitCode::kUsage);
+    PlannerParams probe;
+    set_planner_param(probe, s.substr(0, eq), v, "--set");
+    out[s.substr(0, eq)] = v;
+  }
+  return out;
 }
 
 Scene load_recorded_scene(const RecordedField& f, const std::string& shared_data) {

@@ -5,6 +5,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "planner/params.h"
 #include "scenes/recorded.h"
@@ -22,6 +23,10 @@ struct ReplayOptions {
 /// booleans take 0 or 1. Throws InputError naming `origin` for an unknown name or bad value.
 void set_planner_param(PlannerParams& params, const std::string& name, double value,
                        const std::string& origin);
+
+/// Parses `--set NAME=NUMBER` options (regress, campaign), each checked against PlannerParams.
+/// Throws InputError (exit 2) for a malformed one or an unknown name.
+std::map<std::string, double> parse_set_options(const std::vector<std::string>& set);
 
 /// The scene of a recorded field. Throws InputError for unreadable inputs.
 Scene load_recorded_scene(const RecordedField& field, const std::string& shared_data);

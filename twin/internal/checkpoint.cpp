@@ -78,7 +78,9 @@ void write_checkpoint(const std::string& path, const std::string& inputs, const 
                   {"escapes", st.escapes},
                   {"stalled_steps", st.stalled_steps},
                   {"best", st.best},
+                  {"yields", st.yields},
                   {"escapes_total", st.escapes_total},
+                  {"yields_total", st.yields_total},
                   {"steps", st.steps}};
   j["faults"] = column(s.faults, [](const FaultReport& f) {
     return Json{{"detected", f.detected},        {"detected_s", f.detected_s},
@@ -144,7 +146,9 @@ LoopState read_checkpoint(const std::string& path, const std::string& inputs, si
     s.stepper.escapes = read_column<int>(path, st, "escapes", n);
     s.stepper.stalled_steps = read_column<int>(path, st, "stalled_steps", n);
     s.stepper.best = read_column<double>(path, st, "best", n);
+    s.stepper.yields = read_column<int>(path, st, "yields", n);
     s.stepper.escapes_total = json_integer<int>(st.at("escapes_total"), path + ": escapes_total");
+    s.stepper.yields_total = json_integer<int>(st.at("yields_total"), path + ": yields_total");
     s.stepper.steps = integer(st, "steps");
     const Json& fs = j.at("faults");
     if (!fs.is_array() || fs.size() != faults.size())

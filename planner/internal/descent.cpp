@@ -1,0 +1,93 @@
+#include "planner/internal/descent.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "models/error.h"
+#include "planner/internal/guard.h"
+
+namespace fibertwin {
+
+Descent descend(const Problem& p, const std::vector<JointPose>& from, long max_steps,
+                const ProgressFn& progress) {
+  const size_t n = p.size(), layers = p.scene->model.layers.size();
+  const double dt = p.params.dt_s;
+  const long stall_steps = std::max(1L, static_cast<long>(std::ceil(p.params.stall_time_s / dt)));
+  FIBERTWIN_DEMAND(from.size() == n, "descend: one start pose per positioner");
+
+  Descent d;
+  Trajectory& tr = d.trajectory;
+  tr.positioners = n;
+  std::vector<JointPose> pose = from;
+  auto record = [&](double t) {
+    tr.times.push_back(t);
+    for (size_t i = 0; i < n; ++i) {
+      tr.alpha.push_back(pose[i].alpha);
+      tr.beta.push_back(pose[i].beta);
+    }
+  };
+  int sent = 0;
+  for (size_t i = 0; i < n; ++i) sent += p.kind[i] == GoalKind::kTarget;
+  auto home = [&](size_t i) {
+    return pose[i].alpha == p.goal[i].alpha && pose[i].beta == p.goal[i].beta;
+  };
+
+  std::vector<double> clearance;
+  pair_clearances(p, pose, clearance);
+  d.min_clearance_mm.assign(layers, 1e300);
+  auto track_clearance = [&](const std::vector<double>& c) {
+    for (size_t k = 0; k < c.size(); ++k)
+      d.min_clearance_mm[k % layers] = std::min(d.min_clearance_mm[k % layers], c[k]);
+  };
+  track_clearance(clearance);
+  record(0);
+
+  auto everyone_home = [&] {
+    for (size_t i = 0; i < n; ++i)
+      if (p.movable(i) && !home(i)) return false;
+    return true;
+  };
+  DnfStepper stepper(p);
+  long last_progress = 0, last_motion = 0;
+  d.stop_reason = "time limit";
+  d.all_home = everyone_home();
+  if (d.all_home) d.stop_reason = "converged";
+  for (long step = 1; step <= max_steps && !d.all_home; ++step) {
+    const std::vector<JointPose> next = stepper.step(pose);
+    d.guard_cuts += stepper.last_cuts();
+    // Commit, with the always-on check that protects hardware.
+    bool moved = false;
+    for (size_t i = 0; i < n; ++i) {
+      if (next[i].alpha != pose[i].alpha || next[i].beta != pose[i].beta) moved = true;
+      pose[i] = next[i];
+    }
+    for (double c : stepper.clearance())
+      FIBERTWIN_DEMAND(c > 0, "planner: two reference envelopes touch");
+    track_clearance(stepper.clearance());
+    record(static_cast<double>(step) * dt);
+    d.steps = step;
+    if (moved) last_motion = step;
+    if (stepper.progressed()) last_progress = step;
+    if (progress) {
+      int at_goal = 0;
+      for (size_t i = 0; i < n; ++i) at_goal += p.kind[i] == GoalKind::kTarget && home(i);
+      progress(static_cast<double>(step) * dt, at_goal, sent);
+    }
+    d.all_home = everyone_home();
+    if (d.all_home) {
+      d.stop_reason = "converged";
+      break;
+    }
+    if (step - last_progress >= stall_steps) {
+      d.stop_reason = "stalled";
+      break;
+    }
+  }
+  d.escapes = stepper.escapes();
+  d.yields = stepper.yields();
+  // Trailing samples in which nothing moved carry no information: drop them.
+  tr.keep_samples(static_cast<size_t>(last_motion) + 1);
+  return d;
+}
+
+}  // namespace fibertwin

@@ -1,0 +1,84 @@
+#include "planner/internal/make_way.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "models/envelope.h"
+#include "scenes/trajectory.h"
+
+namespace fibertwin {
+
+namespace {
+
+double pose_clearance(const Scene& s, size_t i, const JointPose& pi, size_t j,
+                      const JointPose& pj) {
+  double c = 1e300;
+  for (const EnvelopeLayer& layer : s.model.layers)
+    c = std::min(c, capsule_clearance(layer_capsule(s.arms[i], layer, pi),
+                                      layer_capsule(s.arms[j], layer, pj)));
+  return c;
+}
+
+size_t other(const Problem& p, int pair, size_t i) {
+  const auto [a, b] = p.pairs[pair];
+  return static_cast<size_t>(a) == i ? static_cast<size_t>(b) : static_cast<size_t>(a);
+}
+
+}  // namespace
+
+int nearest_blocker(const Problem& p, size_t stuck, const std::vector<double>& clearance,
+                    const std::vector<uint8_t>& may_yield) {
+  const size_t layers = p.scene->model.layers.size();
+  int best = -1;
+  double best_c = 1e300;
+  for (int k : p.pairs_of[stuck]) {
+    const size_t j = other(p, k, stuck);
+    if (!may_yield[j]) continue;
+    double c = 1e300;
+    for (size_t l = 0; l < layers; ++l) c = std::min(c, clearance[k * layers + l]);
+    if (c < best_c) best_c = c, best = static_cast<int>(j);
+  }
+  return best;
+}
+
+std::optional<JointPose> make_way_pose(const Problem& p, size_t blocker, size_t stuck,
+                                       const JointPose& stuck_heading,
+                                       const std::vector<JointPose>& poses) {
+  const Scene& s = *p.scene;
+  const Arm& arm = s.arms[blocker];
+  const JointPose now = poses[blocker];
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  const double folded = std::clamp(std::numbers::pi, arm.beta.min, arm.beta.max);
+  // Room for the stuck one where it is and where it heads, the least of the two.
+  auto room = [&](const JointPose& q) {
+    return std::min(pose_clearance(s, stuck, poses[stuck], blocker, q),
+                    pose_clearance(s, stuck, stuck_heading, blocker, q));
+  };
+  const double threshold = p.params.guard_clearance_mm;
+  std::optional<JointPose> best;
+  double best_room = room(now) + 0.5;  // worth a detour only with half a millimetre more room
+  for (double beta : {now.beta, folded}) {
+    for (double turn : {0.0, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0}) {
+      const JointPose q{quantize_angle(now.alpha + turn * kDeg), quantize_angle(beta)};
+      if (q.alpha == now.alpha && q.beta == now.beta) continue;
+      if (q.alpha < arm.alpha.min || q.alpha > arm.alpha.max || q.beta < arm.beta.min ||
+          q.beta > arm.beta.max)
+        continue;
+      const double r = room(q);
+      if (r <= best_room) continue;
+      bool clear = true;
+      for (int k : p.pairs_of[blocker]) {
+        const size_t j = other(p, k, blocker);
+        if (j != stuck && pose_clearance(s, blocker, q, j, poses[j]) < threshold) {
+          clear = false;
+          break;
+        }
+      }
+      if (clear) best = q, best_room = r;
+    }
+  }
+  return best;
+}
+
+}  // namespace fibertwin

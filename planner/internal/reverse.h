@@ -1,0 +1,37 @@
+// The way back (SDSS-V's idea, design.md §5): the move from the targets to the start is far
+// easier to plan than the forward one when the start is the folded datum, in which no two
+// positioners can touch; played backwards, it is a valid forward move (both guards are symmetric
+// in time: a linear motion reversed is the same segment, a pair of swept volumes the same pair).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "planner/problem.h"
+
+namespace fibertwin {
+
+/// A problem whose positioners start at `from` and head for `to` (the forward problem's start
+/// poses, or where a first leg left them), in its own copy of the scene, with those `frozen`
+/// marks never moving. Beta goes first (PlannerParams::beta_first) and stuck positioners'
+/// neighbours make way (reverse_yields). Priorities and zones are the forward problem's; the pairs'
+/// final configurations are those of the new goals.
+struct Reversed {
+  Scene scene;
+  Problem problem;
+};
+std::unique_ptr<Reversed> reversed_problem(const Problem& forward,
+                                           const std::vector<JointPose>& from,
+                                           const std::vector<JointPose>& to,
+                                           const std::vector<uint8_t>& frozen);
+
+/// The forward problem with only the positioners `sent` marks moving to their targets; the others
+/// never leave their start poses.
+Problem restricted_problem(const Problem& forward, const std::vector<uint8_t>& sent);
+
+/// The neighbour pairs (indices into problem.pairs) whose reference envelopes at `poses` come
+/// closer than `threshold` on some layer.
+std::vector<int> close_pairs(const Problem& problem, const std::vector<JointPose>& poses,
+                             double threshold);
+
+}  // namespace fibertwin

@@ -1,0 +1,210 @@
+// plan(): the legs of a move joined into one trajectory. With the reverse strategy (the
+// default) the move is planned from the targets back to the start and played backwards; the
+// positioners that way could not bring home then go forward from where the reversed leg leaves
+// them, with every other positioner on target and making way (design.md §4, docs/method.md).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "models/error.h"
+#include "planner/internal/descent.h"
+#include "planner/internal/overlap.h"
+#include "planner/internal/reverse.h"
+#include "planner/planner.h"
+
+namespace fibertwin {
+
+namespace {
+
+// `tail` appended to `head`; tail's first sample is head's last.
+void append(Trajectory& head, const Trajectory& tail, double dt) {
+  if (head.samples() == 0) {
+    head = tail;
+    return;
+  }
+  const size_t n = head.positioners;
+  const long first = std::lround(head.times.back() / dt);
+  for (size_t k = 1; k < tail.samples(); ++k) {
+    head.times.push_back(static_cast<double>(first + static_cast<long>(k)) * dt);
+    head.alpha.insert(head.alpha.end(), tail.alpha.begin() + k * n,
+                      tail.alpha.begin() + (k + 1) * n);
+    head.beta.insert(head.beta.end(), tail.beta.begin() + k * n, tail.beta.begin() + (k + 1) * n);
+  }
+}
+
+Trajectory played_backwards(const Trajectory& t, double dt) {
+  Trajectory out;
+  out.positioners = t.positioners;
+  const size_t n = t.positioners, m = t.samples();
+  out.times.resize(m);
+  out.alpha.resize(m * n);
+  out.beta.resize(m * n);
+  for (size_t k = 0; k < m; ++k) {
+    out.times[k] = static_cast<double>(k) * dt;
+    std::copy_n(t.alpha.begin() + (m - 1 - k) * n, n, out.alpha.begin() + k * n);
+    std::copy_n(t.beta.begin() + (m - 1 - k) * n, n, out.beta.begin() + k * n);
+  }
+  return out;
+}
+
+std::vector<JointPose> last_poses(const Trajectory& t) {
+  std::vector<JointPose> out(t.positioners);
+  for (size_t i = 0; i < t.positioners; ++i) out[i] = t.pose(t.samples() - 1, i);
+  return out;
+}
+
+bool at(const JointPose& a, const JointPose& b) {
+  return a.alpha == b.alpha && a.beta == b.beta;
+}
+
+void absorb(PlanResult& r, const Descent& d) {
+  r.guard_holds += d.guard_cuts;
+  r.escapes += d.escapes;
+  r.yields += d.yields;
+  for (size_t l = 0; l < d.min_clearance_mm.size(); ++l)
+    r.min_clearance_mm[l] = std::min(r.min_clearance_mm[l], d.min_clearance_mm[l]);
+}
+
+// The reverse strategy. Round 1 sends every positioner to its target and plans the way back
+// (leg B). Those it cannot bring home go ahead instead (leg A): forward, while every other
+// positioner waits at its start; the next round plans the way back of the rest with them frozen
+// where leg A left them, and the two legs are joined with B started as early as is safe. After
+// `reverse_rounds` rounds, a positioner the way back leaves short waits at its start for the
+// forward leg C (plan()).
+Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long max_steps,
+                    PlanResult& r) {
+  const size_t n = p.size();
+  const double dt = p.params.dt_s;
+  std::vector<uint8_t> sent(n, 0), ahead(n, 0), frozen(n, 0);
+  for (size_t i = 0; i < n; ++i) sent[i] = p.kind[i] == GoalKind::kTarget;
+  std::vector<JointPose> after_a = start, from(n);
+  Trajectory leg_a;
+  // A positioner whose target pose crowds a neighbour where leg A leaves it waits for leg C.
+  auto settle = [&] {
+    for (bool settled = false; !settled;) {
+      for (size_t i = 0; i < n; ++i) from[i] = sent[i] ? p.goal[i] : after_a[i];
+      settled = true;
+      for (int k : close_pairs(p, from, p.params.guard_clearance_mm))
+        for (int i : {p.pairs[k].first, p.pairs[k].second})
+          if (sent[i]) sent[i] = 0, settled = false;
+    }
+  };
+  const double cap = std::max(p.params.reverse_time_factor * p.lower_bound_s,
+                              p.lower_bound_s + p.params.stall_time_s);
+  const long back_steps = std::min(max_steps, static_cast<long>(std::ceil(cap / dt)));
+  Descent back;
+  for (bool home = false; !home;) {
+    settle();
+    const auto q = reversed_problem(p, from, after_a, frozen);
+    back = descend(q->problem, from, back_steps);
+    ++r.reverse_rounds;
+    const std::vector<JointPose> end = last_poses(back.trajectory);
+    std::vector<uint8_t> failed(n, 0);
+    home = true;
+    for (size_t i = 0; i < n; ++i) {
+      if (at(end[i], after_a[i])) continue;
+      home = false;
+      if (sent[i])
+        sent[i] = 0, failed[i] = 1;
+      else
+        frozen[i] = 1;  // pushed aside and not back: an obstacle in the next round
+    }
+    if (home || r.reverse_rounds >= p.params.reverse_rounds) continue;
+    for (size_t i = 0; i < n; ++i) ahead[i] |= failed[i];
+    const Descent a = descend(restricted_problem(p, ahead), start, back_steps);
+    absorb(r, a);
+    leg_a = a.trajectory;
+    after_a = last_poses(leg_a);
+  }
+  absorb(r, back);
+  for (size_t i = 0; i < n; ++i) r.reverse_dropped += p.kind[i] == GoalKind::kTarget && !sent[i];
+  const Trajectory leg_b = played_backwards(back.trajectory, dt);
+  if (leg_a.samples() == 0) return leg_b;
+  // Those of leg A may have made way in leg B: then B can only follow A.
+  bool still = true;
+  for (size_t k = 1; k < leg_b.samples() && still; ++k)
+    for (size_t i = 0; i < n && still; ++i) still = !ahead[i] || at(leg_b.pose(k, i), after_a[i]);
+  if (!still) {
+    Trajectory t = leg_a;
+    append(t, leg_b, dt);
+    return t;
+  }
+  return overlap(p, leg_a, ahead, leg_b, dt,
+                 std::max(1L, std::lround(p.params.overlap_step_s / dt)));
+}
+
+}  // namespace
+
+PlanResult plan(const Problem& p, const ProgressFn& progress) {
+  const auto clock_start = std::chrono::steady_clock::now();
+  const Scene& s = *p.scene;
+  const size_t n = p.size(), layers = s.model.layers.size();
+  const double dt = p.params.dt_s;
+  FIBERTWIN_DEMAND(dt > 0 && std::isfinite(dt), "planner: dt must be positive");
+  const double max_time = p.params.max_time_s > 0
+                              ? p.params.max_time_s
+                              : std::max(2 * p.lower_bound_s, p.lower_bound_s + 10);
+  const long max_steps = static_cast<long>(std::floor(max_time / dt + 1e-9));
+
+  PlanResult r;
+  r.min_clearance_mm.assign(layers, 1e300);
+  std::vector<JointPose> start(n);
+  for (size_t i = 0; i < n; ++i)
+    start[i] = {quantize_angle(s.start[i].alpha), quantize_angle(s.start[i].beta)};
+
+  std::vector<JointPose> from = start;
+  long budget = max_steps;
+  if (p.params.strategy == Strategy::kReverse) {
+    r.trajectory = way_back(p, start, max_steps, r);
+    r.steps = static_cast<int>(r.trajectory.samples() - 1);
+    from = last_poses(r.trajectory);
+    budget = std::max(0L, max_steps - r.steps);
+  }
+  bool all_home = true;
+  for (size_t i = 0; i < n; ++i) all_home = all_home && (!p.movable(i) || at(from[i], p.goal[i]));
+  r.stop_reason = "converged";
+  if (!all_home && budget > 0) {
+    // The forward descent, from the start or from where the reversed leg leaves off.
+    Problem c = p;
+    if (p.params.strategy == Strategy::kReverse) c.params.max_yields = p.params.reverse_yields;
+    const Descent fwd = descend(c, from, budget, progress);
+    absorb(r, fwd);
+    append(r.trajectory, fwd.trajectory, dt);
+    r.steps += static_cast<int>(fwd.steps);
+    r.stop_reason = fwd.stop_reason;
+  } else if (!all_home) {
+    r.stop_reason = "time limit";
+  }
+  if (r.trajectory.samples() == 0) {
+    r.trajectory.positioners = n;
+    r.trajectory.times.push_back(0);
+    for (size_t i = 0; i < n; ++i) {
+      r.trajectory.alpha.push_back(start[i].alpha);
+      r.trajectory.beta.push_back(start[i].beta);
+    }
+  }
+  if (progress && p.params.strategy == Strategy::kReverse && all_home) {
+    int targets = 0, converged = 0;
+    for (size_t i = 0; i < n; ++i) {
+      targets += s.target_of[i] >= 0;
+      converged += fiber_on_target(s, i, from[i]);
+    }
+    progress(r.trajectory.times.back(), converged, targets);
+  }
+
+  r.converged_count.resize(r.trajectory.samples());
+  for (size_t k = 0; k < r.trajectory.samples(); ++k) {
+    int c = 0;
+    for (size_t i = 0; i < n; ++i) c += fiber_on_target(s, i, r.trajectory.pose(k, i));
+    r.converged_count[k] = c;
+  }
+  r.makespan_s = r.trajectory.times.back();
+  classify_outcomes(p, last_poses(r.trajectory), r.outcome, r.final_error_mm);
+  for (double& c : r.min_clearance_mm)
+    if (c > 1e299) c = 0;
+  r.plan_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  return r;
+}
+
+}  // namespace fibertwin

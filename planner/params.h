@@ -3,16 +3,13 @@
 
 namespace fibertwin {
 
-/// How plan() builds the move (docs/method.md, "Deadlocks").
-enum class Strategy {
-  kForward,  ///< the DNF from the start to the targets
-  kReverse,  ///< the DNF from the targets back to the start, played backwards, then forward
-};
-
 struct PlannerParams {
-  double dt_s = 0.05;                ///< planner step = trajectory sample interval
-  double repulsion_gain = 0.6;       ///< lambda2 / lambda1 of eq. (7)
-  double zone_margin_mm = 0.25;      ///< the zone ellipses contain the envelope grown by this
+  double dt_s = 0.05;            ///< planner step = trajectory sample interval
+  double repulsion_gain = 0.6;   ///< lambda2 / lambda1 of eq. (7)
+  double zone_margin_mm = 0.25;  ///< the zone ellipses contain the envelope grown by this
+  /// No repulsion between a pair whose capsules, at their betas, stay this far apart whatever
+  /// the alphas (< 0: repulsion as the zones say).
+  double reach_margin_mm = 1.0;
   double avoid_min = 1.0;            ///< smallest avoidance zone D (weighted distance, §2.4)
   double avoid_max = 1.3;            ///< largest avoidance zone D
   double guard_clearance_mm = 0.02;  ///< the guard keeps every sampled and swept clearance above
@@ -22,6 +19,11 @@ struct PlannerParams {
   double escape_time_s = 1.0;     ///< no progress for this long: retract and go round
   bool escape_to_goal_alpha = true;  ///< retract while turning to the goal's alpha (else in place)
   int max_escapes = 1;               ///< retractions per positioner
+  /// Progress is coming closer by this share of full speed since the last progress (a creep
+  /// pushed along by a zone is not); 0: closer by 0.1 step in each step.
+  double min_pace = 0;
+  /// A stuck positioner escapes only after the time it needs alone (a detour is not a deadlock).
+  bool patient = true;
   int max_yields = 0;  ///< times a positioner steps aside for a stuck neighbour (0 = never)
   int threads = 1;
   bool joint_parities = true;  ///< choose open parities jointly over neighbour pairs
@@ -31,7 +33,9 @@ struct PlannerParams {
   /// closed loop's guard. Off, it guards the synchronous linear motion the trajectory file
   /// commands.
   bool async_guard = false;
-  Strategy strategy = Strategy::kReverse;
+  /// How plan() builds the move (docs/method.md, "Deadlocks"): from the targets back to the
+  /// start, played backwards, then forward for what is left; false: the DNF forward only.
+  bool reverse = true;
   /// The attraction moves beta at full speed from the start and alpha once it needs as long as
   /// beta to finish (the way back folds first; reversed, the arm extends last).
   bool beta_first = false;

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include "planner/internal/guard.h"
 
 #include "models/error.h"
 #include "planner/internal/descent.h"
@@ -103,6 +106,25 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
     home = true;
     for (size_t i = 0; i < n; ++i) {
       if (at(end[i], after_a[i])) continue;
+      if (std::getenv("FT_DEBUG")) {
+        const Scene& s = *p.scene;
+        std::fprintf(stderr, "%d%s: at (%.1f %.1f) home (%.1f %.1f) tgt(%.1f %.1f) lb %.1f nb:",
+                     s.layout.positioners[i].id, sent[i] ? "" : "(held)", end[i].alpha * 57.3,
+                     end[i].beta * 57.3, after_a[i].alpha * 57.3, after_a[i].beta * 57.3,
+                     p.goal[i].alpha * 57.3, p.goal[i].beta * 57.3,
+                     move_time(s.arms[i], start[i], p.goal[i]));
+        std::vector<double> cl;
+        pair_clearances(p, end, cl);
+        for (int k : p.pairs_of[i]) {
+          int j = p.pairs[k].first == (int)i ? p.pairs[k].second : p.pairs[k].first;
+          double c = std::min(cl[2 * k], cl[2 * k + 1]);
+          if (c < 3)
+            std::fprintf(stderr, " %d(%.0f %.0f c=%.2f %s)", s.layout.positioners[j].id,
+                         end[j].alpha * 57.3, end[j].beta * 57.3, c,
+                         at(end[j], after_a[j]) ? "home" : "");
+        }
+        std::fprintf(stderr, "\n");
+      }
       home = false;
       if (sent[i])
         sent[i] = 0, failed[i] = 1;
@@ -154,7 +176,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
 
   std::vector<JointPose> from = start;
   long budget = max_steps;
-  if (p.params.strategy == Strategy::kReverse) {
+  if (p.params.reverse) {
     r.trajectory = way_back(p, start, max_steps, r);
     r.steps = static_cast<int>(r.trajectory.samples() - 1);
     from = last_poses(r.trajectory);
@@ -166,7 +188,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   if (!all_home && budget > 0) {
     // The forward descent, from the start or from where the reversed leg leaves off.
     Problem c = p;
-    if (p.params.strategy == Strategy::kReverse) c.params.max_yields = p.params.reverse_yields;
+    if (p.params.reverse) c.params.max_yields = p.params.reverse_yields;
     const Descent fwd = descend(c, from, budget, progress);
     absorb(r, fwd);
     append(r.trajectory, fwd.trajectory, dt);
@@ -183,7 +205,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       r.trajectory.beta.push_back(start[i].beta);
     }
   }
-  if (progress && p.params.strategy == Strategy::kReverse && all_home) {
+  if (progress && p.params.reverse && all_home) {
     int targets = 0, converged = 0;
     for (size_t i = 0; i < n; ++i) {
       targets += s.target_of[i] >= 0;

@@ -46,6 +46,12 @@ struct PairGradient {
   double gj[2] = {0, 0};
 };
 
+// How far from its base the layer's capsule reaches at the frame's beta, for any alpha.
+double layer_reach(const Arm& arm, const ArmFrame& f, const EnvelopeLayer& layer) {
+  const Capsule c = frame_capsule(f, layer);
+  return std::max((c.a - arm.base).norm(), (c.b - arm.base).norm()) + c.radius;
+}
+
 void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
                          std::vector<PairGradient>& out) {
   const Scene& s = *p.scene;
@@ -58,8 +64,16 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
     const bool mi = p.movable(i), mj = p.movable(j);
     if (!mi && !mj) continue;
     PairGradient g;
+    const double apart = (s.arms[i].base - s.arms[j].base).norm() - p.params.reach_margin_mm;
     for (size_t l = 0; l < layers; ++l) {
       const Zone& zone = p.zones[l];
+      // With their betas as they are, the two capsules cannot meet whatever the alphas (two
+      // folded arms): no repulsion, which would only slow their turns.
+      if (p.params.reach_margin_mm >= 0 &&
+          layer_reach(s.arms[i], frames[i], s.model.layers[l]) +
+                  layer_reach(s.arms[j], frames[j], s.model.layers[l]) <
+              apart)
+        continue;
       const double x_final = p.final_weighted[k * layers + l];
       const double di = std::min(p.avoid[i], x_final), dj = std::min(p.avoid[j], x_final);
       const double reach = std::max(di, dj);
@@ -238,7 +252,9 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
         best_[i] = 0;
         continue;
       }
-    } else if (to_go < best_[i] - 0.1 * dt) {  // real progress, not a creep
+    } else if (p.params.min_pace > 0
+                   ? to_go <= best_[i] - p.params.min_pace * dt * (stalled_steps_[i] + 1)
+                   : to_go < best_[i] - 0.1 * dt) {  // real progress, not a creep
       best_[i] = to_go;
       stalled_steps_[i] = 0;
       progressed_ = true;
@@ -250,7 +266,7 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
       heading_[i] = p.goal[i];
     } else if (!escaping_[i] && !arrived && p.kind[i] == GoalKind::kTarget &&
                stalled_steps_[i] >= escape_steps &&
-               elapsed >= move_time(arm, p.scene->start[i], p.goal[i])) {
+               (!p.params.patient || elapsed >= move_time(arm, p.scene->start[i], p.goal[i]))) {
       // Stuck after the time it needs alone (a deadlock, not a detour): retract on the way
       // round, or (with no escape left, or when retracted is where it heads anyway) ask the
       // neighbour in the way to step aside.
@@ -275,8 +291,11 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
   if (asking.empty() || p.params.max_yields <= 0) return next;
   std::vector<uint8_t> may_yield(n, 0);
   for (size_t j = 0; j < n; ++j)
+    // Only one that is not on its way: sitting at its goal, or stuck itself.
     may_yield[j] = p.movable(j) && (frozen.empty() || !frozen[j]) && !escaping_[j] &&
-                   yields_[j] < p.params.max_yields;
+                   yields_[j] < p.params.max_yields &&
+                   ((next[j].alpha == heading_[j].alpha && next[j].beta == heading_[j].beta) ||
+                    stalled_steps_[j] >= escape_steps / 2);
   for (size_t i : asking) {
     if (escaping_[i]) continue;  // asked to make way itself, earlier in this loop
     const int j = nearest_blocker(p, i, clearance_, may_yield);

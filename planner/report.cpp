@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "planner/param_table.h"
 
 namespace fibertwin {
 
@@ -79,23 +80,17 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
   j["scene"] = s.name;
   j["model"] = s.model.name;
   const PlannerParams& q = p.params;
-  j["parameters"] = {{"dt_s", q.dt_s},
-                     {"repulsion_gain", q.repulsion_gain},
-                     {"zone_margin_mm", q.zone_margin_mm},
-                     {"avoid_min", q.avoid_min},
-                     {"avoid_max", q.avoid_max},
-                     {"guard_clearance_mm", q.guard_clearance_mm},
-                     {"stall_time_s", q.stall_time_s},
-                     {"max_time_s", q.max_time_s},
-                     {"final_approach_s", q.final_approach_s},
-                     {"escape_time_s", q.escape_time_s},
-                     {"max_escapes", q.max_escapes},
-                     {"max_yields", q.max_yields},
-                     {"joint_parities", q.joint_parities},
-                     {"priorities", q.priorities},
-                     {"async_guard", q.async_guard},
-                     {"strategy", q.strategy == Strategy::kReverse ? "reverse" : "forward"},
-                     {"reverse_rounds", q.reverse_rounds}};
+  ordered_json parameters;
+  for (const ParamEntry& e : planner_param_table()) {
+    const double v = planner_param_value(q, e);
+    if (std::holds_alternative<bool PlannerParams::*>(e.member))
+      parameters[e.name] = v != 0;
+    else if (std::holds_alternative<int PlannerParams::*>(e.member))
+      parameters[e.name] = static_cast<int>(v);
+    else
+      parameters[e.name] = v;
+  }
+  j["parameters"] = parameters;
   ordered_json zones = ordered_json::array();
   for (size_t l = 0; l < p.zones.size(); ++l)
     zones.push_back({{"layer", s.model.layers[l].name},

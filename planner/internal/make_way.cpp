@@ -56,29 +56,34 @@ std::optional<JointPose> make_way_pose(const Problem& p, size_t blocker, size_t 
                     pose_clearance(s, stuck, stuck_heading, blocker, q));
   };
   const double threshold = p.params.guard_clearance_mm;
-  std::optional<JointPose> best;
-  double best_room = room(now) + 0.5;  // worth a detour only with half a millimetre more room
-  for (double beta : {now.beta, folded}) {
-    for (double turn : {0.0, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0}) {
-      const JointPose q{quantize_angle(now.alpha + turn * kDeg), quantize_angle(beta)};
-      if (q.alpha == now.alpha && q.beta == now.beta) continue;
-      if (q.alpha < arm.alpha.min || q.alpha > arm.alpha.max || q.beta < arm.beta.min ||
-          q.beta > arm.beta.max)
-        continue;
-      const double r = room(q);
-      if (r <= best_room) continue;
-      bool clear = true;
-      for (int k : p.pairs_of[blocker]) {
-        const size_t j = other(p, k, blocker);
-        if (j != stuck && pose_clearance(s, blocker, q, j, poses[j]) < threshold) {
-          clear = false;
-          break;
+  // The smallest step aside that gives a millimetre more room; among steps of one size, the
+  // one with the most room.
+  const double wanted = room(now) + 1.0;
+  for (double turn : {0.0, 20.0, 40.0, 60.0, 90.0}) {
+    std::optional<JointPose> best;
+    double best_room = wanted;
+    for (double beta : {now.beta, folded})
+      for (double sign : {1.0, -1.0}) {
+        const JointPose q{quantize_angle(now.alpha + sign * turn * kDeg), quantize_angle(beta)};
+        if (q.alpha == now.alpha && q.beta == now.beta) continue;
+        if (q.alpha < arm.alpha.min || q.alpha > arm.alpha.max || q.beta < arm.beta.min ||
+            q.beta > arm.beta.max)
+          continue;
+        const double r = room(q);
+        if (r < best_room) continue;
+        bool clear = true;
+        for (int k : p.pairs_of[blocker]) {
+          const size_t j = other(p, k, blocker);
+          if (j != stuck && pose_clearance(s, blocker, q, j, poses[j]) < threshold) {
+            clear = false;
+            break;
+          }
         }
+        if (clear) best = q, best_room = r;
       }
-      if (clear) best = q, best_room = r;
-    }
+    if (best) return best;
   }
-  return best;
+  return std::nullopt;
 }
 
 }  // namespace fibertwin

@@ -11,6 +11,8 @@
 namespace fibertwin {
 namespace {
 
+enum class Strategy { kForward, kReverse };
+
 int converged(const PlanResult& r) {
   int c = 0;
   for (Outcome o : r.outcome) c += o == Outcome::kConverged;
@@ -19,7 +21,7 @@ int converged(const PlanResult& r) {
 
 PlanResult plan_with(const Scene& s, Strategy strategy, int threads = 1, bool async = false) {
   PlannerParams params;
-  params.strategy = strategy;
+  params.reverse = strategy == Strategy::kReverse;
   params.threads = threads;
   params.async_guard = async;
   return plan(make_problem(s, params));

@@ -71,7 +71,7 @@ TEST(SmallScenes, OnlyTheAsynchronousGuardPassesTheAnyTimingCheck) {
   // A field on which the plain guard leaves one pair's step clear only when both move together.
   const Scene s = testing::hex_scene(37, 1);
   PlannerParams params;
-  params.strategy = Strategy::kForward;
+  params.reverse = false;
   const PlanResult plain = plan(make_problem(s, params));
   EXPECT_TRUE(check_trajectory(s, plain.trajectory).ok());
   const CheckResult skewed = check_trajectory(s, plain.trajectory, 1, true);

@@ -172,13 +172,11 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--async-guard", o->params.async_guard,
                 "keep every step safe for any timing of a pair's two moves (electronics that may "
                 "start, stop or lose a step's command per positioner)");
-  cmd->add_option("--strategy", o->params.strategy,
+  cmd->add_option("--strategy", o->params.reverse,
                   "reverse: plan from the targets back to the start and play it backwards, then "
                   "forward for what is left; forward: the DNF from the start only")
-      ->transform(
-          CLI::CheckedTransformer(std::map<std::string, Strategy>{{"reverse", Strategy::kReverse},
-                                                                  {"forward", Strategy::kForward}},
-                                  CLI::ignore_case))
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, bool>{{"reverse", true}, {"forward", false}}, CLI::ignore_case))
       ->default_str("reverse");
   cmd->add_option("--reverse-rounds", o->params.reverse_rounds,
                   "descents back, each leaving out what the last could not bring home")

@@ -7,6 +7,7 @@
 
 #include "models/error.h"
 #include "planner/check.h"
+#include "planner/param_table.h"
 #include "planner/planner.h"
 #include "scenes/generate.h"
 #include "twin/twin.h"
@@ -15,57 +16,8 @@ namespace fibertwin::cli {
 
 void set_planner_param(PlannerParams& p, const std::string& name, double v,
                        const std::string& origin) {
-  auto integer = [&](int& into) {
-    if (v != static_cast<double>(static_cast<int>(v)))
-      throw InputError(origin, 0, "parameter " + name + ": expected an integer");
-    into = static_cast<int>(v);
-  };
-  auto boolean = [&](bool& into) {
-    if (v != 0 && v != 1) throw InputError(origin, 0, "parameter " + name + ": expected 0 or 1");
-    into = v == 1;
-  };
-  if (name == "dt_s")
-    p.dt_s = v;
-  else if (name == "repulsion_gain")
-    p.repulsion_gain = v;
-  else if (name == "zone_margin_mm")
-    p.zone_margin_mm = v;
-  else if (name == "avoid_min")
-    p.avoid_min = v;
-  else if (name == "avoid_max")
-    p.avoid_max = v;
-  else if (name == "guard_clearance_mm")
-    p.guard_clearance_mm = v;
-  else if (name == "stall_time_s")
-    p.stall_time_s = v;
-  else if (name == "max_time_s")
-    p.max_time_s = v;
-  else if (name == "final_approach_s")
-    p.final_approach_s = v;
-  else if (name == "escape_time_s")
-    p.escape_time_s = v;
-  else if (name == "max_escapes")
-    integer(p.max_escapes);
-  else if (name == "joint_parities")
-    boolean(p.joint_parities);
-  else if (name == "priorities")
-    boolean(p.priorities);
-  else if (name == "async_guard")
-    boolean(p.async_guard);
-  else if (name == "reverse") {  // the strategy: 1 = reverse, 0 = forward
-    bool reverse = true;
-    boolean(reverse);
-    p.strategy = reverse ? Strategy::kReverse : Strategy::kForward;
-  } else if (name == "reverse_rounds")
-    integer(p.reverse_rounds);
-  else if (name == "reverse_time_factor")
-    p.reverse_time_factor = v;
-  else if (name == "reverse_yields")
-    integer(p.reverse_yields);
-  else if (name == "max_yields")
-    integer(p.max_yields);
-  else
-    throw InputError(origin, 0, "unknown planner parameter '" + name + "' (see planner/params.h)");
+  if (const auto error = fibertwin::set_planner_param(p, name, v))
+    throw InputError(origin, 0, *error);
 }
 
 std::map<std::string, double> parse_set_options(const std::vector<std::string>& set) {

@@ -28,6 +28,7 @@ const std::vector<ParamEntry>& planner_param_table() {
       {"reverse_rounds", &P::reverse_rounds},
       {"reverse_time_factor", &P::reverse_time_factor},
       {"reverse_yields", &P::reverse_yields},
+      {"approach", &P::approach},
       {"overlap_step_s", &P::overlap_step_s},
   };
   return table;

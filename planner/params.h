@@ -42,8 +42,11 @@ struct PlannerParams {
   /// Ways back planned; after each but the last, the positioners it left short go ahead (leg A).
   int reverse_rounds = 1;
   /// A descent back, or leg A, ends at this many lower bounds (or the bound plus the stall time).
-  double reverse_time_factor = 1.5;
+  double reverse_time_factor = 2.0;
   int reverse_yields = 3;        ///< max_yields on the way back
+  /// Those the way back leaves short are first brought from their starts to where it left them
+  /// (leg 0), if that succeeds within the time left.
+  bool approach = true;
   double overlap_step_s = 0.25;  ///< the delays tried when joining leg A and the way back
 };
 

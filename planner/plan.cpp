@@ -5,9 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include "planner/internal/guard.h"
 
 #include "models/error.h"
 #include "planner/internal/descent.h"
@@ -102,30 +99,41 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
     back = descend(q->problem, from, back_steps);
     ++r.reverse_rounds;
     const std::vector<JointPose> end = last_poses(back.trajectory);
-    std::vector<uint8_t> failed(n, 0);
-    home = true;
+    // Leg 0: a positioner the way back left short with its beta home (folded, only its alpha
+    // off) starts there instead: leg 0 turns it there first, every other one waiting at its
+    // start, if that fits in the time. One left short further out goes to the next round.
+    std::vector<uint8_t> off(n, 0), turned(n, 0);
+    bool any_off = false, any_out = false;
     for (size_t i = 0; i < n; ++i) {
-      if (at(end[i], after_a[i])) continue;
-      if (std::getenv("FT_DEBUG")) {
-        const Scene& s = *p.scene;
-        std::fprintf(stderr, "%d%s: at (%.1f %.1f) home (%.1f %.1f) tgt(%.1f %.1f) lb %.1f nb:",
-                     s.layout.positioners[i].id, sent[i] ? "" : "(held)", end[i].alpha * 57.3,
-                     end[i].beta * 57.3, after_a[i].alpha * 57.3, after_a[i].beta * 57.3,
-                     p.goal[i].alpha * 57.3, p.goal[i].beta * 57.3,
-                     move_time(s.arms[i], start[i], p.goal[i]));
-        std::vector<double> cl;
-        pair_clearances(p, end, cl);
-        for (int k : p.pairs_of[i]) {
-          int j = p.pairs[k].first == (int)i ? p.pairs[k].second : p.pairs[k].first;
-          double c = std::min(cl[2 * k], cl[2 * k + 1]);
-          if (c < 3)
-            std::fprintf(stderr, " %d(%.0f %.0f c=%.2f %s)", s.layout.positioners[j].id,
-                         end[j].alpha * 57.3, end[j].beta * 57.3, c,
-                         at(end[j], after_a[j]) ? "home" : "");
+      off[i] = !at(end[i], after_a[i]);
+      turned[i] = off[i] && end[i].beta == after_a[i].beta;
+      any_off |= off[i] != 0;
+      any_out |= off[i] && !turned[i];
+    }
+    if (any_off && !any_out && leg_a.samples() == 0 && p.params.approach) {
+      const long budget = max_steps - static_cast<long>(back.trajectory.samples() - 1);
+      if (budget > 0) {
+        const Descent zero = descend(approach_problem(p, off, end), start, budget);
+        const std::vector<JointPose> there = last_poses(zero.trajectory);
+        bool all = true;
+        for (size_t i = 0; i < n && all; ++i) all = at(there[i], end[i]);
+        if (all) {
+          absorb(r, zero);
+          absorb(r, back);
+          for (size_t i = 0; i < n; ++i) r.approached += off[i];
+          for (size_t i = 0; i < n; ++i)
+            r.reverse_dropped += p.kind[i] == GoalKind::kTarget && !sent[i];
+          Trajectory t = zero.trajectory;
+          append(t, played_backwards(back.trajectory, dt), dt);
+          return t;
         }
-        std::fprintf(stderr, "\n");
       }
-      home = false;
+    }
+    std::vector<uint8_t> failed(n, 0);
+    home = !any_off;
+    for (size_t i = 0; i < n; ++i) {
+      // With some further out, those only turned wait for leg 0 of the next round.
+      if (!off[i] || (any_out && turned[i] && p.params.approach)) continue;
       if (sent[i])
         sent[i] = 0, failed[i] = 1;
       else

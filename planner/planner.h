@@ -35,6 +35,7 @@ struct PlanResult {
   std::string stop_reason;  ///< "converged", "stalled" or "time limit"
   int reverse_rounds = 0;   ///< descents from the targets back to the start (reverse strategy)
   int reverse_dropped = 0;  ///< positioners the way back left at their start, for the forward leg
+  int approached = 0;       ///< positioners brought first to where the way back left them
 };
 
 /// Called after each step with (time, converged, targets); for progress display.

@@ -74,6 +74,7 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
   j["yields"] = r.yields;
   j["reverse_rounds_run"] = r.reverse_rounds;
   j["reverse_dropped"] = r.reverse_dropped;
+  j["approached"] = r.approached;
   j["parity_flips"] = p.parity_flips;
   j["plan_seconds"] = rounded(r.plan_seconds, 1e4);
   j["threads"] = p.params.threads;

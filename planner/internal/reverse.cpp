@@ -47,6 +47,24 @@ std::unique_ptr<Reversed> reversed_problem(const Problem& forward,
   return r;
 }
 
+Problem approach_problem(const Problem& forward, const std::vector<uint8_t>& moving,
+                         const std::vector<JointPose>& goals) {
+  Problem a = forward;
+  a.params.max_yields = forward.params.reverse_yields;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a.kind[i] == GoalKind::kDisabled) continue;
+    if (moving[i]) {
+      a.kind[i] = GoalKind::kTarget;
+      a.goal[i] = goals[i];
+    } else {
+      a.kind[i] = GoalKind::kDisabled;
+      a.goal[i] = {quantize_angle(a.scene->start[i].alpha), quantize_angle(a.scene->start[i].beta)};
+    }
+  }
+  final_configuration(a);
+  return a;
+}
+
 Problem restricted_problem(const Problem& forward, const std::vector<uint8_t>& sent) {
   Problem a = forward;
   a.params.max_yields = forward.params.reverse_yields;

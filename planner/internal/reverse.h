@@ -25,6 +25,11 @@ std::unique_ptr<Reversed> reversed_problem(const Problem& forward,
                                            const std::vector<JointPose>& to,
                                            const std::vector<uint8_t>& frozen);
 
+/// Leg 0: the positioners `moving` marks head from their starts for `goals` (where the way back
+/// left them), every other one frozen at its start.
+Problem approach_problem(const Problem& forward, const std::vector<uint8_t>& moving,
+                         const std::vector<JointPose>& goals);
+
 /// The forward problem with only the positioners `sent` marks moving to their targets; the others
 /// never leave their start poses.
 Problem restricted_problem(const Problem& forward, const std::vector<uint8_t>& sent);

@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include "models/envelope.h"
 #include "models/error.h"
 #include "planner/check.h"
+#include "planner/internal/guard.h"
+#include "planner/internal/make_way.h"
 #include "planner/planner.h"
 #include "scenes/generate.h"
 #include "tests/testing/helpers.h"
@@ -203,6 +206,47 @@ TEST(SmallScenes, EveryTrajectoryRespectsSpeedLimitsAndHardStops) {
   EXPECT_TRUE(c.collisions.empty());
   EXPECT_EQ(c.converged, 3);
   EXPECT_EQ(r.stop_reason, "converged");
+}
+
+}  // namespace
+}  // namespace fibertwin
+
+namespace fibertwin {
+namespace {
+
+double pair_clearance(const Scene& s, const JointPose& a, const JointPose& b) {
+  double c = 1e300;
+  for (const EnvelopeLayer& layer : s.model.layers)
+    c = std::min(c, capsule_clearance(layer_capsule(s.arms[0], layer, a),
+                                      layer_capsule(s.arms[1], layer, b)));
+  return c;
+}
+
+TEST(SmallScenes, AFoldedNeighbourInTheWayStepsAsideByTheSmallestTurn) {
+  // Unit 2 sits folded with its fiber holder towards unit 1, whose arm is out towards it.
+  const Scene s = scene_of({unit(1, {0, 0}), unit(2, {kPitch, 0})}, {});
+  const Problem p = make_problem(s, PlannerParams{});
+  const JointPose folded{0, std::numbers::pi};
+  JointPose stuck{0, 0};
+  for (double beta = 359; beta >= 200; beta -= 0.25) {  // swung up from the touching extension
+    stuck = {quantize_angle(0.0), quantize_angle(beta * kDeg)};
+    const double c = pair_clearance(s, stuck, folded);
+    if (c > 0.05 && c < 1.0) break;
+  }
+  const double before = pair_clearance(s, stuck, folded);
+  ASSERT_GT(before, 0.05);
+  ASSERT_LT(before, 1.0);
+  const std::vector<JointPose> poses{stuck, folded};
+  const auto aside = make_way_pose(p, 1, 0, stuck, poses);
+  ASSERT_TRUE(aside);
+  EXPECT_GE(pair_clearance(s, stuck, *aside), before + 1.0);
+  EXPECT_LE(std::abs(aside->alpha - folded.alpha), 90 * kDeg + 1e-9);
+  EXPECT_GE(aside->beta, s.arms[1].beta.min);
+  // Only a neighbour that may yield is asked.
+  std::vector<double> clearance;
+  pair_clearances(p, poses, clearance);
+  EXPECT_EQ(nearest_blocker(p, 0, clearance, {0, 1}), 1);
+  EXPECT_EQ(nearest_blocker(p, 0, clearance, {0, 0}), -1);
 }
 
 }  // namespace

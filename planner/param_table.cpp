@@ -29,6 +29,9 @@ const std::vector<ParamEntry>& planner_param_table() {
       {"reverse_time_factor", &P::reverse_time_factor},
       {"reverse_yields", &P::reverse_yields},
       {"approach", &P::approach},
+      {"promotions", &P::promotions},
+      {"forward_fallback", &P::forward_fallback},
+      {"parity_retry", &P::parity_retry},
       {"overlap_step_s", &P::overlap_step_s},
   };
   return table;

@@ -43,10 +43,17 @@ struct PlannerParams {
   int reverse_rounds = 1;
   /// A descent back, or leg A, ends at this many lower bounds (or the bound plus the stall time).
   double reverse_time_factor = 2.0;
-  int reverse_yields = 3;        ///< max_yields on the way back
+  int reverse_yields = 3;  ///< max_yields on the way back
   /// Those the way back leaves short are first brought from their starts to where it left them
   /// (leg 0), if that succeeds within the time left.
   bool approach = true;
+  /// Times one the way back leaves short further out gets the highest priority in the next round
+  /// before it is left out.
+  int promotions = 1;
+  /// When the reverse strategy leaves someone short, plan forward too and keep the better plan.
+  bool forward_fallback = true;
+  /// ... and, where its target leaves the parity open, tried with the other parity.
+  bool parity_retry = true;
   double overlap_step_s = 0.25;  ///< the delays tried when joining leg A and the way back
 };
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "models/envelope.h"
 #include "models/error.h"
 #include "planner/internal/descent.h"
 #include "planner/internal/overlap.h"
@@ -72,7 +73,7 @@ void absorb(PlanResult& r, const Descent& d) {
 // `reverse_rounds` rounds, a positioner the way back leaves short waits at its start for the
 // forward leg C (plan()).
 Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long max_steps,
-                    PlanResult& r) {
+                    std::vector<JointPose>& goal, PlanResult& r) {
   const size_t n = p.size();
   const double dt = p.params.dt_s;
   std::vector<uint8_t> sent(n, 0), ahead(n, 0), frozen(n, 0);
@@ -82,7 +83,7 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
   // A positioner whose target pose crowds a neighbour where leg A leaves it waits for leg C.
   auto settle = [&] {
     for (bool settled = false; !settled;) {
-      for (size_t i = 0; i < n; ++i) from[i] = sent[i] ? p.goal[i] : after_a[i];
+      for (size_t i = 0; i < n; ++i) from[i] = sent[i] ? goal[i] : after_a[i];
       settled = true;
       for (int k : close_pairs(p, from, p.params.guard_clearance_mm))
         for (int i : {p.pairs[k].first, p.pairs[k].second})
@@ -93,9 +94,36 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
                               p.lower_bound_s + p.params.stall_time_s);
   const long back_steps = std::min(max_steps, static_cast<long>(std::ceil(cap / dt)));
   Descent back;
+  // A positioner the way back leaves short is first promoted (the highest priority, the smallest
+  // zone) for the next round, and only left out if it fails again.
+  Problem ranked = p;
+  std::vector<uint8_t> promoted(n, 0);
+  int promoted_count = 0;
+  // Or, where the target leaves the parity open, tried with the other parity (if its final pose
+  // clears the neighbours' final poses).
+  auto other_parity = [&](size_t i) -> std::optional<JointPose> {
+    const Scene& s = *p.scene;
+    const Target& t = s.targets.targets[s.target_of[i]];
+    if (t.parity || !p.params.parity_retry) return std::nullopt;
+    const Parity now = std::sin(goal[i].beta) >= 0 ? Parity::kR : Parity::kL;
+    const auto alt = inverse_kinematics(
+        s.arms[i], t.position, now == Parity::kR ? Parity::kL : Parity::kR, start[i].alpha);
+    if (!alt) return std::nullopt;
+    const JointPose q{quantize_angle(alt->alpha), quantize_angle(alt->beta)};
+    for (int k : p.pairs_of[i]) {
+      const size_t j =
+          p.pairs[k].first == static_cast<int>(i) ? p.pairs[k].second : p.pairs[k].first;
+      const JointPose& pj = sent[j] ? goal[j] : after_a[j];
+      for (const EnvelopeLayer& layer : s.model.layers)
+        if (capsule_clearance(layer_capsule(s.arms[i], layer, q),
+                              layer_capsule(s.arms[j], layer, pj)) < p.params.guard_clearance_mm)
+          return std::nullopt;
+    }
+    return q;
+  };
   for (bool home = false; !home;) {
     settle();
-    const auto q = reversed_problem(p, from, after_a, frozen);
+    const auto q = reversed_problem(ranked, from, after_a, frozen);
     back = descend(q->problem, from, back_steps);
     ++r.reverse_rounds;
     const std::vector<JointPose> end = last_poses(back.trajectory);
@@ -131,6 +159,25 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
     }
     std::vector<uint8_t> failed(n, 0);
     home = !any_off;
+    bool promote = false;
+    if (any_out)
+      for (size_t i = 0; i < n; ++i)
+        if (off[i] && sent[i] && promoted[i] < p.params.promotions &&
+            !(turned[i] && p.params.approach)) {
+          ++promoted[i], promote = true;
+          if (const auto alt = other_parity(i)) {
+            goal[i] = *alt;
+            ranked.goal[i] = *alt;
+            ++r.parity_retries;
+          }
+          ranked.rank[i] -= static_cast<int>(n);
+          ranked.avoid[i] = p.params.avoid_min;
+          ++promoted_count;
+        }
+    if (promote) {
+      home = false;
+      continue;
+    }
     for (size_t i = 0; i < n; ++i) {
       // With some further out, those only turned wait for leg 0 of the next round.
       if (!off[i] || (any_out && turned[i] && p.params.approach)) continue;
@@ -177,6 +224,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   const long max_steps = static_cast<long>(std::floor(max_time / dt + 1e-9));
 
   PlanResult r;
+  r.strategy_used = p.params.reverse ? "reverse" : "forward";
   r.min_clearance_mm.assign(layers, 1e300);
   std::vector<JointPose> start(n);
   for (size_t i = 0; i < n; ++i)
@@ -184,18 +232,19 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
 
   std::vector<JointPose> from = start;
   long budget = max_steps;
+  std::vector<JointPose> goal = p.goal;
   if (p.params.reverse) {
-    r.trajectory = way_back(p, start, max_steps, r);
+    r.trajectory = way_back(p, start, max_steps, goal, r);
     r.steps = static_cast<int>(r.trajectory.samples() - 1);
     from = last_poses(r.trajectory);
     budget = std::max(0L, max_steps - r.steps);
   }
   bool all_home = true;
-  for (size_t i = 0; i < n; ++i) all_home = all_home && (!p.movable(i) || at(from[i], p.goal[i]));
+  for (size_t i = 0; i < n; ++i) all_home = all_home && (!p.movable(i) || at(from[i], goal[i]));
   r.stop_reason = "converged";
   if (!all_home && budget > 0) {
     // The forward descent, from the start or from where the reversed leg leaves off.
-    Problem c = p;
+    Problem c = with_goals(p, goal);
     if (p.params.reverse) c.params.max_yields = p.params.reverse_yields;
     const Descent fwd = descend(c, from, budget, progress);
     absorb(r, fwd);
@@ -232,6 +281,29 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   classify_outcomes(p, last_poses(r.trajectory), r.outcome, r.final_error_mm);
   for (double& c : r.min_clearance_mm)
     if (c > 1e299) c = 0;
+  if (p.params.reverse && p.params.forward_fallback) {
+    // Left someone short: the forward plan too, and the better of the two (more converged, then
+    // the shorter move). The forward DNF wins where the start is not folded and crowded (paper
+    // Fig. 5: a positioner that starts next to its target backs away and returns).
+    auto converged = [](const PlanResult& x) {
+      return std::count(x.outcome.begin(), x.outcome.end(), Outcome::kConverged);
+    };
+    bool short_of = false;
+    for (size_t i = 0; i < n; ++i)
+      short_of |= p.kind[i] == GoalKind::kTarget && r.outcome[i] != Outcome::kConverged;
+    if (short_of) {
+      Problem f = p;
+      f.params.reverse = false;
+      PlanResult forward = plan(f);
+      if (converged(forward) > converged(r) ||
+          (converged(forward) == converged(r) && forward.makespan_s < r.makespan_s)) {
+        forward.reverse_rounds = r.reverse_rounds;
+        forward.reverse_dropped = r.reverse_dropped;
+        forward.strategy_used = "forward";
+        r = std::move(forward);
+      }
+    }
+  }
   r.plan_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return r;

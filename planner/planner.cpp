@@ -298,9 +298,10 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
                     stalled_steps_[j] >= escape_steps / 2);
   for (size_t i : asking) {
     if (escaping_[i]) continue;  // asked to make way itself, earlier in this loop
-    const int j = nearest_blocker(p, i, clearance_, may_yield);
+    const JointPose ahead = pose_ahead(p, i, next[i], heading_[i], p.params.escape_time_s);
+    const int j = blocker_ahead(p, i, ahead, next, may_yield);
     if (j < 0) continue;
-    const auto aside = make_way_pose(p, static_cast<size_t>(j), i, heading_[i], next);
+    const auto aside = make_way_pose(p, static_cast<size_t>(j), i, ahead, next);
     if (!aside) continue;
     heading_[j] = *aside;
     escaping_[j] = kMakingWay;

@@ -32,10 +32,12 @@ struct PlanResult {
   int yields = 0;       ///< neighbours that stepped aside for a stalled positioner
   double makespan_s = 0;
   double plan_seconds = 0;
-  std::string stop_reason;  ///< "converged", "stalled" or "time limit"
-  int reverse_rounds = 0;   ///< descents from the targets back to the start (reverse strategy)
-  int reverse_dropped = 0;  ///< positioners the way back left at their start, for the forward leg
-  int approached = 0;       ///< positioners brought first to where the way back left them
+  std::string stop_reason;    ///< "converged", "stalled" or "time limit"
+  int reverse_rounds = 0;     ///< descents from the targets back to the start (reverse strategy)
+  int reverse_dropped = 0;    ///< positioners the way back left at their start, for the forward leg
+  int approached = 0;         ///< positioners brought first to where the way back left them
+  int parity_retries = 0;     ///< open parities the way back tried the other way
+  std::string strategy_used;  ///< "reverse" or "forward" (the better of the two, see params)
 };
 
 /// Called after each step with (time, converged, targets); for progress display.

@@ -11,10 +11,16 @@
 
 namespace fibertwin {
 
-/// The neighbour of `stuck` (index) that comes closest to it at `poses`, among those `may_yield`
-/// allows; -1 if none. `clearance` is [pair * layers + layer] at `poses`.
-int nearest_blocker(const Problem& problem, size_t stuck, const std::vector<double>& clearance,
-                    const std::vector<uint8_t>& may_yield);
+/// Where `stuck` would be after `horizon_s` more on its way to `heading` (as the attraction
+/// moves it, beta first where the problem says so), within its hard stops.
+JointPose pose_ahead(const Problem& problem, size_t stuck, const JointPose& now,
+                     const JointPose& heading, double horizon_s);
+
+/// The neighbour to ask: the one in the way (the closest to `stuck` at `ahead`, every other
+/// positioner at `poses`, if closer than a millimetre) if `may_yield` allows it, else the
+/// closest to `stuck` now that may yield; -1 if none may.
+int blocker_ahead(const Problem& problem, size_t stuck, const JointPose& ahead,
+                  const std::vector<JointPose>& poses, const std::vector<uint8_t>& may_yield);
 
 /// Where `blocker` should step to make way for `stuck` heading to `stuck_heading`: a pose within
 /// its hard stops, clear of its other neighbours at `poses` by the guard clearance, with more room

@@ -47,6 +47,13 @@ std::unique_ptr<Reversed> reversed_problem(const Problem& forward,
   return r;
 }
 
+Problem with_goals(const Problem& forward, const std::vector<JointPose>& goals) {
+  Problem a = forward;
+  a.goal = goals;
+  final_configuration(a);
+  return a;
+}
+
 Problem approach_problem(const Problem& forward, const std::vector<uint8_t>& moving,
                          const std::vector<JointPose>& goals) {
   Problem a = forward;

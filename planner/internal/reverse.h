@@ -25,6 +25,9 @@ std::unique_ptr<Reversed> reversed_problem(const Problem& forward,
                                            const std::vector<JointPose>& to,
                                            const std::vector<uint8_t>& frozen);
 
+/// The problem with other goals (parities) for its positioners.
+Problem with_goals(const Problem& forward, const std::vector<JointPose>& goals);
+
 /// Leg 0: the positioners `moving` marks head from their starts for `goals` (where the way back
 /// left them), every other one frozen at its start.
 Problem approach_problem(const Problem& forward, const std::vector<uint8_t>& moving,

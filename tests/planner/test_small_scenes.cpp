@@ -111,10 +111,18 @@ TEST(SmallScenes, WithoutRepulsionTheSameSwapStallsAtTheGuard) {
                            {target(1, {18, -5}), target(2, {7.2587, 5})});
   PlannerParams params;
   params.repulsion_gain = 0;
+  params.reverse = false;
   const PlanResult r = plan(make_problem(s, params));
   EXPECT_NE(r.outcome[0] == Outcome::kConverged && r.outcome[1] == Outcome::kConverged, true);
   EXPECT_GT(r.guard_holds, 0);
   EXPECT_TRUE(check_trajectory(s, r.trajectory).ok());
+  // The way back, from the targets to the folded starts, needs no potential here: the guard,
+  // beta first and a neighbour that makes way resolve it.
+  params.reverse = true;
+  const PlanResult back = plan(make_problem(s, params));
+  EXPECT_EQ(back.outcome[0], Outcome::kConverged);
+  EXPECT_EQ(back.outcome[1], Outcome::kConverged);
+  EXPECT_TRUE(check_trajectory(s, back.trajectory).ok());
 }
 
 TEST(SmallScenes, PaperFigure5NearlyArrivedPositionerBacksAwayThenReturns) {
@@ -243,10 +251,8 @@ TEST(SmallScenes, AFoldedNeighbourInTheWayStepsAsideByTheSmallestTurn) {
   EXPECT_LE(std::abs(aside->alpha - folded.alpha), 90 * kDeg + 1e-9);
   EXPECT_GE(aside->beta, s.arms[1].beta.min);
   // Only a neighbour that may yield is asked.
-  std::vector<double> clearance;
-  pair_clearances(p, poses, clearance);
-  EXPECT_EQ(nearest_blocker(p, 0, clearance, {0, 1}), 1);
-  EXPECT_EQ(nearest_blocker(p, 0, clearance, {0, 0}), -1);
+  EXPECT_EQ(blocker_ahead(p, 0, stuck, poses, {0, 1}), 1);
+  EXPECT_EQ(blocker_ahead(p, 0, stuck, poses, {0, 0}), -1);
 }
 
 }  // namespace

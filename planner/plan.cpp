@@ -281,6 +281,8 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   classify_outcomes(p, last_poses(r.trajectory), r.outcome, r.final_error_mm);
   for (double& c : r.min_clearance_mm)
     if (c > 1e299) c = 0;
+  r.goal = goal;
+  r.deadlocks = diagnose_deadlocks(p, r.trajectory, r.goal);
   if (p.params.reverse && p.params.forward_fallback) {
     // Left someone short: the forward plan too, and the better of the two (more converged, then
     // the shorter move). The forward DNF wins where the start is not folded and crowded (paper

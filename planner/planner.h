@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "planner/diagnose.h"
 #include "planner/problem.h"
 #include "scenes/trajectory.h"
 
@@ -38,6 +39,8 @@ struct PlanResult {
   int approached = 0;         ///< positioners brought first to where the way back left them
   int parity_retries = 0;     ///< open parities the way back tried the other way
   std::string strategy_used;  ///< "reverse" or "forward" (the better of the two, see params)
+  std::vector<JointPose> goal;      ///< the goal poses used (parities retried on the way back)
+  std::vector<Deadlock> deadlocks;  ///< why each positioner left short is short (diagnose.h)
 };
 
 /// Called after each step with (time, converged, targets); for progress display.

@@ -56,6 +56,14 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
       feasible ? rounded(static_cast<double>(converged_feasible) / feasible) : 0.0;
   j["converged_ids"] = converged_ids;
   j["unconverged_ids"] = unconverged_ids;
+  // Why each is short: kind, the neighbours in its way and since when (diagnose.h).
+  for (const Deadlock& d : r.deadlocks)
+    for (auto& entry : deadlocked)
+      if (entry["id"] == s.layout.positioners[d.index].id) {
+        entry["kind"] = d.kind;
+        entry["blockers"] = d.blockers;
+        entry["since_s"] = rounded(d.since_s);
+      }
   j["deadlocked"] = deadlocked;
   j["infeasible"] = infeasible;
   j["unreachable"] = unreachable;

@@ -119,6 +119,8 @@ std::vector<internal::Series> final_clearances(const Scene& scene, const Traject
 struct Deadlocked {
   int id;
   double error_mm;
+  std::string kind;           ///< from the plan report's diagnosis, if any
+  std::vector<int> blockers;  ///< the neighbours in its way
 };
 
 std::vector<Deadlocked> deadlocked_list(const Scene& scene, const Trajectory& tr,
@@ -127,12 +129,20 @@ std::vector<Deadlocked> deadlocked_list(const Scene& scene, const Trajectory& tr
   if (auto it = plan.find("deadlocked"); it != plan.end() && it->is_array()) {
     for (const auto& d : *it) {
       if (d.is_number_integer())
-        out.push_back({json_integer<int>(d, "plan report: deadlocked"), -1});
-      else if (d.is_object() && d.contains("id") && d["id"].is_number_integer())
-        out.push_back({json_integer<int>(d["id"], "plan report: deadlocked id"),
-                       d.contains("error_mm") && d["error_mm"].is_number()
-                           ? d["error_mm"].get<double>()
-                           : -1});
+        out.push_back({json_integer<int>(d, "plan report: deadlocked"), -1, {}, {}});
+      else if (d.is_object() && d.contains("id") && d["id"].is_number_integer()) {
+        Deadlocked entry{
+            json_integer<int>(d["id"], "plan report: deadlocked id"),
+            d.contains("error_mm") && d["error_mm"].is_number() ? d["error_mm"].get<double>() : -1,
+            {},
+            {}};
+        if (d.contains("kind") && d["kind"].is_string()) entry.kind = d["kind"].get<std::string>();
+        if (d.contains("blockers") && d["blockers"].is_array())
+          for (const auto& b : d["blockers"])
+            if (b.is_number_integer())
+              entry.blockers.push_back(json_integer<int>(b, "plan report: blocker id"));
+        out.push_back(std::move(entry));
+      }
     }
     return out;
   }
@@ -142,7 +152,9 @@ std::vector<Deadlocked> deadlocked_list(const Scene& scene, const Trajectory& tr
     if (s.status[i] == Status::kDeadlocked) {
       const Target& t = scene.targets.targets[static_cast<size_t>(scene.target_of[i])];
       out.push_back({scene.layout.positioners[i].id,
-                     (fiber_position(scene.arms[i], s.poses[i]) - t.position).norm()});
+                     (fiber_position(scene.arms[i], s.poses[i]) - t.position).norm(),
+                     {},
+                     {}});
     }
   return out;
 }
@@ -230,12 +242,17 @@ std::string html_report(const Scene& scene, const Trajectory& tr, const ReportOp
   html += "<div class=\"stills\">\n";
   int stills = 0;
   for (const Deadlocked& d : dead) {
-    char caption[96];
+    char head[96];
     if (d.error_mm >= 0)
-      std::snprintf(caption, sizeof caption, "positioner %d, %.3f mm from its target", d.id,
-                    d.error_mm);
+      std::snprintf(head, sizeof head, "positioner %d, %.3f mm from its target", d.id, d.error_mm);
     else
-      std::snprintf(caption, sizeof caption, "positioner %d", d.id);
+      std::snprintf(head, sizeof head, "positioner %d", d.id);
+    std::string caption = head;
+    if (!d.kind.empty()) caption.append(": ").append(d.kind);
+    if (!d.blockers.empty()) {
+      caption.append(", held by");
+      for (int b : d.blockers) caption.append(" ").append(std::to_string(b));
+    }
     auto it = index_of.find(d.id);
     if (it == index_of.end() || stills >= o.max_stills) {
       html += "<figure><figcaption>" + escape_html(caption) + "</figcaption></figure>\n";
@@ -248,6 +265,7 @@ std::string html_report(const Scene& scene, const Trajectory& tr, const ReportOp
     v.region_y_mm = scene.arms[it->second].base.y();
     v.region_r_mm = 1.6 * std::max(scene.model.pitch_mm, scene.model.reach_mm());
     v.highlight = {d.id};
+    v.highlight.insert(v.highlight.end(), d.blockers.begin(), d.blockers.end());
     v.overlay = false;
     Renderer renderer(scene, v);
     const std::string png = encode_png(renderer.render(final_state));

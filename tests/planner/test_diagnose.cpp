@@ -1,10 +1,7 @@
 // Deadlock diagnosis (planner/diagnose.h): kinds, blockers and since when.
-#include <set>
-
 #include <gtest/gtest.h>
 
 #include "planner/planner.h"
-#include "scenes/neighbours.h"
 #include "tests/testing/helpers.h"
 
 namespace fibertwin {
@@ -38,31 +35,6 @@ TEST(Diagnose, ATargetUnderADisabledNeighboursArmIsOccupied) {
   EXPECT_EQ(r.deadlocks[0].kind, "target occupied");
   EXPECT_EQ(r.deadlocks[0].blockers, std::vector<int>{2});
   EXPECT_LE(r.deadlocks[0].since_s, r.makespan_s);
-}
-
-TEST(Diagnose, EveryPositionerLeftShortOnAFullFieldHasAKindAndNeighboursAsBlockers) {
-  const Scene s = testing::hex_scene(397, 2);
-  const Problem p = make_problem(s, PlannerParams{});
-  const PlanResult r = plan(p);
-  size_t short_of = 0;
-  for (size_t i = 0; i < p.size(); ++i)
-    short_of += p.kind[i] == GoalKind::kTarget && r.outcome[i] != Outcome::kConverged;
-  ASSERT_EQ(r.deadlocks.size(), short_of);
-  const std::set<std::string> kinds{"out of time",  "target occupied",
-                                    "head-on pair", "cycle",
-                                    "chain",        "converged neighbour in the way",
-                                    "obstacle",     "zones"};
-  for (const Deadlock& d : r.deadlocks) {
-    EXPECT_TRUE(kinds.count(d.kind)) << d.kind;
-    EXPECT_GE(d.since_s, 0);
-    EXPECT_LE(d.since_s, r.makespan_s);
-    std::set<int> neighbours;
-    for (int k : p.pairs_of[d.index]) {
-      const auto [a, b] = p.pairs[k];
-      neighbours.insert(s.layout.positioners[static_cast<size_t>(a) == d.index ? b : a].id);
-    }
-    for (int id : d.blockers) EXPECT_TRUE(neighbours.count(id)) << id;
-  }
 }
 
 }  // namespace

@@ -72,6 +72,9 @@ void absorb(PlanResult& r, const Descent& d) {
 // where leg A left them, and the two legs are joined with B started as early as is safe. After
 // `reverse_rounds` rounds, a positioner the way back leaves short waits at its start for the
 // forward leg C (plan()).
+// Ways back planned at most: each later one leaves out, or promotes, those the last left short.
+constexpr int kMaxRounds = 8;
+
 Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long max_steps,
                     std::vector<JointPose>& goal, PlanResult& r) {
   const size_t n = p.size();
@@ -159,6 +162,12 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
     }
     std::vector<uint8_t> failed(n, 0);
     home = !any_off;
+    if (!home && r.reverse_rounds >= kMaxRounds) {
+      // Out of rounds (a start far from folded can fail one positioner at a time): the way back
+      // sends nobody more, and the forward legs take the move.
+      for (size_t i = 0; i < n; ++i) sent[i] = 0, frozen[i] = 0;
+      continue;
+    }
     bool promote = false;
     if (any_out)
       for (size_t i = 0; i < n; ++i)

@@ -19,12 +19,12 @@ struct Deadlock {
 };
 
 /// For every positioner sent to a target and not on it at the end of `trajectory`, a kind:
-/// "out of time" (still coming closer when the move ended), "target occupied" (its target pose overlaps where a neighbour ended), "head-on pair" (it and a
-/// blocker that is also short wait for each other), "cycle" (three or more short positioners wait
-/// in a ring), "chain" (it waits for a short positioner that waits for another), "converged
-/// neighbour in the way", "obstacle" (a disabled, held or infeasible neighbour), or "zones" (no
-/// neighbour within a millimetre of its way: the repulsion holds it). `goals` are the goal poses
-/// the plan used (its parities).
+/// "out of time" (still coming closer when the move ended), "target occupied" (its target pose
+/// overlaps where a neighbour ended), "head-on pair" (it and a blocker that is also short wait for
+/// each other), "cycle" (three or more short positioners wait in a ring), "chain" (it waits for a
+/// short positioner that waits for another), "converged neighbour in the way", "obstacle" (a
+/// disabled, held or infeasible neighbour), or "zones" (no neighbour within a millimetre of its
+/// way: the repulsion holds it). `goals` are the goal poses the plan used (its parities).
 std::vector<Deadlock> diagnose_deadlocks(const Problem& problem, const Trajectory& trajectory,
                                          const std::vector<JointPose>& goals);
 

@@ -6,6 +6,7 @@
 
 #include "models/envelope.h"
 #include "models/error.h"
+#include "planner/internal/attraction.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/make_way.h"
 #include "planner/internal/zones.h"
@@ -126,16 +127,7 @@ JointPose propose(const Problem& p, size_t i, const JointPose& pose, const Joint
   // Attraction: reach the goal in one step if the speed allows (so it converges exactly), else
   // head straight for it in time-normalised coordinates at full speed.
   double ua = (goal.alpha - pose.alpha) / (dt * wa), ub = (goal.beta - pose.beta) / (dt * wb);
-  if (p.params.beta_first) {
-    // Beta at full speed from the start; alpha only once it needs as long as beta to finish, and
-    // then at full speed: the same time as the straight line, with the arm folded soonest.
-    if (std::abs(ua) + 1 < std::abs(ub)) ua = 0;
-    ua = std::clamp(ua, -1.0, 1.0);
-    ub = std::clamp(ub, -1.0, 1.0);
-  } else {
-    const double att = std::max(std::abs(ua), std::abs(ub));
-    if (att > 1) ua /= att, ub /= att;
-  }
+  attraction(ua, ub, p.params.beta_first);
   // Repulsion: the gradient in time-normalised coordinates τ = θ / ω_max.
   double ga = 0, gb = 0;
   for (int k : p.pairs_of[i]) {

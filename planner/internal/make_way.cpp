@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "models/envelope.h"
+#include "planner/internal/attraction.h"
 #include "scenes/trajectory.h"
 
 namespace fibertwin {
@@ -32,13 +33,7 @@ JointPose pose_ahead(const Problem& p, size_t stuck, const JointPose& now, const
   const Arm& arm = p.scene->arms[stuck];
   double ua = (heading.alpha - now.alpha) / (horizon_s * arm.alpha.max_speed);
   double ub = (heading.beta - now.beta) / (horizon_s * arm.beta.max_speed);
-  if (p.params.beta_first) {
-    if (std::abs(ua) + 1 < std::abs(ub)) ua = 0;
-    ua = std::clamp(ua, -1.0, 1.0);
-    ub = std::clamp(ub, -1.0, 1.0);
-  } else if (const double m = std::max(std::abs(ua), std::abs(ub)); m > 1) {
-    ua /= m, ub /= m;
-  }
+  attraction(ua, ub, p.params.beta_first);
   return {
       std::clamp(now.alpha + ua * horizon_s * arm.alpha.max_speed, arm.alpha.min, arm.alpha.max),
       std::clamp(now.beta + ub * horizon_s * arm.beta.max_speed, arm.beta.min, arm.beta.max)};

@@ -4,22 +4,13 @@
 #include <map>
 
 #include "models/envelope.h"
+#include "planner/internal/guard.h"
 #include "planner/internal/make_way.h"
 #include "planner/planner.h"
 
 namespace fibertwin {
 
-namespace {
-
-double clearance(const Scene& s, size_t i, const JointPose& pi, size_t j, const JointPose& pj) {
-  double c = 1e300;
-  for (const EnvelopeLayer& layer : s.model.layers)
-    c = std::min(c, capsule_clearance(layer_capsule(s.arms[i], layer, pi),
-                                      layer_capsule(s.arms[j], layer, pj)));
-  return c;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 std::vector<Deadlock> diagnose_deadlocks(const Problem& p, const Trajectory& t,
                                          const std::vector<JointPose>& goals) {
@@ -43,7 +34,7 @@ std::vector<Deadlock> diagnose_deadlocks(const Problem& p, const Trajectory& t,
     std::vector<std::pair<double, size_t>> near;
     for (int k : p.pairs_of[i]) {
       const size_t j = neighbour(k, i);
-      const double c = clearance(s, i, ahead, j, end[j]);
+      const double c = pose_clearance(s, i, ahead, j, end[j]);
       if (c < 1.0) near.emplace_back(c, j);
     }
     std::sort(near.begin(), near.end());
@@ -64,7 +55,7 @@ std::vector<Deadlock> diagnose_deadlocks(const Problem& p, const Trajectory& t,
     bool occupied = false;
     for (int k : p.pairs_of[i]) {
       const size_t j = neighbour(k, i);
-      if (clearance(s, i, goals[i], j, end[j]) < p.params.guard_clearance_mm) {
+      if (pose_clearance(s, i, goals[i], j, end[j]) < p.params.guard_clearance_mm) {
         occupied = true;
         if (std::find(waits[i].begin(), waits[i].end(), j) == waits[i].end())
           d.blockers.push_back(s.layout.positioners[j].id);

@@ -6,9 +6,9 @@
 #include <chrono>
 #include <cmath>
 
-#include "models/envelope.h"
 #include "models/error.h"
 #include "planner/internal/descent.h"
+#include "planner/internal/guard.h"
 #include "planner/internal/overlap.h"
 #include "planner/internal/reverse.h"
 #include "planner/planner.h"
@@ -66,15 +66,15 @@ void absorb(PlanResult& r, const Descent& d) {
     r.min_clearance_mm[l] = std::min(r.min_clearance_mm[l], d.min_clearance_mm[l]);
 }
 
+// Ways back planned at most: each later one leaves out, or promotes, those the last left short.
+constexpr int kMaxRounds = 8;
+
 // The reverse strategy. Round 1 sends every positioner to its target and plans the way back
 // (leg B). Those it cannot bring home go ahead instead (leg A): forward, while every other
 // positioner waits at its start; the next round plans the way back of the rest with them frozen
 // where leg A left them, and the two legs are joined with B started as early as is safe. After
 // `reverse_rounds` rounds, a positioner the way back leaves short waits at its start for the
 // forward leg C (plan()).
-// Ways back planned at most: each later one leaves out, or promotes, those the last left short.
-constexpr int kMaxRounds = 8;
-
 Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long max_steps,
                     std::vector<JointPose>& goal, PlanResult& r) {
   const size_t n = p.size();
@@ -101,7 +101,6 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
   // zone) for the next round, and only left out if it fails again.
   Problem ranked = p;
   std::vector<uint8_t> promoted(n, 0);
-  int promoted_count = 0;
   // Or, where the target leaves the parity open, tried with the other parity (if its final pose
   // clears the neighbours' final poses).
   auto other_parity = [&](size_t i) -> std::optional<JointPose> {
@@ -116,11 +115,8 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
     for (int k : p.pairs_of[i]) {
       const size_t j =
           p.pairs[k].first == static_cast<int>(i) ? p.pairs[k].second : p.pairs[k].first;
-      const JointPose& pj = sent[j] ? goal[j] : after_a[j];
-      for (const EnvelopeLayer& layer : s.model.layers)
-        if (capsule_clearance(layer_capsule(s.arms[i], layer, q),
-                              layer_capsule(s.arms[j], layer, pj)) < p.params.guard_clearance_mm)
-          return std::nullopt;
+      if (pose_clearance(s, i, q, j, sent[j] ? goal[j] : after_a[j]) < p.params.guard_clearance_mm)
+        return std::nullopt;
     }
     return q;
   };
@@ -181,7 +177,6 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
           }
           ranked.rank[i] -= static_cast<int>(n);
           ranked.avoid[i] = p.params.avoid_min;
-          ++promoted_count;
         }
     if (promote) {
       home = false;

@@ -16,6 +16,11 @@ namespace fibertwin {
 int guard_step(const Problem& problem, const std::vector<JointPose>& current,
                std::vector<JointPose>& next, std::vector<double>& clearance);
 
+/// The smallest reference-envelope clearance, over the layers, of positioners i and j at the
+/// given poses.
+double pose_clearance(const Scene& scene, size_t i, const JointPose& pose_i, size_t j,
+                      const JointPose& pose_j);
+
 /// The reference-envelope clearance of every pair and layer at `poses`.
 void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses,
                      std::vector<double>& clearance);

@@ -6,20 +6,12 @@
 
 #include "models/envelope.h"
 #include "planner/internal/attraction.h"
+#include "planner/internal/guard.h"
 #include "scenes/trajectory.h"
 
 namespace fibertwin {
 
 namespace {
-
-double pose_clearance(const Scene& s, size_t i, const JointPose& pi, size_t j,
-                      const JointPose& pj) {
-  double c = 1e300;
-  for (const EnvelopeLayer& layer : s.model.layers)
-    c = std::min(c, capsule_clearance(layer_capsule(s.arms[i], layer, pi),
-                                      layer_capsule(s.arms[j], layer, pj)));
-  return c;
-}
 
 size_t other(const Problem& p, int pair, size_t i) {
   const auto [a, b] = p.pairs[pair];

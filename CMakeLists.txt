@@ -20,7 +20,6 @@ set(FIBERTWIN_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 
@@ -36,8 +35,10 @@ if(FIBERTWIN_FUZZ)
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(fibertwin_flags INTERFACE -fsanitize=address,undefined)
 elseif(FIBERTWIN_SANITIZE)
+  # -Wno-maybe-uninitialized: GCC 12 with -fsanitize at -O1 warns inside libstdc++'s own
+  # std::regex and std::function (false positives; the release build keeps the warning).
   target_compile_options(fibertwin_flags INTERFACE -fsanitize=address,undefined
-    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -Wno-maybe-uninitialized)
   target_link_options(fibertwin_flags INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "models/envelope.h"
+#include "planner/parallel.h"
 #include "planner/planner.h"
 #include "scenes/neighbours.h"
 
@@ -74,8 +75,7 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
   };
   std::vector<PairResult> result(pairs.size() * layers);
   const long count = static_cast<long>(pairs.size());
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-  for (long k = 0; k < count; ++k) {
+  parallel_for(threads, count, 16, [&](long k) {
     const auto [i, j] = pairs[k];
     for (size_t l = 0; l < layers; ++l) {
       const EnvelopeLayer& layer = scene.model.layers[l];
@@ -114,7 +114,7 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
         }
       }
     }
-  }
+  });
   for (size_t k = 0; k < pairs.size(); ++k)
     for (size_t l = 0; l < layers; ++l) {
       const PairResult& pr = result[k * layers + l];

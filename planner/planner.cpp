@@ -10,6 +10,7 @@
 #include "planner/internal/guard.h"
 #include "planner/internal/make_way.h"
 #include "planner/internal/zones.h"
+#include "planner/parallel.h"
 
 namespace fibertwin {
 
@@ -59,11 +60,10 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
   const size_t layers = p.zones.size();
   const long pairs = static_cast<long>(p.pairs.size());
   out.assign(p.pairs.size(), PairGradient{});
-#pragma omp parallel for schedule(static) num_threads(p.params.threads)
-  for (long k = 0; k < pairs; ++k) {
+  parallel_for(p.params.threads, pairs, 512, [&](long k) {
     const auto [i, j] = p.pairs[k];
     const bool mi = p.movable(i), mj = p.movable(j);
-    if (!mi && !mj) continue;
+    if (!mi && !mj) return;
     PairGradient g;
     const double apart = (s.arms[i].base - s.arms[j].base).norm() - p.params.reach_margin_mm;
     for (size_t l = 0; l < layers; ++l) {
@@ -96,7 +96,7 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
       }
     }
     out[k] = g;
-  }
+  });
 }
 
 // `from` (on the file's 1e-6 degree grid) moved by `step` (|step| <= the speed limit), rounded to
@@ -208,11 +208,10 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
   repulsive_gradients(p, frames, grads);
   std::vector<JointPose> next(n);
   const long count = static_cast<long>(n);
-#pragma omp parallel for schedule(static) num_threads(p.params.threads)
-  for (long i = 0; i < count; ++i) {
+  parallel_for(p.params.threads, count, 256, [&](long i) {
     const bool still = !p.movable(i) || (!frozen.empty() && frozen[i]);
     next[i] = still ? measured[i] : propose(p, i, measured[i], heading_[i], grads);
-  }
+  });
   // 2. The guard cuts what would come too close (the clearances are reused in open loop).
   bool same = last_next_.size() == n;
   for (size_t i = 0; i < n && same; ++i)

@@ -6,6 +6,7 @@
 #include "models/envelope.h"
 #include "models/error.h"
 #include "planner/internal/arm_frame.h"
+#include "planner/parallel.h"
 #include "scenes/trajectory.h"
 
 namespace fibertwin {
@@ -27,15 +28,14 @@ void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses
   std::vector<ArmFrame> frames;
   arm_frames(s.arms, poses, problem.params.threads, frames);
   clearance.resize(problem.pairs.size() * layers);
-#pragma omp parallel for schedule(static) num_threads(problem.params.threads)
-  for (long k = 0; k < pairs; ++k) {
+  parallel_for(problem.params.threads, pairs, 1024, [&](long k) {
     const auto [i, j] = problem.pairs[k];
     for (size_t l = 0; l < layers; ++l) {
       const EnvelopeLayer& layer = s.model.layers[l];
       clearance[k * layers + l] =
           capsule_clearance(frame_capsule(frames[i], layer), frame_capsule(frames[j], layer));
     }
-  }
+  });
 }
 
 int guard_step(const Problem& problem, const std::vector<JointPose>& current,
@@ -68,8 +68,7 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
     // Which pairs would violate the clearance with the current levels (pure, parallel).
     bad.assign(dirty.size(), 0);
     const long count = static_cast<long>(dirty.size());
-#pragma omp parallel for schedule(static) num_threads(problem.params.threads)
-    for (long d = 0; d < count; ++d) {
+    parallel_for(problem.params.threads, count, 256, [&](long d) {
       const int k = dirty[d];
       const auto [i, j] = problem.pairs[k];
       const Motion mi{&s.arms[i], current[i], pose(i)}, mj{&s.arms[j], current[j], pose(j)};
@@ -94,7 +93,7 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
           break;
         }
       }
-    }
+    });
     // Cut the lower-priority mover of every violating pair by one level (in pair order).
     std::vector<int> reduced;
     for (size_t d = 0; d < dirty.size(); ++d) {

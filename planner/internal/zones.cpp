@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "planner/parallel.h"
+
 namespace fibertwin {
 
 namespace {
@@ -94,8 +96,7 @@ void arm_frames(const std::vector<Arm>& arms, const std::vector<JointPose>& pose
                 std::vector<ArmFrame>& out) {
   out.resize(arms.size());
   const long n = static_cast<long>(arms.size());
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (long i = 0; i < n; ++i) out[i] = arm_frame(arms[i], poses[i]);
+  parallel_for(threads, n, 512, [&](long i) { out[i] = arm_frame(arms[i], poses[i]); });
 }
 
 void repulsion(double x2, double avoid, double singular, double* value, double* slope) {

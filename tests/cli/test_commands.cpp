@@ -84,6 +84,22 @@ TEST(Cli, PlansTheRealMoons2016Field) {
   EXPECT_NE(out.find("OK: no collision, no violation"), std::string::npos) << out;
 }
 
+TEST(Cli, ThreadsZeroTakesTheFreeCoresAndPlansTheSameMove) {
+  const std::string dir = testing::temp_dir();
+  const std::string scene = "plan --hex 37 --random-targets 2 --quiet";
+  std::string out;
+  ASSERT_EQ(run_fibertwin(scene + " --threads 1 --out " + dir + "/one.csv", &out), 0) << out;
+  ASSERT_EQ(
+      run_fibertwin(scene + " --threads 0 --out " + dir + "/free.csv --report " + dir + "/r.json",
+                    &out),
+      0)
+      << out;
+  EXPECT_EQ(testing::read_text(dir + "/one.csv"), testing::read_text(dir + "/free.csv"));
+  const std::string report = testing::read_text(dir + "/r.json");
+  EXPECT_EQ(report.find("\"threads\": 0"), std::string::npos) << "0 is resolved to a count";
+  EXPECT_NE(report.find("\"threads\": "), std::string::npos);
+}
+
 TEST(Cli, CheckFindsACollisionInAHandMadeTrajectory) {
   const std::string dir = testing::temp_dir();
   testing::write_text(dir + "/l.csv", "id,x_mm,y_mm\n1,0,0\n2,40,0\n");
@@ -133,7 +149,8 @@ TEST(Cli, BadInputGivesFileLineAndExitCodeAndNoOutput) {
       3);
   EXPECT_NE(out.find("built-in models are"), std::string::npos) << out;
   EXPECT_EQ(run_fibertwin("plan --hex 7", &out), 2) << out;
-  EXPECT_EQ(run_fibertwin("plan --threads 0 --hex 7 --random-targets 1", &out), 2) << out;
+  EXPECT_EQ(run_fibertwin("plan --threads 257 --hex 7 --random-targets 1", &out), 2) << out;
+  EXPECT_EQ(run_fibertwin("plan --threads -1 --hex 7 --random-targets 1", &out), 2) << out;
   EXPECT_EQ(run_fibertwin("frobnicate", &out), 2) << out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/o.csv"));
 }

@@ -56,9 +56,7 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--seeds", o->seeds, "fields per size")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "threads")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  add_threads_option(*cmd, o->threads, "threads");
   cmd->callback(guarded(exit_code, [o] { return run_bench(*o); }));
 }
 

@@ -1,7 +1,6 @@
 // `fibertwin campaign`: plans many fields — generated ones over a seed range, and recorded ones —
 // checks every plan with the swept checker, and writes one row per field and the totals: the
 // convergence figures of docs/performance.md come from here.
-#include <omp.h>
 
 #include <cmath>
 #include <cstdio>
@@ -11,6 +10,7 @@
 
 #include "models/error.h"
 #include "planner/check.h"
+#include "planner/parallel.h"
 #include "planner/planner.h"
 #include "scenes/atomic_file.h"
 #include "scenes/generate.h"
@@ -97,8 +97,7 @@ int run_campaign(const CampaignOptions& o) {
         [path] { return load_recorded_scene(read_recorded_field(path), FIBERTWIN_SHARED_DATA); });
   std::vector<Row> rows(fields.size());
   const long count = static_cast<long>(fields.size());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(o.threads)
-  for (long k = 0; k < count; ++k) {
+  parallel_for(o.threads, count, 1, [&](long k) {
     try {
       rows[k] = run_field(fields[k](), params);
     } catch (const std::exception& e) {
@@ -107,7 +106,7 @@ int run_campaign(const CampaignOptions& o) {
                          : o.recorded[k - (fields.size() - o.recorded.size())];
       rows[k].error = e.what();
     }
-  }
+  });
   std::ostringstream csv;
   csv << "field,positioners,targets,feasible,converged,deadlocked,infeasible,complete,"
          "makespan_s,lower_bound_s,ratio,min_clearance_mm,collisions,violations,plan_s,error\n";
@@ -180,9 +179,7 @@ void add_campaign_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--recorded", o->recorded, "recorded field manifests (scenes/fields/*.json)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->set, "planner parameter NAME=VALUE (as in the report)");
-  cmd->add_option("--threads", o->threads, "fields planned at once")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  add_threads_option(*cmd, o->threads, "fields planned at once");
   cmd->add_option("--out", o->out, "CSV to write (default: standard output)");
   cmd->callback(guarded(exit_code, [o] { return run_campaign(*o); }));
 }

@@ -72,7 +72,7 @@ void add_check_command(CLI::App& app, int& exit_code) {
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--traj", o->traj, "trajectory CSV to check")->required();
   cmd->add_option("--report", o->report, "write the result as JSON");
-  cmd->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 256));
+  add_threads_option(*cmd, o->threads, "worker threads");
   cmd->add_flag("--any-timing", o->any_timing,
                 "also prove every step clear for any timing of each pair's two moves "
                 "(what plan --async-guard promises)");

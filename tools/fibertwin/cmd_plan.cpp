@@ -108,9 +108,7 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--out", o->out, "trajectory CSV to write")->capture_default_str();
   cmd->add_option("--report", o->report, "report JSON to write");
-  cmd->add_option("--threads", o->params.threads, "worker threads")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  add_threads_option(*cmd, o->params.threads, "worker threads");
   cmd->add_flag("--quiet", o->quiet, "print nothing but errors");
   cmd->add_flag(
       "--skip-invalid", o->scene.skip_invalid,

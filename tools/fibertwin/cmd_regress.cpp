@@ -186,9 +186,7 @@ void add_regress_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--data", o->data, "the shared data folder that \"shared:\" paths are under")
       ->capture_default_str();
-  cmd->add_option("--threads", o->replay.threads, "worker threads")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  add_threads_option(*cmd, o->replay.threads, "worker threads");
   cmd->add_option("--set", o->set,
                   "override a planner parameter for this run, NAME=VALUE (repeatable)");
   cmd->add_flag("--update", o->update,

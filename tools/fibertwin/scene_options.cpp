@@ -3,9 +3,30 @@
 #include <iostream>
 
 #include "models/error.h"
+#include "planner/parallel.h"
 #include "scenes/generate.h"
 
 namespace fibertwin::cli {
+
+CLI::Option* add_threads_option(CLI::App& app, int& threads, const std::string& help) {
+  // One validator that checks, then resolves 0 (CLI11 runs a transform before any check).
+  return app.add_option("--threads", threads, help + " (0 = the cores free now)")
+      ->transform(CLI::Validator(
+          [](std::string& value) {
+            int n = -1;
+            size_t used = 0;
+            try {
+              n = std::stoi(value, &used);
+            } catch (const std::exception&) {
+            }
+            if (used != value.size() || n < 0 || n > 256)
+              return "a thread count from 0 to 256, not '" + value + "'";
+            value = std::to_string(resolve_threads(n));
+            return std::string();
+          },
+          "0-256", "threads"))
+      ->capture_default_str();
+}
 
 void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--model", o.model,

@@ -29,6 +29,10 @@ void add_scene_options(CLI::App& app, SceneOptions& options);
 /// focal plane of 1051 positioners with random targets, seed 1). Throws InputError.
 Scene load_scene(const SceneOptions& options);
 
+/// `--threads N` (1-256, or 0 for the cores that are free when the command starts), stored
+/// resolved in `threads`.
+CLI::Option* add_threads_option(CLI::App& app, int& threads, const std::string& help);
+
 /// Prints the error and returns its exit code.
 int report_error(const std::exception& e);
 

@@ -9,7 +9,7 @@
 
 namespace fibertwin {
 
-std::string read_input_file(const std::string& path, std::size_t max_bytes) {
+std::string read_input_bytes(const std::string& path, std::size_t max_bytes) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
@@ -31,6 +31,11 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes) {
   std::string s = text.str();
   if (s.size() > max_bytes)  // the file grew while we read it
     throw InputError(path, 0, "file too large", ExitCode::kTooLarge);
+  return s;
+}
+
+std::string read_input_file(const std::string& path, std::size_t max_bytes) {
+  std::string s = read_input_bytes(path, max_bytes);
   if (const size_t nul = s.find('\0'); nul != std::string::npos) {
     const long line =
         1 + static_cast<long>(std::count(s.begin(), s.begin() + static_cast<long>(nul), '\n'));

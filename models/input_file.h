@@ -13,9 +13,14 @@ inline constexpr std::size_t kMaxInputBytes = std::size_t{512} << 20;
 /// The longest line a line-based reader accepts (CSV, PAF, target lists): 64 KiB.
 inline constexpr std::size_t kMaxLineBytes = std::size_t{64} << 10;
 
-/// Reads `path` whole. Throws InputError: cannot open, not a regular file, larger than
-/// `max_bytes` (ExitCode::kTooLarge, before reading it), or containing a NUL byte (binary).
+/// Reads `path` whole: the one gate of every reader of a text format. Throws InputError: cannot
+/// open, not a regular file (a FIFO, a directory, a device: refused without opening it, which
+/// could block), larger than `max_bytes` (ExitCode::kTooLarge, before reading it), or
+/// containing a NUL byte (binary).
 std::string read_input_file(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
+
+/// As `read_input_file`, for binary formats (PNG, MP4): every check but the NUL byte.
+std::string read_input_bytes(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
 
 /// Throws InputError (ExitCode::kTooLarge) naming the first line of `text` longer than
 /// `max_line`; for the line-based formats.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <set>
@@ -213,14 +214,14 @@ std::vector<std::string> builtin_model_names() {
 Model load_model(const std::string& name_or_path) {
   for (const BuiltinModel& b : builtin_models())
     if (name_or_path == b.name) return parse_model(b.json, "built-in model '" + b.name + "'");
-  std::ifstream probe(name_or_path, std::ios::binary);
-  if (!probe) {
+  // Not opened to probe it: opening a FIFO for reading waits for a writer.
+  std::error_code ec;
+  if (!std::filesystem::exists(name_or_path, ec)) {
     std::string names;
     for (const std::string& n : builtin_model_names()) names += (names.empty() ? "" : ", ") + n;
     throw InputError(name_or_path, 0,
                      "cannot open the model file (built-in models are: " + names + ")");
   }
-  probe.close();
   // A model is a few KiB: 16 MiB is generous and keeps a wrong file from filling memory.
   return parse_model(read_input_file(name_or_path, std::size_t{16} << 20), name_or_path);
 }

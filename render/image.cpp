@@ -7,6 +7,7 @@
 #include <png.h>
 
 #include "models/error.h"
+#include "models/input_file.h"
 #include "scenes/atomic_file.h"
 
 namespace fibertwin::render {
@@ -58,7 +59,8 @@ void write_png(const std::string& path, const Image& image) {
 Image read_png(const std::string& path) {
   png_image img{};
   img.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&img, path.c_str()))
+  const std::string bytes = read_input_bytes(path);
+  if (!png_image_begin_read_from_memory(&img, bytes.data(), bytes.size()))
     throw InputError(path, 0, std::string("cannot read PNG: ") + img.message);
   img.format = PNG_FORMAT_RGB;
   Image out(static_cast<int>(img.width), static_cast<int>(img.height));

@@ -13,6 +13,7 @@
 
 #include "models/envelope.h"
 #include "models/error.h"
+#include "models/input_file.h"
 #include "models/json_integer.h"
 #include "render/internal/plots.h"
 #include "render/movie.h"
@@ -26,12 +27,10 @@ namespace {
 using internal::escape_html;
 using nlohmann::ordered_json;
 
-std::string read_file(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, std::string("cannot open the ") + what);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+std::string read_file(const std::string& path, const char* what, bool binary = false) {
+  if (!std::filesystem::exists(path))
+    throw InputError(path, 0, std::string("cannot open the ") + what + " (does it exist?)");
+  return binary ? read_input_bytes(path) : read_input_file(path);
 }
 
 ordered_json read_json(const std::string& path, const char* what) {
@@ -280,7 +279,7 @@ std::string html_report(const Scene& scene, const Trajectory& tr, const ReportOp
   // The video: the given file, or one rendered now into a temporary file.
   std::string video_bytes;
   if (!o.video.empty()) {
-    video_bytes = read_file(o.video, "video");
+    video_bytes = read_file(o.video, "video", true);
   } else {
     MovieOptions m;
     m.view.width = o.video_width;
@@ -292,7 +291,7 @@ std::string html_report(const Scene& scene, const Trajectory& tr, const ReportOp
     m.mp4 = tmp.string();
     try {
       render_movie(scene, tr, m);
-      video_bytes = read_file(m.mp4, "rendered video");
+      video_bytes = read_file(m.mp4, "rendered video", true);
     } catch (...) {
       std::filesystem::remove(tmp);
       throw;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/input_file.h"
 #include "models/json_integer.h"
 #include "models/kinematics.h"
 
@@ -29,11 +30,7 @@ const nlohmann::json* number_field(const nlohmann::json& j,
 }  // namespace
 
 std::vector<Contact> read_contacts(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "cannot open the twin report");
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  const nlohmann::json j = nlohmann::json::parse(read_input_file(path), nullptr, false);
   if (j.is_discarded())
     throw InputError(path, 0, "not JSON: give the report written by `fibertwin twin`");
   const nlohmann::json* list = nullptr;

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "models/error.h"
+#include "models/input_file.h"
 #include "scenes/internal/csv.h"
 
 namespace fibertwin {
@@ -18,11 +19,7 @@ constexpr double kPhiMaxDeg = 185.0;
 // desimeter's NOTES cells may be "quoted, with commas": turn those commas into ';' so that the
 // strict reader (which knows no quotes) sees the right number of cells.
 csv::Table read_quoted_csv(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::string s = text.str();
+  std::string s = read_input_file(path);
   bool quoted = false;
   for (char& c : s) {
     if (c == '"')

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/input_file.h"
 #include "models/json_integer.h"
 #include "scenes/atomic_file.h"
 #include "scenes/internal/format.h"
@@ -85,11 +86,10 @@ bool RecordedField::needs_shared_data() const {
 }
 
 RecordedField read_recorded_field(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "cannot open the recorded field");
+  const std::string text = read_input_file(path);
   Json j;
   try {
-    j = Json::parse(in);
+    j = Json::parse(text);
   } catch (const Json::exception& e) {
     throw InputError(path, 0, std::string("not valid JSON: ") + e.what());
   }

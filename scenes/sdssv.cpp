@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "models/error.h"
+#include "models/input_file.h"
 #include "scenes/internal/csv.h"
 #include "scenes/yanny.h"
 
@@ -24,11 +25,7 @@ struct Hole {
 
 // The SDSS tables are pandas dumps whose first header cell (the index) is empty: name it.
 csv::Table read_pandas_csv(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::string s = text.str();
+  std::string s = read_input_file(path);
   if (!s.empty() && s[0] == ',') s.insert(0, "_pandas_index");
   return csv::Table::parse(s, path);
 }
@@ -57,11 +54,11 @@ std::map<std::string, Hole> read_wok(const std::string& path) {
 Layout read_sdssv_layout(const std::string& positioner_table) {
   const std::filesystem::path dir = std::filesystem::path(positioner_table).parent_path();
   const std::string wok_path = (dir / "wokCoords.csv").string();
+  const csv::Table t = read_pandas_csv(positioner_table);
   if (!std::filesystem::exists(wok_path))
     throw InputError(positioner_table, 0,
                      "wokCoords.csv is missing beside it (the holes are joined on holeID)");
   const std::map<std::string, Hole> holes = read_wok(wok_path);
-  const csv::Table t = read_pandas_csv(positioner_table);
   const int c_hole = t.column("holeID", true), c_id = t.column("positionerID", true);
   const int c_len = t.column("alphaArmLen", true), c_ao = t.column("alphaOffset", true);
   const int c_bo = t.column("betaOffset", true), c_dx = t.column("dx", true),

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "models/error.h"
+#include "models/input_file.h"
 #include "scenes/internal/csv.h"
 
 namespace fibertwin {
@@ -83,14 +84,7 @@ double YannyFile::number(const YannyTable& t, const YannyRow& row, int k) const 
 }
 
 YannyFile read_yanny(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string s = text.str();
-  if (s.find('\0') != std::string::npos)
-    throw InputError(path, 0, "binary data, not a Yanny text file");
-  return parse_yanny(s, path);
+  return parse_yanny(read_input_file(path), path);
 }
 
 YannyFile parse_yanny(const std::string& text, const std::string& origin) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/input_file.h"
 #include "models/json_integer.h"
 
 namespace fibertwin {
@@ -105,11 +106,10 @@ Fault parse_fault_flag(Fault::Kind kind, const std::string& text) {
 }
 
 std::vector<Fault> read_faults(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open the faults file");
+  const std::string text = read_input_file(path);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path, 0, std::string("not valid JSON: ") + e.what());
   }

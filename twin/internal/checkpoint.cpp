@@ -6,12 +6,14 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <utility>
 
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/input_file.h"
 #include "models/json_integer.h"
 #include "scenes/atomic_file.h"
 
@@ -95,11 +97,12 @@ void write_checkpoint(const std::string& path, const std::string& inputs, const 
 
 LoopState read_checkpoint(const std::string& path, const std::string& inputs, size_t n,
                           const std::vector<Fault>& faults) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open the checkpoint (nothing to resume)");
+  if (!std::filesystem::exists(path))
+    throw InputError(path, 0, "cannot open the checkpoint (nothing to resume)");
+  const std::string text = read_input_file(path);
   LoopState s;
   try {
-    const Json j = Json::parse(in);
+    const Json j = Json::parse(text);
     if (!j.is_object() || j.value("format", "") != kFormat)
       throw InputError(path, 0,
                        std::string("not a checkpoint: expected format \"") + kFormat + "\"");

@@ -1,5 +1,7 @@
 // The model loader is strict (style.md: a silently ignored misspelt key is a wrong plan).
+#include <cmath>
 #include <functional>
+#include <numbers>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -54,6 +56,27 @@ TEST(ModelFiles, MoonsReferenceGeometryIsDesignSection3) {
   EXPECT_DOUBLE_EQ(m.layers[1].radius_mm, 1.75);
   EXPECT_DOUBLE_EQ(m.min_fiber_separation_mm, 4.0);
   EXPECT_DOUBLE_EQ(m.positioning_tolerance_mm, 0.02);
+}
+
+TEST(ModelFiles, SdssvGeometryIsKaijus) {
+  // kaiju 065b48f robotGrid.py addRobot: the beta segment ends at 16.2 - (sqrt(2^2 + 0.3^2) -
+  // 0.55).
+  const double kaiju_segment_end = 16.2 - (std::sqrt(2.0 * 2.0 + 0.3 * 0.3) - 0.55);
+  const Model m = load_model("sdssv");
+  ASSERT_EQ(m.layers.size(), 1u);
+  EXPECT_DOUBLE_EQ(m.layers[0].s0_mm, 0.0);
+  EXPECT_NEAR(m.layers[0].s1_mm, kaiju_segment_end, 0.005);
+  EXPECT_DOUBLE_EQ(m.layers[0].radius_mm, 2.0);
+  EXPECT_DOUBLE_EQ(m.beta.min, 0.0);
+  EXPECT_NEAR(m.beta.max, 2 * std::numbers::pi, 1e-12);
+  EXPECT_DOUBLE_EQ(m.min_fiber_separation_mm, 0.0);
+  EXPECT_DOUBLE_EQ(m.beta_length_mm, 14.965);
+  // The side-by-side variant: kaiju's default speed and the metrology fibre, the rest the same.
+  const Model k =
+      load_model(std::string(FIBERTWIN_SOURCE_DIR) + "/models/examples/sdssv-kaiju.json");
+  EXPECT_DOUBLE_EQ(k.beta_length_mm, 14.314);
+  EXPECT_NEAR(k.alpha.max_speed, 12.0 * std::numbers::pi / 180, 1e-12);
+  EXPECT_EQ(k.layers[0].s1_mm, m.layers[0].s1_mm);
 }
 
 TEST(ModelFiles, UnknownKeysAreRejectedWithTheirPath) {

@@ -111,9 +111,10 @@ TEST(Sdssv, RobotsJoinTheirHolesAndFiducialsAreObstacles) {
   }
   const Model model = load_model("sdssv");
   const TargetSet conf = read_sdssv_targets(testing::shared_data(kConf), layout, &model);
-  // 40 of the 500 are dropped: robots absent from the current calibration, or closer than the
-  // minimum separation to an earlier target.
-  EXPECT_EQ(conf.targets.size(), 460u);
+  // 39 of the 500 are dropped: robots absent from the current calibration (a model with a
+  // minimum separation also drops targets closer than it to an earlier one; SDSS-V has none, and
+  // with the former 4 mm a 40th went).
+  EXPECT_EQ(conf.targets.size(), 461u);
 }
 
 TEST(Sdssv, KaijusTablesWithAnUnnamedIndexColumnLoadToo) {

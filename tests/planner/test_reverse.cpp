@@ -18,6 +18,21 @@ PlanResult plan_with(const Scene& s, Strategy strategy, int threads = 1, bool as
   return plan(make_problem(s, params));
 }
 
+TEST(Reverse, OnAHundredSmallFieldsLeavesAFifthOfWhatForwardLeavesShort) {
+  // Measured (docs/performance.md, "Small fields"): 19 positioners, seeds 1-400, forward 410
+  // left short, the way back 38; seeds 1-100 here.
+  size_t forward = 0, reverse = 0;
+  for (uint64_t seed = 1; seed <= 100; ++seed) {
+    const Scene s = testing::hex_scene(19, seed);
+    forward += plan_with(s, Strategy::kForward).deadlocks.size();
+    const PlanResult r = plan_with(s, Strategy::kReverse);
+    reverse += r.deadlocks.size();
+    EXPECT_TRUE(check_trajectory(s, r.trajectory).ok()) << "seed " << seed;
+  }
+  EXPECT_GT(forward, 0u);
+  EXPECT_LE(5 * reverse, forward) << "reverse " << reverse << ", forward " << forward;
+}
+
 TEST(Reverse, SameTrajectoryForAnyThreadCount) {
   const Scene s = testing::hex_scene(61, 4);
   const PlanResult one = plan_with(s, Strategy::kReverse, 1);

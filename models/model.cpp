@@ -13,13 +13,13 @@
 #include "models/error.h"
 #include "models/input_file.h"
 #include "models/internal/builtin_models.h"
+#include "models/units.h"
 
 namespace fibertwin {
 
 namespace {
 
 using nlohmann::json;
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // Parses one model object strictly: every key must be known, every number finite, and every
 // cited source must be declared in "sources".
@@ -99,12 +99,12 @@ JointLimits read_joint(const StrictReader& r, const char* name) {
   const json& j = r.root()[name];
   r.only_keys(j, name, {"min_deg", "max_deg", "datum_deg", "max_speed_deg_s", "min_speed_deg_s"});
   JointLimits limits;
-  limits.min = r.number(j, name, "min_deg") * kDegToRad;
-  limits.max = r.number(j, name, "max_deg") * kDegToRad;
-  limits.datum = r.number(j, name, "datum_deg") * kDegToRad;
-  limits.max_speed = r.number(j, name, "max_speed_deg_s") * kDegToRad;
+  limits.min = r.number(j, name, "min_deg") * kRadPerDeg;
+  limits.max = r.number(j, name, "max_deg") * kRadPerDeg;
+  limits.datum = r.number(j, name, "datum_deg") * kRadPerDeg;
+  limits.max_speed = r.number(j, name, "max_speed_deg_s") * kRadPerDeg;
   limits.min_speed =
-      j.contains("min_speed_deg_s") ? r.number(j, name, "min_speed_deg_s") * kDegToRad : 0;
+      j.contains("min_speed_deg_s") ? r.number(j, name, "min_speed_deg_s") * kRadPerDeg : 0;
   const std::string n = name;
   if (!(limits.min < limits.max)) r.fail(n + ".min_deg", "must be below max_deg");
   if (limits.max - limits.min > 4 * std::numbers::pi)

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "models/envelope.h"
+#include "models/units.h"
 #include "planner/parallel.h"
 #include "planner/planner.h"
 #include "scenes/neighbours.h"
@@ -12,9 +13,9 @@
 namespace fibertwin {
 
 namespace {
-constexpr double kAngleSlack = 2e-6 * std::numbers::pi / 180.0;  // the file's 1e-6 degree grid
-constexpr double kResolution = 1e-4;                             // mm
-constexpr double kInterest = 1.0;  // mm: clearances above are not refined further
+constexpr double kAngleSlack = 2 * kAngleGridRad;
+constexpr double kResolution = 1e-4;  // mm
+constexpr double kInterest = 1.0;     // mm: clearances above are not refined further
 }  // namespace
 
 CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threads,

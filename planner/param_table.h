@@ -1,5 +1,6 @@
 // Every planner parameter by its report name, in one table: the report's `parameters`, `regress
-// --set` and `campaign --set` all go through it, so a new parameter is named in one place.
+// --set`, `campaign --set` and the flags of `plan` and `twin` all come from it, so a new
+// parameter is named, explained and bounded in one place.
 #pragma once
 
 #include <optional>
@@ -11,13 +12,21 @@
 
 namespace fibertwin {
 
+/// Which commands offer a parameter as a flag.
+enum ParamCommands : unsigned { kNoFlag = 0, kPlanFlag = 1, kTwinFlag = 2, kBothFlags = 3 };
+
 struct ParamEntry {
   const char* name;
   std::variant<double PlannerParams::*, int PlannerParams::*, bool PlannerParams::*> member;
+  const char* flag = nullptr;  ///< "--dt"; a boolean's flag sets it, or clears it if "!--no-x"
+  const char* help = nullptr;
+  double min = 0, max = 0;  ///< the flag's range (numbers)
+  unsigned commands = kNoFlag;
 };
 
 /// The parameters written in the report and settable by name (`threads` is not a parameter of
-/// the plan: the plan is the same for any). `reverse` is the strategy (1 reverse, 0 forward).
+/// the plan: the plan is the same for any). `reverse` is the strategy (1 reverse, 0 forward),
+/// set by `plan --strategy`.
 const std::vector<ParamEntry>& planner_param_table();
 
 /// Sets parameter `name` to `value` (an integer for int members, 0 or 1 for booleans and

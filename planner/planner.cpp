@@ -6,6 +6,7 @@
 
 #include "models/envelope.h"
 #include "models/error.h"
+#include "models/units.h"
 #include "planner/internal/attraction.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/make_way.h"
@@ -103,15 +104,14 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
 // the grid (so that a goal on the grid is reached exactly) but never past the speed limit or
 // the hard stops.
 double step_on_grid(double from, double step, const JointLimits& limits, double dt) {
-  constexpr double kMicroDeg = std::numbers::pi / 180.0 * 1e-6;
-  double units = std::round(step / kMicroDeg);
-  double next = quantize_angle(from + units * kMicroDeg);
+  double units = std::round(step / kAngleGridRad);
+  double next = quantize_angle(from + units * kAngleGridRad);
   if (std::abs(next - from) > limits.max_speed * dt) {
     units -= units > 0 ? 1 : -1;
-    next = quantize_angle(from + units * kMicroDeg);
+    next = quantize_angle(from + units * kAngleGridRad);
   }
-  if (next > limits.max) next = quantize_angle(limits.max - 0.5 * kMicroDeg);
-  if (next < limits.min) next = quantize_angle(limits.min + 0.5 * kMicroDeg);
+  if (next > limits.max) next = quantize_angle(limits.max - 0.5 * kAngleGridRad);
+  if (next < limits.min) next = quantize_angle(limits.min + 0.5 * kAngleGridRad);
   if (next > limits.max || next < limits.min || std::abs(next - from) > limits.max_speed * dt)
     next = from;
   return next;

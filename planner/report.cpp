@@ -6,13 +6,13 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/units.h"
 #include "planner/param_table.h"
 
 namespace fibertwin {
 
 namespace {
 using nlohmann::ordered_json;
-constexpr double kDeg = 180.0 / std::numbers::pi;
 
 // Rounds for the report so that it is stable text. A non-finite number is a bug upstream (the
 // planner demands finite states), so it stops the run rather than printing a made-up 0.
@@ -153,8 +153,8 @@ std::string check_report_json(const Scene& s, const CheckResult& r) {
     violations.push_back({{"id", v.id},
                           {"what", v.what},
                           {"t_s", rounded(v.t_s)},
-                          {"value", rounded(angle ? v.value * kDeg : v.value)},
-                          {"limit", rounded(angle ? v.limit * kDeg : v.limit)}});
+                          {"value", rounded(angle ? v.value * kDegPerRad : v.value)},
+                          {"limit", rounded(angle ? v.limit * kDegPerRad : v.limit)}});
   }
   j["violations"] = violations;
   j["model"] = s.model.name;

@@ -11,6 +11,7 @@
 
 #include "models/envelope.h"
 #include "models/error.h"
+#include "models/units.h"
 #include "render/internal/font.h"
 #include "render/internal/gl_context.h"
 
@@ -314,8 +315,8 @@ struct Renderer::Impl {
       // that the two layers stay visible.
       const double radius = std::max(half_w, half_h);
       z_scale = static_cast<float>(std::max(1.0, radius / 250.0));
-      const double elevation = 40.0 * std::numbers::pi / 180.0;
-      const double fov = 35.0 * std::numbers::pi / 180.0;
+      const double elevation = 40.0 * kRadPerDeg;
+      const double fov = 35.0 * kRadPerDeg;
       const double distance =
           0.9 * std::max(hx, hy) / std::tan(fov / 2) * std::max(1.0, 1.0 / aspect);
       const Vec3f centre(static_cast<float>(cx), static_cast<float>(cy), 0);

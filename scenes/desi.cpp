@@ -7,12 +7,12 @@
 
 #include "models/error.h"
 #include "models/input_file.h"
+#include "models/units.h"
 #include "scenes/internal/csv.h"
 
 namespace fibertwin {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 // The phi hard stop on the retracted side (deg): the model's beta max; the range runs down from it.
 constexpr double kPhiMaxDeg = 185.0;
 
@@ -96,11 +96,11 @@ Layout read_desi_layout(const std::string& metrology, const std::string& calibra
       const Calibration& c = it->second;
       e.arm.alpha_length = c.r1;
       e.arm.beta_length = c.r2;
-      e.orient = c.offset_t * kDeg;
-      e.arm.alpha_min = -0.5 * c.range_t * kDeg;
-      e.arm.alpha_max = 0.5 * c.range_t * kDeg;
-      e.arm.beta_min = (kPhiMaxDeg - c.range_p) * kDeg;
-      e.arm.beta_max = kPhiMaxDeg * kDeg;
+      e.orient = c.offset_t * kRadPerDeg;
+      e.arm.alpha_min = -0.5 * c.range_t * kRadPerDeg;
+      e.arm.alpha_max = 0.5 * c.range_t * kRadPerDeg;
+      e.arm.beta_min = (kPhiMaxDeg - c.range_p) * kRadPerDeg;
+      e.arm.beta_max = kPhiMaxDeg * kRadPerDeg;
       e.enabled = !c.nonfunctional;
     }
     layout.positioners.push_back(e);

@@ -10,15 +10,6 @@
 
 namespace fibertwin {
 
-double unit_uniform(uint64_t& state) {
-  // splitmix64: a fixed generator, so fields are the same with every standard library.
-  uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * 0x1.0p-53;
-}
-
 Layout hex_layout(int n, double pitch_mm) {
   Layout layout;
   layout.origin = "hex(" + std::to_string(n) + ")";

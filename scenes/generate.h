@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "models/random.h"
 #include "scenes/scene.h"
 
 namespace fibertwin {
@@ -24,8 +25,5 @@ struct FieldOptions {
 /// annulus, at least the minimum separation from every other target, and (design.md §2) only
 /// with a parity whose final pose clears the final poses already placed, which it writes.
 TargetSet random_field(const Model& model, const Layout& layout, const FieldOptions& options);
-
-/// Uniform double in [0, 1) from a 64-bit generator, identical on every platform.
-double unit_uniform(uint64_t& state);
 
 }  // namespace fibertwin

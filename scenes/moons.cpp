@@ -9,13 +9,13 @@
 
 #include "models/error.h"
 #include "models/input_file.h"
+#include "models/units.h"
 #include "scenes/internal/csv.h"
 #include "scenes/internal/format.h"
 
 namespace fibertwin {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kNoTargetRadius = 1e5;  // mm
 
 std::string read_text(const std::string& path) {
@@ -26,7 +26,7 @@ std::string read_text(const std::string& path) {
 }
 
 Vec2 polar(double r, double theta_deg) {
-  return Vec2(r * std::cos(theta_deg * kDeg), r * std::sin(theta_deg * kDeg));
+  return Vec2(r * std::cos(theta_deg * kRadPerDeg), r * std::sin(theta_deg * kRadPerDeg));
 }
 
 struct PafPositioner {
@@ -79,7 +79,7 @@ Layout read_moons_configuration(const std::string& path, const Model& model) {
     e.id = id;
     e.line = p.lines.at("POS.RFOCAL");
     e.base = polar(paf_number(path, p, id, "POS.RFOCAL"), paf_number(path, p, id, "POS.THFOCAL"));
-    if (p.values.count("POS.ORIENT")) e.orient = paf_number(path, p, id, "POS.ORIENT") * kDeg;
+    if (p.values.count("POS.ORIENT")) e.orient = paf_number(path, p, id, "POS.ORIENT") * kRadPerDeg;
     if (auto it = p.values.find("POS.LOCK"); it != p.values.end()) e.enabled = it->second != "T";
     // INS.FIBREn is the "default or locked" fibre position: a locked unit sits there (and never
     // moves); an unlocked one starts at the model's datum. (The 2015 test-case files give

@@ -13,6 +13,7 @@
 #include "models/error.h"
 #include "models/input_file.h"
 #include "models/json_integer.h"
+#include "models/units.h"
 #include "scenes/atomic_file.h"
 #include "scenes/internal/format.h"
 
@@ -190,7 +191,6 @@ std::string resolve_field_path(const RecordedField& field, const std::string& pa
 }
 
 uint64_t trajectory_digest(const Trajectory& tr, const Layout& layout) {
-  constexpr double kToDeg = 180.0 / std::numbers::pi;
   uint64_t h = 14695981039346656037ull;  // FNV-1a offset basis
   auto feed = [&h](const std::string& s) {
     for (const char c : s) {
@@ -202,7 +202,7 @@ uint64_t trajectory_digest(const Trajectory& tr, const Layout& layout) {
     for (size_t k = 0; k < tr.samples(); ++k) {
       const JointPose p = tr.pose(k, i);
       feed(std::to_string(layout.positioners[i].id) + ',' + fixed(tr.times[k], 3) + ',' +
-           fixed(p.alpha * kToDeg, 3) + ',' + fixed(p.beta * kToDeg, 3) + '\n');
+           fixed(p.alpha * kDegPerRad, 3) + ',' + fixed(p.beta * kDegPerRad, 3) + '\n');
     }
   return h;
 }

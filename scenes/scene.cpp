@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "models/error.h"
+#include "models/units.h"
 #include "scenes/atomic_file.h"
 #include "scenes/desi.h"
 #include "scenes/internal/csv.h"
@@ -16,7 +17,6 @@
 namespace fibertwin {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() &&
@@ -61,8 +61,8 @@ void apply_overrides(const std::string& origin, const LayoutEntry& e, const Mode
     if (hi) j.max = *hi;
     if (!(j.min < j.max) || j.max - j.min > 4 * std::numbers::pi + 1e-9)
       throw InputError(origin, e.line,
-                       who + joint + " range [" + fixed(j.min / kDeg, 3) + ", " +
-                           fixed(j.max / kDeg, 3) +
+                       who + joint + " range [" + fixed(j.min / kRadPerDeg, 3) + ", " +
+                           fixed(j.max / kRadPerDeg, 3) +
                            "] deg: expected min < max and at most 720 deg of travel (" + joint +
                            "_min_deg/" + joint + "_max_deg with model '" + model.name + "')");
   };
@@ -82,12 +82,13 @@ Layout read_layout(const std::string& path) {
     std::optional<double> ArmOverrides::*field;
     double scale;
   };
-  const OverrideColumn override_columns[] = {{"alpha_length_mm", &ArmOverrides::alpha_length, 1.0},
-                                             {"beta_length_mm", &ArmOverrides::beta_length, 1.0},
-                                             {"alpha_min_deg", &ArmOverrides::alpha_min, kDeg},
-                                             {"alpha_max_deg", &ArmOverrides::alpha_max, kDeg},
-                                             {"beta_min_deg", &ArmOverrides::beta_min, kDeg},
-                                             {"beta_max_deg", &ArmOverrides::beta_max, kDeg}};
+  const OverrideColumn override_columns[] = {
+      {"alpha_length_mm", &ArmOverrides::alpha_length, 1.0},
+      {"beta_length_mm", &ArmOverrides::beta_length, 1.0},
+      {"alpha_min_deg", &ArmOverrides::alpha_min, kRadPerDeg},
+      {"alpha_max_deg", &ArmOverrides::alpha_max, kRadPerDeg},
+      {"beta_min_deg", &ArmOverrides::beta_min, kRadPerDeg},
+      {"beta_max_deg", &ArmOverrides::beta_max, kRadPerDeg}};
   std::vector<std::pair<int, const OverrideColumn*>> overrides;
   for (const OverrideColumn& c : override_columns)
     if (const int k = t.column(c.name, false); k >= 0) overrides.emplace_back(k, &c);
@@ -103,8 +104,8 @@ Layout read_layout(const std::string& path) {
     e.base = Vec2(t.number(row, c_x), t.number(row, c_y));
     // Both angle cells empty: the model's datum (what write_layout writes for it).
     if (c_a >= 0 && !(t.text(row, c_a).empty() && t.text(row, c_b).empty()))
-      e.start = JointPose{t.number(row, c_a) * kDeg, t.number(row, c_b) * kDeg};
-    if (c_o >= 0) e.orient = t.number(row, c_o) * kDeg;
+      e.start = JointPose{t.number(row, c_a) * kRadPerDeg, t.number(row, c_b) * kRadPerDeg};
+    if (c_o >= 0) e.orient = t.number(row, c_o) * kRadPerDeg;
     if (c_e >= 0) {
       const std::string& v = t.text(row, c_e);
       if (v != "0" && v != "1")
@@ -166,14 +167,14 @@ void write_layout(const std::string& path, const Layout& layout) {
     for (const LayoutEntry& e : layout.positioners) {
       out << e.id << ',' << fixed(e.base.x(), 6) << ',' << fixed(e.base.y(), 6) << ',';
       if (e.start)
-        out << fixed(e.start->alpha / kDeg, 6) << ',' << fixed(e.start->beta / kDeg, 6);
+        out << fixed(e.start->alpha / kRadPerDeg, 6) << ',' << fixed(e.start->beta / kRadPerDeg, 6);
       else
         out << ',';
-      out << ',' << fixed(e.orient / kDeg, 6) << ',' << (e.enabled ? 1 : 0);
+      out << ',' << fixed(e.orient / kRadPerDeg, 6) << ',' << (e.enabled ? 1 : 0);
       if (any_override)
         out << cell(e.arm.alpha_length, 1) << cell(e.arm.beta_length, 1)
-            << cell(e.arm.alpha_min, kDeg) << cell(e.arm.alpha_max, kDeg)
-            << cell(e.arm.beta_min, kDeg) << cell(e.arm.beta_max, kDeg);
+            << cell(e.arm.alpha_min, kRadPerDeg) << cell(e.arm.alpha_max, kRadPerDeg)
+            << cell(e.arm.beta_min, kRadPerDeg) << cell(e.arm.beta_max, kRadPerDeg);
       out << '\n';
     }
   });
@@ -208,8 +209,8 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
     if (start.alpha < arm.alpha.min - tol || start.alpha > arm.alpha.max + tol ||
         start.beta < arm.beta.min - tol || start.beta > arm.beta.max + tol) {
       const std::string message = "positioner " + std::to_string(e.id) + ": start pose (" +
-                                  fixed(start.alpha / kDeg, 3) + ", " +
-                                  fixed(start.beta / kDeg, 3) +
+                                  fixed(start.alpha / kRadPerDeg, 3) + ", " +
+                                  fixed(start.beta / kRadPerDeg, 3) +
                                   ") deg is outside the joint ranges of model '" + model.name + "'";
       if (!skip_invalid) throw InputError(layout.origin, e.line, message, ExitCode::kInvalidScene);
       // It cannot be commanded safely: it stays where it is, an obstacle for its neighbours.

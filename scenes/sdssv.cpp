@@ -10,13 +10,13 @@
 
 #include "models/error.h"
 #include "models/input_file.h"
+#include "models/units.h"
 #include "scenes/internal/csv.h"
 #include "scenes/yanny.h"
 
 namespace fibertwin {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 struct Hole {
   Vec2 xy, i, j;
@@ -84,8 +84,8 @@ Layout read_sdssv_layout(const std::string& positioner_table) {
     e.id = static_cast<int>(id);
     const Hole& h = hole->second;
     e.base = h.xy + t.number(row, c_dx) * h.i + t.number(row, c_dy) * h.j;
-    e.orient = std::atan2(h.i.y(), h.i.x()) + t.number(row, c_ao) * kDeg;
-    const double beta_offset = t.number(row, c_bo) * kDeg;
+    e.orient = std::atan2(h.i.y(), h.i.x()) + t.number(row, c_ao) * kRadPerDeg;
+    const double beta_offset = t.number(row, c_bo) * kRadPerDeg;
     e.arm.alpha_length = t.number(row, c_len);
     e.arm.beta_min = beta_offset;
     e.arm.beta_max = std::numbers::pi + beta_offset;
@@ -142,8 +142,8 @@ TargetSet conf_summary_targets(const YannyFile& y, const Layout& layout, const M
     arm.l1 = e.arm.alpha_length.value_or(model ? model->alpha_length_mm : 7.4);
     arm.l2 = e.arm.beta_length.value_or(model ? model->beta_length_mm : 15.0);
     const double beta_offset = e.arm.beta_min.value_or(0.0);
-    const JointPose pose{y.number(fm, row, c_a) * kDeg,
-                         y.number(fm, row, c_b) * kDeg + beta_offset};
+    const JointPose pose{y.number(fm, row, c_a) * kRadPerDeg,
+                         y.number(fm, row, c_b) * kRadPerDeg + beta_offset};
     Target t;
     t.id = id;
     t.line = row.line;

@@ -6,20 +6,12 @@
 #include <numbers>
 
 #include "models/error.h"
+#include "models/units.h"
 #include "scenes/atomic_file.h"
 #include "scenes/internal/csv.h"
 #include "scenes/internal/format.h"
 
 namespace fibertwin {
-
-namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
-}
-
-double quantize_angle(double radians) {
-  const double deg = std::round(radians / kDeg * 1e6) / 1e6;
-  return deg * kDeg;
-}
 
 void write_trajectory(const std::string& path, const Trajectory& tr, const Layout& layout) {
   std::vector<size_t> order(layout.positioners.size());
@@ -40,9 +32,9 @@ void write_trajectory(const std::string& path, const Trajectory& tr, const Layou
         line += ',';
         line += times[k];
         line += ',';
-        line += fixed(p.alpha / kDeg, 6);
+        line += fixed(p.alpha / kRadPerDeg, 6);
         line += ',';
-        line += fixed(p.beta / kDeg, 6);
+        line += fixed(p.beta / kRadPerDeg, 6);
         line += '\n';
         out << line;
       }
@@ -79,8 +71,8 @@ Trajectory read_trajectory(const std::string& path, const Layout& layout) {
       if (previous_id >= 0) done[index[static_cast<int>(previous_id)]] = true;
       previous_id = id;
     }
-    const Sample s{t.number(row, c_t), t.number(row, c_a) * kDeg, t.number(row, c_b) * kDeg,
-                   row.line};
+    const Sample s{t.number(row, c_t), t.number(row, c_a) * kRadPerDeg,
+                   t.number(row, c_b) * kRadPerDeg, row.line};
     auto& list = rows[it->second];
     if (!list.empty() && !(s.t > list.back().t))
       throw InputError(path, row.line, "column 't_s': times must increase for each id");

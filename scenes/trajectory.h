@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "models/units.h"
 #include "scenes/scene.h"
 
 namespace fibertwin {
@@ -34,9 +35,5 @@ void write_trajectory(const std::string& path, const Trajectory& trajectory, con
 /// Reads a trajectory for `layout`; throws InputError on unknown or missing ids, rows out of
 /// order, differing sample times, or non-finite values.
 Trajectory read_trajectory(const std::string& path, const Layout& layout);
-
-/// Rounds an angle (rad) to the 1e-6 degree grid of the file, so that what a planner checks is
-/// exactly what a reader of the file gets back.
-double quantize_angle(double radians);
 
 }  // namespace fibertwin

@@ -10,14 +10,14 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/random.h"
+#include "models/units.h"
 #include "scenes/generate.h"
 #include "twin/internal/checkpoint.h"
 
 namespace fibertwin {
 
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 // The recorded trajectory is the contract with the motor electronics (design.md §2): after
 // rounding to the file's grid every sample-to-sample move must be within the speed limit
@@ -26,26 +26,8 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 // to 3e-6 degrees per 1.125-degree step, about 3e-6 relative, before this margin) while the
 // rounding of both ends adds up to one grid step. So each step's command stays below the limit
 // by one grid step plus 1e-5 of the step: a 0.001% slower top speed, never a violation.
-constexpr double kGrid = 1e-6 * kDeg;
 double speed_margin(double max_step) {
-  return kGrid + 1e-5 * max_step;
-}
-
-// Counter-based randomness: a draw is a pure function of (seed, step, a, b), so a run resumed
-// from a checkpoint draws exactly what the uninterrupted run would have, with no generator
-// state to save.
-double uniform_at(uint64_t seed, long step, uint64_t a, uint64_t b) {
-  uint64_t state = seed;
-  for (const uint64_t v : {static_cast<uint64_t>(step), a, b}) {
-    (void)unit_uniform(state);
-    state ^= v * 0xD1B54A32D192ED03ull;
-  }
-  return unit_uniform(state);
-}
-
-double gaussian_at(uint64_t seed, long step, uint64_t a, uint64_t b) {
-  const double u1 = uniform_at(seed, step, a, 2 * b), u2 = uniform_at(seed, step, a, 2 * b + 1);
-  return std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  return kAngleGridRad + 1e-5 * max_step;
 }
 
 // Keeps per (pair, layer) the first, the last and the (first) deepest event: all merge_events
@@ -212,15 +194,15 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
   auto measure = [&](long step, size_t i) {
     JointPose q = twin.pose(i);
     if (o.noise_deg > 0) {
-      q.alpha += o.noise_deg * kDeg * gaussian_at(o.seed, step, i, 0);
-      q.beta += o.noise_deg * kDeg * gaussian_at(o.seed, step, i, 1);
+      q.alpha += o.noise_deg * kRadPerDeg * gaussian_at(o.seed, step, i, 0);
+      q.beta += o.noise_deg * kRadPerDeg * gaussian_at(o.seed, step, i, 1);
     }
     return JointPose{quantize_angle(q.alpha), quantize_angle(q.beta)};
   };
   // A joint does not follow when it moved less than a quarter of a command that is clearly
   // above the measurement noise (a slow motor still moves, and is left to the planner's
   // feedback); `detect_steps` in a row freeze it, so that one lost command does not.
-  const double detect = std::max(o.detect_deg * kDeg, 6 * o.noise_deg * kDeg);
+  const double detect = std::max(o.detect_deg * kRadPerDeg, 6 * o.noise_deg * kRadPerDeg);
   const long retry_steps = std::max(1L, static_cast<long>(std::ceil(o.retry_s / dt)));
 
   const double max_time = p.params.max_time_s > 0 ? p.params.max_time_s : 3 * p.lower_bound_s + 20;
@@ -400,7 +382,7 @@ std::string closed_loop_report_json(const Problem& p, const ClosedLoopResult& r,
   j["substeps_per_step"] = o.substeps_per_step;
   j["noise_deg"] = o.noise_deg;
   j["seed"] = o.seed;
-  j["max_tracking_error_deg"] = r.max_tracking_error_rad / kDeg;
+  j["max_tracking_error_deg"] = r.max_tracking_error_rad / kRadPerDeg;
   j["contacts"] = nlohmann::json::array();
   for (const auto& ep : r.contacts) j["contacts"].push_back(episode(ep));
   j["near_contacts"] = nlohmann::json::array();

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
+#include "models/units.h"
 #include "twin/twin.h"
 
 namespace fibertwin {
@@ -115,7 +116,6 @@ nlohmann::json episode_json(const Scene& scene, const ContactEpisode& ep, bool c
 
 std::string replay_report_json(const Scene& scene, const ReplayResult& r,
                                const TwinOptions& options) {
-  constexpr double kDeg = 180.0 / std::numbers::pi;
   nlohmann::json j;
   j["verdict"] = r.clean() ? "clean" : "contact";
   j["positioners"] = scene.arms.size();
@@ -124,7 +124,7 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
   j["near_margin_mm"] = options.near_margin_mm;
   j["substeps"] = r.substeps;
   j["simulated_s"] = r.simulated_s;
-  j["max_tracking_error_deg"] = r.max_tracking_error_rad * kDeg;
+  j["max_tracking_error_deg"] = r.max_tracking_error_rad * kDegPerRad;
   j["contacts"] = nlohmann::json::array();
   for (const auto& ep : r.contacts) j["contacts"].push_back(episode_json(scene, ep, true));
   j["near_contacts"] = nlohmann::json::array();
@@ -137,8 +137,8 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
     nlohmann::json p = {{"id", scene.layout.positioners[i].id},
                         {"x_mm", fiber.x()},
                         {"y_mm", fiber.y()},
-                        {"alpha_deg", r.final_pose[i].alpha * kDeg},
-                        {"beta_deg", r.final_pose[i].beta * kDeg}};
+                        {"alpha_deg", r.final_pose[i].alpha * kDegPerRad},
+                        {"beta_deg", r.final_pose[i].beta * kDegPerRad}};
     if (scene.target_of[i] >= 0) {
       p["error_mm"] = r.final_error_mm[i];
       p["on_target"] = r.final_error_mm[i] <= scene.model.positioning_tolerance_mm;

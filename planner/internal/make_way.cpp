@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "models/envelope.h"
+#include "models/units.h"
 #include "planner/internal/attraction.h"
 #include "planner/internal/guard.h"
 #include "scenes/trajectory.h"
@@ -61,7 +62,6 @@ std::optional<JointPose> make_way_pose(const Problem& p, size_t blocker, size_t 
   const Scene& s = *p.scene;
   const Arm& arm = s.arms[blocker];
   const JointPose now = poses[blocker];
-  constexpr double kDeg = std::numbers::pi / 180.0;
   const double folded = std::clamp(std::numbers::pi, arm.beta.min, arm.beta.max);
   // Room for the stuck one where it is and where it heads, the least of the two.
   auto room = [&](const JointPose& q) {
@@ -77,7 +77,8 @@ std::optional<JointPose> make_way_pose(const Problem& p, size_t blocker, size_t 
     double best_room = wanted;
     for (double beta : {now.beta, folded})
       for (double sign : {1.0, -1.0}) {
-        const JointPose q{quantize_angle(now.alpha + sign * turn * kDeg), quantize_angle(beta)};
+        const JointPose q{quantize_angle(now.alpha + sign * turn * kRadPerDeg),
+                          quantize_angle(beta)};
         if (q.alpha == now.alpha && q.beta == now.beta) continue;
         if (q.alpha < arm.alpha.min || q.alpha > arm.alpha.max || q.beta < arm.beta.min ||
             q.beta > arm.beta.max)

@@ -100,6 +100,25 @@ TEST(Cli, ThreadsZeroTakesTheFreeCoresAndPlansTheSameMove) {
   EXPECT_NE(report.find("\"threads\": "), std::string::npos);
 }
 
+TEST(Cli, TwinTakesThePlannersFlagsFromTheOneTable) {
+  const std::string dir = testing::temp_dir();
+  std::string out;
+  ASSERT_EQ(
+      run_fibertwin("twin --hex 7 --random-targets 1 --dt 0.1 --max-escapes 2 --quiet --out " +
+                        dir + "/t.csv",
+                    &out),
+      0)
+      << out;
+  // Samples every --dt.
+  const std::string csv = testing::read_text(dir + "/t.csv");
+  EXPECT_NE(csv.find("\n1,0.100000,"), std::string::npos) << csv.substr(0, 200);
+  EXPECT_EQ(csv.find("\n1,0.050000,"), std::string::npos);
+  // The table's ranges hold for the twin as for plan; the strategy is plan's only.
+  EXPECT_EQ(run_fibertwin("twin --hex 7 --random-targets 1 --dt 0", &out), 2) << out;
+  EXPECT_EQ(run_fibertwin("twin --hex 7 --random-targets 1 --strategy forward", &out), 2) << out;
+  EXPECT_EQ(run_fibertwin("plan --hex 7 --random-targets 1 --dt 0", &out), 2) << out;
+}
+
 TEST(Cli, CheckFindsACollisionInAHandMadeTrajectory) {
   const std::string dir = testing::temp_dir();
   testing::write_text(dir + "/l.csv", "id,x_mm,y_mm\n1,0,0\n2,40,0\n");

@@ -3,6 +3,7 @@
 #include <numbers>
 
 #include "models/error.h"
+#include "models/units.h"
 #include "planner/report.h"
 #include "scenes/atomic_file.h"
 #include "tools/fibertwin/commands.h"
@@ -28,7 +29,6 @@ int run_check(const CheckOptions& o) {
   if (!o.report.empty())
     write_file_atomically(o.report, [&](std::ostream& out) { out << check_report_json(scene, r); });
   if (!o.quiet) {
-    constexpr double kDeg = 180.0 / std::numbers::pi;
     std::printf("%s: %zu positioners, %zu samples, makespan %.2f s\n", o.traj.c_str(),
                 scene.arms.size(), tr.samples(), r.makespan_s);
     std::printf("converged %d / %d targets\n", r.converged, r.targets);
@@ -54,7 +54,7 @@ int run_check(const CheckOptions& o) {
         break;
       }
       std::printf("  positioner %d: %s at t = %.3f s (%.6f, limit %.6f deg or deg/s)\n", v.id,
-                  v.what.c_str(), v.t_s, v.value * kDeg, v.limit * kDeg);
+                  v.what.c_str(), v.t_s, v.value * kDegPerRad, v.limit * kDegPerRad);
     }
     std::printf("%s\n", r.ok() ? "OK: no collision, no violation" : "FAILED");
   }

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "models/error.h"
+#include "planner/param_table.h"
 #include "planner/report.h"
 #include "scenes/atomic_file.h"
 #include "tools/fibertwin/commands.h"
@@ -114,72 +115,13 @@ void add_plan_command(CLI::App& app, int& exit_code) {
       "--skip-invalid", o->scene.skip_invalid,
       "plan what can be planned: drop invalid targets, disable units whose start is invalid; "
       "the report lists them under 'skipped'");
-  cmd->add_option("--dt", o->params.dt_s, "planner step and sample interval (s)")
-      ->check(CLI::Range(1e-4, 10.0))
-      ->capture_default_str();
-  cmd->add_option("--repulsion-gain", o->params.repulsion_gain, "lambda2/lambda1 of eq. (7)")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
-  cmd->add_option("--avoid-min", o->params.avoid_min, "smallest avoidance zone (weighted distance)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-  cmd->add_option("--avoid-max", o->params.avoid_max, "largest avoidance zone (weighted distance)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-  cmd->add_option("--guard-clearance", o->params.guard_clearance_mm,
-                  "hard clearance the guard keeps (mm)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  cmd->add_option("--stall-time", o->params.stall_time_s,
-                  "stop after this long without progress (s)")
-      ->check(CLI::Range(0.01, 1000.0))
-      ->capture_default_str();
-  cmd->add_option("--max-time", o->params.max_time_s,
-                  "cap on the move (s); 0 = 3 x lower bound + 20 s")
-      ->check(CLI::Range(0.0, 1e5))
-      ->capture_default_str();
-  cmd->add_option("--final-approach", o->params.final_approach_s,
-                  "the repulsion fades out over this last part of a move (s)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-  cmd->add_option("--escape-time", o->params.escape_time_s,
-                  "no progress for this long: retract and go round (s)")
-      ->check(CLI::Range(0.01, 1000.0))
-      ->capture_default_str();
-  cmd->add_option("--max-escapes", o->params.max_escapes, "retractions per positioner (0 = none)")
-      ->check(CLI::Range(0, 100))
-      ->capture_default_str();
-  cmd->add_option("--max-yields", o->params.max_yields,
-                  "times a positioner steps aside for a stuck neighbour (0 = never)")
-      ->check(CLI::Range(0, 100))
-      ->capture_default_str();
-  cmd->add_option("--reverse-time-factor", o->params.reverse_time_factor,
-                  "a descent back ends at this many lower bounds")
-      ->check(CLI::Range(1.0, 100.0))
-      ->capture_default_str();
-  cmd->add_option("--zone-margin", o->params.zone_margin_mm,
-                  "zone ellipses contain the envelope grown by this (mm)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  cmd->add_flag("!--escape-in-place", o->params.escape_to_goal_alpha,
-                "retract without turning to the goal's alpha");
-  cmd->add_flag("!--no-joint-parities", o->params.joint_parities,
-                "keep the faster parity of each target");
-  cmd->add_flag("!--no-priorities", o->params.priorities,
-                "give every positioner the same zone size");
-  cmd->add_flag("--async-guard", o->params.async_guard,
-                "keep every step safe for any timing of a pair's two moves (electronics that may "
-                "start, stop or lose a step's command per positioner)");
+  add_planner_options(*cmd, o->params, kPlanFlag);
   cmd->add_option("--strategy", o->params.reverse,
                   "reverse: plan from the targets back to the start and play it backwards, then "
                   "forward for what is left; forward: the DNF from the start only")
       ->transform(CLI::CheckedTransformer(
           std::map<std::string, bool>{{"reverse", true}, {"forward", false}}, CLI::ignore_case))
       ->default_str("reverse");
-  cmd->add_option("--reverse-rounds", o->params.reverse_rounds,
-                  "descents back, each leaving out what the last could not bring home")
-      ->check(CLI::Range(1, 100))
-      ->capture_default_str();
   cmd->callback(guarded(exit_code, [o] { return run_plan(*o); }));
 }
 

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "models/error.h"
+#include "planner/param_table.h"
 #include "planner/problem.h"
 #include "scenes/atomic_file.h"
 #include "tools/fibertwin/commands.h"
@@ -20,6 +21,7 @@ struct TwinCommandOptions {
   std::string out, report, faults_file;
   std::vector<std::string> stuck, disable, slow, drop, delay;
   ClosedLoopOptions loop;
+  PlannerParams params;
   bool sync_guard = false;
   bool quiet = false;
 };
@@ -36,7 +38,7 @@ int run_twin(const TwinCommandOptions& o) {
       {Fault::Kind::kDelayed, &o.delay}};
   for (const auto& [kind, texts] : flags)
     for (const std::string& text : *texts) loop.faults.push_back(parse_fault_flag(kind, text));
-  PlannerParams params;
+  PlannerParams params = o.params;
   params.async_guard = !o.sync_guard;
   const Problem problem = make_problem(scene, params);
   const ClosedLoopResult r = run_closed_loop(problem, loop);
@@ -95,6 +97,7 @@ void add_twin_command(CLI::App& app, int& exit_code) {
                   "ID:SECONDS, each command up to this late (past its step: discarded)");
   cmd->add_flag("--sync-guard", o->sync_guard,
                 "guard the synchronous motion only (unsafe with lost or late commands)");
+  add_planner_options(*cmd, o->params, kTwinFlag);
   cmd->add_option("--checkpoint", o->loop.checkpoint,
                   "write the run's state after every step (FILE and FILE.journal)");
   cmd->add_flag("--resume", o->loop.resume, "continue the run of --checkpoint after a kill");

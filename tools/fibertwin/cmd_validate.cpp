@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "models/error.h"
+#include "models/units.h"
 #include "scenes/atomic_file.h"
 #include "tools/fibertwin/commands.h"
 #include "tools/fibertwin/scene_options.h"
@@ -30,8 +31,7 @@ int run_validate(const ValidateOptions& o) {
   if (!o.quiet) {
     std::printf("%s: %zu positioners, %.2f s simulated in %d substeps\n", o.traj.c_str(),
                 scene.arms.size(), r.simulated_s, r.substeps);
-    std::printf("max tracking error %.6f deg\n",
-                r.max_tracking_error_rad * 180.0 / std::numbers::pi);
+    std::printf("max tracking error %.6f deg\n", r.max_tracking_error_rad * kDegPerRad);
     std::printf("contacts: %zu, near contacts (< %.3f mm): %zu\n", r.contacts.size(),
                 o.twin.near_margin_mm, r.near_contacts.size());
     for (const auto& c : r.contacts)

@@ -4,9 +4,26 @@
 
 #include "models/error.h"
 #include "planner/parallel.h"
+#include "planner/param_table.h"
 #include "scenes/generate.h"
 
 namespace fibertwin::cli {
+
+void add_planner_options(CLI::App& app, PlannerParams& params, unsigned command) {
+  for (const ParamEntry& e : planner_param_table()) {
+    if (!(e.commands & command)) continue;
+    if (auto d = std::get_if<double PlannerParams::*>(&e.member))
+      app.add_option(e.flag, params.*(*d), e.help)
+          ->check(CLI::Range(e.min, e.max))
+          ->capture_default_str();
+    else if (auto i = std::get_if<int PlannerParams::*>(&e.member))
+      app.add_option(e.flag, params.*(*i), e.help)
+          ->check(CLI::Range(static_cast<int>(e.min), static_cast<int>(e.max)))
+          ->capture_default_str();
+    else
+      app.add_flag(e.flag, params.*std::get<bool PlannerParams::*>(e.member), e.help);
+  }
+}
 
 CLI::Option* add_threads_option(CLI::App& app, int& threads, const std::string& help) {
   // One validator that checks, then resolves 0 (CLI11 runs a transform before any check).

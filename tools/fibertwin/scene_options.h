@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "planner/params.h"
 #include "scenes/scene.h"
 
 namespace fibertwin::cli {
@@ -28,6 +29,10 @@ void add_scene_options(CLI::App& app, SceneOptions& options);
 /// Builds the scene; with no layout and no --hex, the built-in default scene (the model's hex
 /// focal plane of 1051 positioners with random targets, seed 1). Throws InputError.
 Scene load_scene(const SceneOptions& options);
+
+/// The flags of planner/param_table.h offered by `command` (kPlanFlag or kTwinFlag), bound to
+/// `params`, with their help and ranges.
+void add_planner_options(CLI::App& app, PlannerParams& params, unsigned command);
 
 /// `--threads N` (1-256, or 0 for the cores that are free when the command starts), stored
 /// resolved in `threads`.

@@ -30,13 +30,6 @@ double interval_lower_bound(double c0, double c1, double sweep, double width) {
 
 }  // namespace
 
-Capsule layer_capsule(const Arm& arm, const EnvelopeLayer& layer, const JointPose& pose) {
-  const Vec2 elbow = elbow_position(arm, pose.alpha);
-  const double phi = arm.orient + pose.alpha + pose.beta;
-  const Vec2 u(std::cos(phi), std::sin(phi));
-  return {elbow + layer.s0_mm * u, elbow + layer.s1_mm * u, layer.radius_mm};
-}
-
 double segment_distance(const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1,
                         double* s_out, double* t_out) {
   // Closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9).

@@ -120,11 +120,14 @@ JointLimits read_joint(const StrictReader& r, const char* name) {
 }  // namespace
 
 double Model::reach_mm() const {
+  return reach_mm(alpha_length_mm);
+}
+
+double Model::reach_mm(double alpha_length) const {
   double reach = 0;
   for (const EnvelopeLayer& layer : layers)
-    reach =
-        std::max(reach, alpha_length_mm + std::max(std::abs(layer.s0_mm), std::abs(layer.s1_mm)) +
-                            layer.radius_mm);
+    reach = std::max(reach, alpha_length + std::max(std::abs(layer.s0_mm), std::abs(layer.s1_mm)) +
+                                layer.radius_mm);
   return reach;
 }
 

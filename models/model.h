@@ -46,6 +46,8 @@ struct Model {
 
   /// Largest distance from the base that any envelope capsule can reach.
   double reach_mm() const;
+  /// The same for an arm of its own alpha length (a unit with measured geometry).
+  double reach_mm(double alpha_length) const;
   /// Inner and outer radius of the patrol annulus of the fiber.
   double patrol_inner_mm() const;
   double patrol_outer_mm() const;

@@ -88,9 +88,7 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
         // Skip intervals that provably stay above the interest level.
         const double c0 = capsule_clearance(layer_capsule(*mi.arm, layer, mi.from),
                                             layer_capsule(*mj.arm, layer, mj.from));
-        const double reach =
-            sweep_bound(*mi.arm, layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
-            sweep_bound(*mj.arm, layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
+        const double reach = pair_sweep_bound(mi, mj, layer);
         if (any_timing && out.apart && c0 - reach < 0 && !swept_apart(mi, mj, layer, 0.0)) {
           out.apart = false;
           out.skew_t = tr.times[s];

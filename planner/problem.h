@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "planner/internal/zones.h"
 #include "planner/params.h"
 #include "scenes/scene.h"
 
@@ -19,14 +20,6 @@ enum class GoalKind {
   kInfeasible,   ///< its final pose overlaps a neighbour's in every parity (design.md §2)
 };
 const char* goal_kind_name(GoalKind kind);
-
-/// One elliptical avoidance zone of eq. (6)-(7): centred at s along the beta arm.
-struct Zone {
-  double center_s_mm = 0;
-  double semi_major_mm = 0;  ///< along the arm
-  double semi_minor_mm = 0;
-  double singular = 0;  ///< d: below this weighted distance the capsules must intersect
-};
 
 struct Problem {
   const Scene* scene = nullptr;
@@ -59,9 +52,5 @@ std::vector<std::pair<int, int>> start_collisions(const Scene& scene);
 /// their targets, accepts the contacts (Scene::accepted_start_contacts) and lists them in
 /// Scene::skipped. Neither unit of such a pair is ever commanded to move.
 void disable_colliding_starts(Scene& scene);
-
-/// The smallest ellipse (semi-axes along and across) containing a capsule of half-length `h`
-/// and radius `r` centred on its axis.
-void containing_ellipse(double h, double r, double* semi_major, double* semi_minor);
 
 }  // namespace fibertwin

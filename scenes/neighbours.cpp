@@ -6,18 +6,11 @@
 
 namespace fibertwin {
 
-double arm_reach(const Arm& arm, const Model& model) {
-  double reach = 0;
-  for (const EnvelopeLayer& l : model.layers)
-    reach = std::max(reach, arm.l1 + std::max(std::abs(l.s0_mm), std::abs(l.s1_mm)) + l.radius_mm);
-  return reach;
-}
-
 std::vector<std::pair<int, int>> neighbour_pairs(const std::vector<Arm>& arms, const Model& model) {
   std::vector<double> reach(arms.size());
   double cell = 0;
   for (size_t i = 0; i < arms.size(); ++i)
-    cell = std::max(cell, 2 * (reach[i] = arm_reach(arms[i], model)));
+    cell = std::max(cell, 2 * (reach[i] = model.reach_mm(arms[i].l1)));
   if (arms.empty() || cell <= 0) return {};
   auto key = [&](long cx, long cy) {
     return (static_cast<long long>(cx) << 32) ^ (cy & 0xffffffffLL);

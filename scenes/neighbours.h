@@ -8,10 +8,8 @@
 
 namespace fibertwin {
 
-/// Largest distance from its base that any envelope capsule of `arm` can reach.
-double arm_reach(const Arm& arm, const Model& model);
-
-/// All pairs (i < j) with |base_i - base_j| < reach_i + reach_j, sorted; O(N) with a grid.
+/// All pairs (i < j) with |base_i - base_j| < reach_i + reach_j (Model::reach_mm of each arm's
+/// alpha length), sorted; O(N) with a grid.
 std::vector<std::pair<int, int>> neighbour_pairs(const std::vector<Arm>& arms, const Model& model);
 
 }  // namespace fibertwin

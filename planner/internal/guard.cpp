@@ -75,9 +75,7 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
       for (size_t l = 0; l < layers; ++l) {
         const EnvelopeLayer& layer = s.model.layers[l];
         // Quick proof: the clearance now, less how far both capsules can move.
-        const double reach =
-            sweep_bound(s.arms[i], layer, mi.to.alpha - mi.from.alpha, mi.to.beta - mi.from.beta) +
-            sweep_bound(s.arms[j], layer, mj.to.alpha - mj.from.alpha, mj.to.beta - mj.from.beta);
+        const double reach = pair_sweep_bound(mi, mj, layer);
         // A pair already closer than the guard clearance (a measured state in closed loop) may
         // lose at most 1 µm, and never half of what it has: it can move apart but never touch.
         const double now = clearance[k * layers + l];

@@ -7,6 +7,30 @@
 
 namespace fibertwin {
 
+void containing_ellipse(double h, double r, double* semi_major, double* semi_minor) {
+  // For each semi-major A, the least semi-minor B that holds the end circle (centre h, radius
+  // r) inside; the capsule is inside when both end circles are (convexity). Minimise A·B.
+  double best_a = h + r, best_b = 1e300;
+  for (int k = 1; k <= 400; ++k) {
+    const double a = (h + r) * (1.0 + 2.0 * k / 400.0);
+    double b2 = r * r;
+    for (int m = 0; m <= 360; ++m) {
+      const double t = m * (3.14159265358979323846 / 360.0);
+      const double x = h + r * std::cos(t), y = r * std::sin(t);
+      const double rest = 1.0 - (x * x) / (a * a);
+      if (rest <= 0) {
+        b2 = 1e300;
+        break;
+      }
+      b2 = std::max(b2, y * y / rest);
+    }
+    const double b = std::sqrt(b2) * (1.0 + 1e-6);
+    if (a * b < best_a * best_b) best_a = a, best_b = b;
+  }
+  *semi_major = best_a;
+  *semi_minor = best_b;
+}
+
 namespace {
 
 struct ZoneFrame {

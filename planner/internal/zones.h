@@ -14,9 +14,20 @@
 
 #include "models/kinematics.h"
 #include "planner/internal/arm_frame.h"
-#include "planner/problem.h"
 
 namespace fibertwin {
+
+/// One elliptical avoidance zone of eq. (6)-(7): centred at s along the beta arm.
+struct Zone {
+  double center_s_mm = 0;
+  double semi_major_mm = 0;  ///< along the arm
+  double semi_minor_mm = 0;
+  double singular = 0;  ///< d: below this weighted distance the capsules must intersect
+};
+
+/// The smallest ellipse (semi-axes along and across) containing a capsule of half-length `h`
+/// and radius `r` centred on its axis.
+void containing_ellipse(double h, double r, double* semi_major, double* semi_minor);
 
 /// The zones of every layer of `model`, containing the capsules grown by `margin_mm`.
 std::vector<Zone> make_zones(const Model& model, double margin_mm);

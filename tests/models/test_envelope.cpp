@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "models/envelope.h"
+#include "models/random.h"
 #include "scenes/generate.h"
 
 namespace fibertwin {
@@ -30,6 +31,28 @@ TEST(Envelope, SegmentDistancesMatchGeometry) {
   EXPECT_NEAR(segment_distance({0, 0}, {0, 0}, {3, 4}, {3, 4}), 5.0, 1e-12);
   // Skewed: from (0,0)-(1,1) to (3,0)-(3,5): closest (1,1)-(3,1).
   EXPECT_NEAR(segment_distance({0, 0}, {1, 1}, {3, 0}, {3, 5}), 2.0, 1e-12);
+}
+
+TEST(Envelope, OneCapsuleConstructionFromTheArmFrame) {
+  // layer_capsule, frame_capsule of arm_frame (what the planner's step uses) and the kinematics
+  // agree: bit for bit for the first two, the fibre on the axis at s = l2 for the last.
+  const Model model = load_model("moons");
+  uint64_t state = 7;
+  for (int k = 0; k < 200; ++k) {
+    const Arm arm = make_arm(model, {100 * unit_uniform(state), 100 * unit_uniform(state)},
+                             6.28 * unit_uniform(state));
+    const JointPose q{-3 + 6 * unit_uniform(state), 6 * unit_uniform(state)};
+    for (const EnvelopeLayer& layer : model.layers) {
+      const Capsule a = layer_capsule(arm, layer, q), b = frame_capsule(arm_frame(arm, q), layer);
+      EXPECT_EQ(a.a.x(), b.a.x());
+      EXPECT_EQ(a.a.y(), b.a.y());
+      EXPECT_EQ(a.b.x(), b.b.x());
+      EXPECT_EQ(a.b.y(), b.b.y());
+      EXPECT_EQ(a.radius, b.radius);
+    }
+    EnvelopeLayer at_fiber{"fiber", arm.l2, arm.l2, 0, 0, 0};
+    EXPECT_LT((layer_capsule(arm, at_fiber, q).a - fiber_position(arm, q)).norm(), 1e-12);
+  }
 }
 
 TEST(Envelope, CapsuleClearanceSubtractsBothRadii) {

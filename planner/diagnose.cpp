@@ -10,8 +10,6 @@
 
 namespace fibertwin {
 
-namespace {}  // namespace
-
 std::vector<Deadlock> diagnose_deadlocks(const Problem& p, const Trajectory& t,
                                          const std::vector<JointPose>& goals) {
   const Scene& s = *p.scene;

@@ -6,6 +6,7 @@
 
 #include "models/envelope.h"
 #include "models/error.h"
+#include "planner/internal/guard.h"
 #include "planner/internal/zones.h"
 #include "scenes/internal/format.h"
 #include "scenes/neighbours.h"
@@ -31,15 +32,6 @@ const char* goal_kind_name(GoalKind kind) {
 
 namespace {
 
-bool poses_clear(const Scene& s, size_t i, const JointPose& pi, size_t j, const JointPose& pj,
-                 double threshold) {
-  for (const EnvelopeLayer& layer : s.model.layers)
-    if (capsule_clearance(layer_capsule(s.arms[i], layer, pi),
-                          layer_capsule(s.arms[j], layer, pj)) < threshold)
-      return false;
-  return true;
-}
-
 // Leaves out the neighbour pairs whose start contact --skip-invalid accepted: both units are
 // disabled, so nothing the planner does can change their clearance.
 void drop_accepted_contacts(const Scene& scene, std::vector<std::pair<int, int>>& pairs) {
@@ -56,7 +48,7 @@ void drop_accepted_contacts(const Scene& scene, std::vector<std::pair<int, int>>
 std::vector<std::pair<int, int>> start_collisions(const Scene& scene) {
   std::vector<std::pair<int, int>> out;
   for (const auto& [i, j] : neighbour_pairs(scene.arms, scene.model))
-    if (!poses_clear(scene, i, scene.start[i], j, scene.start[j], 0))
+    if (pose_clearance(scene, i, scene.start[i], j, scene.start[j]) < 0)
       out.emplace_back(std::min(i, j), std::max(i, j));
   std::sort(out.begin(), out.end());
   return out;
@@ -95,7 +87,7 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
 
   // The start must be collision free: the planner only ever moves from safe states.
   for (const auto& [i, j] : p.pairs)
-    if (!poses_clear(scene, i, scene.start[i], j, scene.start[j], 0))
+    if (pose_clearance(scene, i, scene.start[i], j, scene.start[j]) < 0)
       throw InputError(scene.layout.origin, scene.layout.positioners[i].line,
                        "positioners " + std::to_string(scene.layout.positioners[i].id) + " and " +
                            std::to_string(scene.layout.positioners[j].id) +
@@ -146,7 +138,8 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
       const size_t j =
           p.pairs[k].first == static_cast<int>(i) ? p.pairs[k].second : p.pairs[k].first;
       if (p.kind[j] == GoalKind::kUnreachable) continue;
-      if (!poses_clear(scene, i, pose_of(i, c), j, pose_of(j, choice[j]), final_threshold)) ++count;
+      if (pose_clearance(scene, i, pose_of(i, c), j, pose_of(j, choice[j])) < final_threshold)
+        ++count;
     }
     return count;
   };
@@ -176,7 +169,7 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
   for (const auto& [i, j] : p.pairs) {
     if (p.kind[i] == GoalKind::kInfeasible || p.kind[j] == GoalKind::kInfeasible) continue;
     if (p.kind[i] == GoalKind::kUnreachable || p.kind[j] == GoalKind::kUnreachable) continue;
-    if (poses_clear(scene, i, p.goal[i], j, p.goal[j], final_threshold)) continue;
+    if (pose_clearance(scene, i, p.goal[i], j, p.goal[j]) >= final_threshold) continue;
     size_t loser = j, winner = i;
     if (p.kind[i] != GoalKind::kTarget ||
         (p.kind[j] == GoalKind::kTarget && priority[i] < priority[j]))

@@ -24,7 +24,9 @@ struct Deadlock {
 /// each other), "cycle" (three or more short positioners wait in a ring), "chain" (it waits for a
 /// short positioner that waits for another), "converged neighbour in the way", "obstacle" (a
 /// disabled, held or infeasible neighbour), or "zones" (no neighbour within a millimetre of its
-/// way: the repulsion holds it). `goals` are the goal poses the plan used (its parities).
+/// way: the repulsion holds it). `goals` are the goal poses the plan used (its parities). plan()
+/// adds "walled in" where its finishing searches found no path at all (blockers: the fixed
+/// neighbours within reach).
 std::vector<Deadlock> diagnose_deadlocks(const Problem& problem, const Trajectory& trajectory,
                                          const std::vector<JointPose>& goals);
 

@@ -55,6 +55,13 @@ const std::vector<ParamEntry>& planner_param_table() {
       {"forward_fallback", &P::forward_fallback},
       {"parity_retry", &P::parity_retry},
       {"overlap_step_s", &P::overlap_step_s},
+      {"finish", &P::finish, "!--no-finish",
+       "leave those the descents leave short where they are (no finishing searches)", 0, 0,
+       kPlanFlag},
+      {"finish_time_factor", &P::finish_time_factor, "--finish-time-factor",
+       "the finishing searches may extend a move to this many lower bounds (--max-time, where "
+       "given, caps the whole move)",
+       1, 100, kPlanFlag},
   };
   return table;
 }

@@ -8,6 +8,7 @@
 
 #include "models/error.h"
 #include "planner/internal/descent.h"
+#include "planner/internal/finish.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/overlap.h"
 #include "planner/internal/reverse.h"
@@ -214,6 +215,64 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
                  std::max(1L, std::lround(p.params.overlap_step_s / dt)));
 }
 
+// The finishing stage for those the descents leave short. What the descents did after the last
+// arrival of a positioner that stays arrived (the stragglers creeping until the cap) is dropped,
+// and the searches take over from there, within the move's cap. Kept only if it brings more
+// fibers onto their targets (or as many, sooner).
+void finish_stragglers(const Problem& p, const std::vector<JointPose>& goal, long max_steps,
+                       PlanResult& r) {
+  const Scene& s = *p.scene;
+  const size_t n = p.size();
+  Trajectory& t = r.trajectory;
+  const size_t m = t.samples();
+  if (m == 0) return;
+  std::vector<uint8_t> stays(n, 0);
+  bool any_short = false;
+  for (size_t i = 0; i < n; ++i) {
+    stays[i] = at(t.pose(m - 1, i), goal[i]);
+    any_short |= p.kind[i] == GoalKind::kTarget && !stays[i];
+  }
+  if (!any_short) return;
+  size_t last = 0;  // the last sample at which one that stays arrived was not yet there
+  for (size_t k = m; k-- > 0 && last == 0;)
+    for (size_t i = 0; i < n; ++i)
+      if (stays[i] && !at(t.pose(k, i), goal[i])) {
+        last = k + 1;
+        break;
+      }
+  auto on_target = [&](const Trajectory& x) {
+    int c = 0;
+    for (size_t i = 0; i < n; ++i) c += fiber_on_target(s, i, x.pose(x.samples() - 1, i));
+    return c;
+  };
+  Trajectory cut = t;
+  cut.keep_samples(last + 1);
+  const Finish f = finish(p, goal, cut, max_steps);
+  const int before = on_target(t), after = on_target(cut);
+  if (after < before || (after == before && cut.samples() >= m)) return;
+  t = std::move(cut);
+  r.steps = static_cast<int>(t.samples() - 1);
+  // The clearance of the move as it now is (what was cut no longer counts).
+  std::vector<double> c;
+  r.min_clearance_mm.assign(s.model.layers.size(), 1e300);
+  for (size_t k = 0; k < t.samples(); ++k) {
+    std::vector<JointPose> q(n);
+    for (size_t i = 0; i < n; ++i) q[i] = t.pose(k, i);
+    pair_clearances(p, q, c);
+    for (size_t x = 0; x < c.size(); ++x) {
+      double& least = r.min_clearance_mm[x % s.model.layers.size()];
+      least = std::min(least, c[x]);
+    }
+  }
+  r.finished = f.brought;
+  r.stepped_aside = f.stepped;
+  r.walled_in = f.walled_in;
+  bool home = true;
+  for (size_t i = 0; i < n; ++i)
+    home = home && (!p.movable(i) || at(t.pose(t.samples() - 1, i), goal[i]));
+  if (home) r.stop_reason = "converged";
+}
+
 }  // namespace
 
 PlanResult plan(const Problem& p, const ProgressFn& progress) {
@@ -275,18 +334,35 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     progress(r.trajectory.times.back(), converged, targets);
   }
 
-  r.converged_count.resize(r.trajectory.samples());
-  for (size_t k = 0; k < r.trajectory.samples(); ++k) {
-    int c = 0;
-    for (size_t i = 0; i < n; ++i) c += fiber_on_target(s, i, r.trajectory.pose(k, i));
-    r.converged_count[k] = c;
-  }
-  r.makespan_s = r.trajectory.times.back();
-  classify_outcomes(p, last_poses(r.trajectory), r.outcome, r.final_error_mm);
-  for (double& c : r.min_clearance_mm)
-    if (c > 1e299) c = 0;
+  // What the report derives from the trajectory.
+  auto conclude = [&](PlanResult& x) {
+    x.converged_count.resize(x.trajectory.samples());
+    for (size_t k = 0; k < x.trajectory.samples(); ++k) {
+      int c = 0;
+      for (size_t i = 0; i < n; ++i) c += fiber_on_target(s, i, x.trajectory.pose(k, i));
+      x.converged_count[k] = c;
+    }
+    x.makespan_s = x.trajectory.times.back();
+    classify_outcomes(p, last_poses(x.trajectory), x.outcome, x.final_error_mm);
+    for (double& c : x.min_clearance_mm)
+      if (c > 1e299) c = 0;
+    x.deadlocks = diagnose_deadlocks(p, x.trajectory, x.goal);
+    // The finishing searches proved more: no way past the fixed neighbours (where the target
+    // pose is not simply occupied).
+    for (Deadlock& d : x.deadlocks)
+      if (d.kind != "target occupied" &&
+          std::find(x.walled_in.begin(), x.walled_in.end(), d.index) != x.walled_in.end()) {
+        d.kind = "walled in";
+        d.blockers.clear();
+        for (int k : p.pairs_of[d.index]) {
+          const auto [a, b] = p.pairs[k];
+          const size_t j = static_cast<size_t>(a) == d.index ? b : a;
+          if (!p.movable(j)) d.blockers.push_back(s.layout.positioners[j].id);
+        }
+      }
+  };
   r.goal = goal;
-  r.deadlocks = diagnose_deadlocks(p, r.trajectory, r.goal);
+  conclude(r);
   if (p.params.reverse && p.params.forward_fallback) {
     // Left someone short: the forward plan too, and the better of the two (more converged, then
     // the shorter move). The forward DNF wins where the start is not folded and crowded (paper
@@ -300,6 +376,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     if (short_of) {
       Problem f = p;
       f.params.reverse = false;
+      f.params.finish = false;
       PlanResult forward = plan(f);
       if (converged(forward) > converged(r) ||
           (converged(forward) == converged(r) && forward.makespan_s < r.makespan_s)) {
@@ -309,6 +386,15 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
         r = std::move(forward);
       }
     }
+  }
+  if (p.params.finish) {
+    const long finish_steps =
+        p.params.max_time_s > 0
+            ? max_steps
+            : std::max(max_steps, static_cast<long>(std::floor(
+                                      p.params.finish_time_factor * p.lower_bound_s / dt + 1e-9)));
+    finish_stragglers(p, r.goal, finish_steps, r);
+    conclude(r);
   }
   r.plan_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();

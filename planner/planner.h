@@ -33,12 +33,15 @@ struct PlanResult {
   int yields = 0;       ///< neighbours that stepped aside for a stalled positioner
   double makespan_s = 0;
   double plan_seconds = 0;
-  std::string stop_reason;    ///< "converged", "stalled" or "time limit"
-  int reverse_rounds = 0;     ///< descents from the targets back to the start (reverse strategy)
-  int reverse_dropped = 0;    ///< positioners the way back left at their start, for the forward leg
-  int approached = 0;         ///< positioners brought first to where the way back left them
-  int parity_retries = 0;     ///< open parities the way back tried the other way
-  std::string strategy_used;  ///< "reverse" or "forward" (the better of the two, see params)
+  std::string stop_reason;  ///< "converged", "stalled" or "time limit"
+  int reverse_rounds = 0;   ///< descents from the targets back to the start (reverse strategy)
+  int reverse_dropped = 0;  ///< positioners the way back left at their start, for the forward leg
+  int approached = 0;       ///< positioners brought first to where the way back left them
+  int parity_retries = 0;   ///< open parities the way back tried the other way
+  int finished = 0;         ///< brought home by the finishing searches (finish.h)
+  int stepped_aside = 0;    ///< neighbours that stepped aside for one of them
+  std::vector<size_t> walled_in;    ///< left short with no path past fixed neighbours (finish.h)
+  std::string strategy_used;        ///< "reverse" or "forward" (the better of the two, see params)
   std::vector<JointPose> goal;      ///< the goal poses used (parities retried on the way back)
   std::vector<Deadlock> deadlocks;  ///< why each positioner left short is short (diagnose.h)
 };

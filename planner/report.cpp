@@ -84,6 +84,8 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
   j["reverse_dropped"] = r.reverse_dropped;
   j["approached"] = r.approached;
   j["parity_retries"] = r.parity_retries;
+  j["finished"] = r.finished;
+  j["stepped_aside"] = r.stepped_aside;
   j["strategy_used"] = r.strategy_used;
   j["parity_flips"] = p.parity_flips;
   j["plan_seconds"] = rounded(r.plan_seconds, 1e4);

@@ -64,6 +64,7 @@ TEST(Diagnose, EachKindOnASmallFieldAndTheWayBackResolvesIt) {
     const Scene s = testing::hex_scene(c.n, c.seed);
     PlannerParams forward;
     forward.reverse = false;
+    forward.finish = false;  // the descent alone
     const PlanResult f = plan(make_problem(s, forward));
     const Deadlock* found = nullptr;
     for (const Deadlock& d : f.deadlocks)
@@ -102,6 +103,7 @@ TEST(Diagnose, TheMoonsDeadlockCasesNameTheNeighbourInTheWayAndTheWayBackResolve
     const Scene s = moons_case(c.n, c.k);
     PlannerParams forward;
     forward.reverse = false;
+    forward.finish = false;  // the descent alone
     const PlanResult f = plan(make_problem(s, forward));
     ASSERT_EQ(f.deadlocks.size(), 1u) << name;
     const Deadlock& d = f.deadlocks[0];

@@ -30,7 +30,8 @@ double plan_and_check(const Scene& scene, int threads = 2) {
   EXPECT_TRUE(c.violations.empty()) << scene.name << ": " << c.violations.size() << " violations";
   EXPECT_GT(c.min_clearance_mm[0], 0.0);
   EXPECT_GT(c.min_clearance_mm[1], 0.0);
-  EXPECT_LE(r.makespan_s, 2 * problem.lower_bound_s + 1e-9) << scene.name;
+  // The descents end by 2 lower bounds; the finishing searches may extend the move to its cap.
+  EXPECT_LE(r.makespan_s, params.finish_time_factor * problem.lower_bound_s + 1e-9) << scene.name;
   int converged = 0;
   for (Outcome o : r.outcome) converged += o == Outcome::kConverged;
   EXPECT_EQ(converged, c.converged);  // the planner and the checker agree on who arrived

@@ -13,6 +13,7 @@ enum class Strategy { kForward, kReverse };
 PlanResult plan_with(const Scene& s, Strategy strategy, int threads = 1, bool async = false) {
   PlannerParams params;
   params.reverse = strategy == Strategy::kReverse;
+  params.finish = false;  // the descents alone (test_finish.cpp tests the finishing searches)
   params.threads = threads;
   params.async_guard = async;
   return plan(make_problem(s, params));

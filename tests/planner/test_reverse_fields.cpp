@@ -24,6 +24,7 @@ int converged(const PlanResult& r) {
 PlanResult plan_with(const Scene& s, Strategy strategy) {
   PlannerParams params;
   params.reverse = strategy == Strategy::kReverse;
+  params.finish = false;  // the descents alone: the finishing searches are tested in test_finish
   return plan(make_problem(s, params));
 }
 

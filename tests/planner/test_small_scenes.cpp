@@ -112,6 +112,7 @@ TEST(SmallScenes, WithoutRepulsionTheSameSwapStallsAtTheGuard) {
   PlannerParams params;
   params.repulsion_gain = 0;
   params.reverse = false;
+  params.finish = false;
   const PlanResult r = plan(make_problem(s, params));
   EXPECT_NE(r.outcome[0] == Outcome::kConverged && r.outcome[1] == Outcome::kConverged, true);
   EXPECT_GT(r.guard_holds, 0);

@@ -1,0 +1,387 @@
+#include "planner/internal/finish.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "models/envelope.h"
+#include "planner/internal/guard.h"
+#include "planner/internal/lattice.h"
+#include "planner/parallel.h"
+
+namespace fibertwin {
+
+namespace {
+
+// Cells one search may expand: a whole joint space of MOONS or SDSS-V at 2° is 20000-40000.
+constexpr int kMaxNodes = 60000;
+// Neighbours asked to step aside for one positioner.
+constexpr size_t kMaxAsked = 3;
+
+bool at(const JointPose& a, const JointPose& b) {
+  return a.alpha == b.alpha && a.beta == b.beta;
+}
+
+// One positioner's part of an action: a path from where it stands (schedule() decides when).
+struct Part {
+  size_t who;
+  StepPath path;
+};
+// The parts in the order they run: those who step aside, the one they make way for, and their
+// returns.
+struct Action {
+  std::vector<Part> parts;
+  int stepped = 0;  // neighbours that step aside
+};
+
+size_t other_of(const Problem& p, int pair, size_t i) {
+  const auto [a, b] = p.pairs[pair];
+  return static_cast<size_t>(a) == i ? b : a;
+}
+
+// The neighbours of `i` that can step aside: all but the disabled (one without a target, or with
+// one it cannot reach, steps aside and back as one on its target does).
+std::vector<uint8_t> movable_neighbours(const Problem& p, size_t i) {
+  std::vector<uint8_t> soft(p.size(), 0);
+  for (int k : p.pairs_of[i]) {
+    const size_t j = other_of(p, k, i);
+    soft[j] = p.movable(j);
+  }
+  return soft;
+}
+
+// How `i` gets to its goal with everyone else where they are: alone, or with the neighbours in
+// its way stepping aside first, one after another, and returning after in the opposite order (to
+// their own goals if they are short of them too, else to where they were; one without a target
+// that cannot return stays aside).
+std::optional<Action> plan_action(const Problem& p, size_t i, const std::vector<JointPose>& poses,
+                                  const std::vector<JointPose>& goal,
+                                  const std::vector<uint8_t>& short_of) {
+  if (auto path = LatticeSearch(p, i, poses).path(poses[i], goal[i], kMaxNodes))
+    return Action{{Part{i, std::move(*path)}}, 0};
+  const LatticeSearch through(p, i, poses, movable_neighbours(p, i));
+  auto mine = through.path(poses[i], goal[i], kMaxNodes);
+  if (!mine) return std::nullopt;
+  const std::vector<size_t> helpers = through.touched(*mine);
+  if (helpers.empty() || helpers.size() > kMaxAsked) return std::nullopt;
+  Action action{{}, static_cast<int>(helpers.size())};
+  std::vector<JointPose> now = poses;
+  for (size_t j : helpers) {
+    auto aside = LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes);
+    if (!aside) return std::nullopt;
+    now[j] = aside->back();
+    action.parts.push_back(Part{j, std::move(*aside)});
+  }
+  now[i] = goal[i];
+  action.parts.push_back(Part{i, std::move(*mine)});
+  for (size_t h = helpers.size(); h-- > 0;) {
+    const size_t j = helpers[h];
+    const LatticeSearch back(p, j, now);
+    std::optional<StepPath> ret;
+    if (short_of[j]) ret = back.path(now[j], goal[j], kMaxNodes);
+    if (!ret) ret = back.path(now[j], poses[j], kMaxNodes);
+    if (!ret) {
+      // One without a target of its own may stay where it stepped aside to.
+      if (p.kind[j] != GoalKind::kTarget) continue;
+      return std::nullopt;
+    }
+    now[j] = ret->back();
+    action.parts.push_back(Part{j, std::move(*ret)});
+  }
+  return action;
+}
+
+}  // namespace
+
+namespace {
+
+// Per positioner, the last sample at which it moves (0: never).
+std::vector<long> last_moves(const Trajectory& tr) {
+  const size_t n = tr.positioners;
+  std::vector<long> last(n, 0);
+  for (size_t k = 1; k < tr.samples(); ++k)
+    for (size_t i = 0; i < n; ++i)
+      if (!at(tr.pose(k, i), tr.pose(k - 1, i))) last[i] = static_cast<long>(k);
+  return last;
+}
+
+// Samples between the candidates `rewind` tries.
+constexpr long kRewindStride = 4;
+
+// The earliest sample (of every kRewindStride-th) from which `i` could have held still to the end
+// of `tr`: every move of its neighbours since is clear of it there. What a positioner left short
+// did in between (creeping against a neighbour) bought nothing.
+long rewind(const Problem& p, const Trajectory& tr, size_t i) {
+  const Scene& s = *p.scene;
+  const double threshold = p.params.guard_clearance_mm;
+  const long last = static_cast<long>(tr.samples()) - 1;
+  // The neighbours' frames at every sample, once.
+  std::vector<size_t> near;
+  for (int pk : p.pairs_of[i]) near.push_back(other_of(p, pk, i));
+  std::vector<ArmFrame> frames(near.size() * static_cast<size_t>(last + 1));
+  for (size_t q = 0; q < near.size(); ++q)
+    for (long k = 0; k <= last; ++k)
+      frames[q * (last + 1) + k] = arm_frame(s.arms[near[q]], tr.pose(k, near[q]));
+  long best = last;
+  // Held in the same pose as the candidate before, only the samples between the two are new.
+  long checked_from = last;
+  JointPose checked_pose = tr.pose(last, i);
+  for (long cand = last - kRewindStride; cand >= 0; cand -= kRewindStride) {
+    const JointPose here = tr.pose(cand, i);
+    const long until = at(here, checked_pose) ? checked_from : last;
+    const ArmFrame mine = arm_frame(s.arms[i], here);
+    bool ok = true;
+    for (size_t q = 0; q < near.size() && ok; ++q) {
+      const size_t j = near[q];
+      for (long k = cand; k < until && ok; ++k) {
+        const JointPose from = tr.pose(k, j), to = tr.pose(k + 1, j);
+        for (const EnvelopeLayer& layer : s.model.layers) {
+          const Capsule fixed = frame_capsule(mine, layer);
+          const double now =
+              capsule_clearance(frame_capsule(frames[q * (last + 1) + k], layer), fixed);
+          if (now < threshold) {
+            ok = false;
+            break;
+          }
+          if (now - sweep_bound(s.arms[j], layer, to.alpha - from.alpha, to.beta - from.beta) >=
+              threshold)
+            continue;
+          if (!swept_clear(Motion{&s.arms[j], from, to}, Motion{&s.arms[i], here, here}, layer,
+                           threshold)) {
+            ok = false;
+            break;
+          }
+        }
+      }
+    }
+    if (!ok) break;
+    best = cand;
+    checked_from = cand;
+    checked_pose = here;
+  }
+  return best;
+}
+
+constexpr long kStartStride = 4;
+
+// A part of an action, started at sample `start`.
+struct Timed {
+  const Part* part;
+  long start;
+  long end() const { return start + static_cast<long>(part->path.size()) - 1; }
+};
+
+// Where the parts of `plan` put `who` at sample k; before them, where `tr` has it.
+JointPose pose_at(const Trajectory& tr, const std::vector<Timed>& plan, size_t who, long k) {
+  const long last = static_cast<long>(tr.samples()) - 1;
+  JointPose q = tr.pose(std::min(k, last), who);
+  for (const Timed& t : plan)
+    if (t.part->who == who && k >= t.start)
+      q = t.part->path[std::min(k - t.start, static_cast<long>(t.part->path.size()) - 1)];
+  return q;
+}
+
+// The frames of `tr`'s poses, per positioner, computed once as the checks of one action ask.
+class FrameCache {
+ public:
+  FrameCache(const Scene& s, const Trajectory& tr) : s_(s), tr_(tr) {}
+  const ArmFrame& at(size_t who, long k) {
+    std::vector<ArmFrame>& f = frames_[who];
+    if (f.empty())
+      for (size_t q = 0; q < tr_.samples(); ++q)
+        f.push_back(arm_frame(s_.arms[who], tr_.pose(q, who)));
+    return f[std::min(static_cast<size_t>(k), f.size() - 1)];
+  }
+
+ private:
+  const Scene& s_;
+  const Trajectory& tr_;
+  std::map<size_t, std::vector<ArmFrame>> frames_;
+};
+
+// The frame of `who` at sample k with `plan`'s parts.
+ArmFrame frame_at(const Scene& s, const Trajectory& tr, const std::vector<Timed>& plan,
+                  FrameCache& cache, size_t who, long k) {
+  for (const Timed& t : plan)
+    if (t.part->who == who && k >= t.start)
+      return arm_frame(s.arms[who], pose_at(tr, plan, who, k));
+  return cache.at(who, k);
+}
+
+// When `who` last moves in `tr` with `plan`'s parts.
+long last_move(const std::vector<long>& moved, const std::vector<Timed>& plan, size_t who) {
+  long m = moved[who];
+  for (const Timed& t : plan)
+    if (t.part->who == who) m = std::max(m, t.end());
+  return m;
+}
+
+// Does the last part of `plan`, its positioner holding where the part ends after it, keep clear
+// of every neighbour as `tr` and the parts before move them, by the guard's rule? (Each part is
+// checked against everything already decided, so every pair is checked over every sample.)
+bool fits(const Problem& p, const Trajectory& tr, const std::vector<Timed>& plan,
+          const std::vector<long>& moved, FrameCache& cache) {
+  const Scene& s = *p.scene;
+  const double threshold = p.params.guard_clearance_mm;
+  const Timed& t = plan.back();
+  const size_t i = t.part->who;
+  for (int pk : p.pairs_of[i]) {
+    const size_t j = other_of(p, pk, i);
+    // After both have stopped, one look at the poses they keep suffices.
+    const long end = std::max(t.end(), last_move(moved, plan, j));
+    for (long k = t.start; k <= end; ++k) {
+      const Motion mi{&s.arms[i], pose_at(tr, plan, i, k), pose_at(tr, plan, i, k + 1)};
+      const Motion mj{&s.arms[j], pose_at(tr, plan, j, k), pose_at(tr, plan, j, k + 1)};
+      const ArmFrame fi = frame_at(s, tr, plan, cache, i, k),
+                     fj = frame_at(s, tr, plan, cache, j, k);
+      for (const EnvelopeLayer& layer : s.model.layers) {
+        const double now = capsule_clearance(frame_capsule(fi, layer), frame_capsule(fj, layer));
+        if (now < threshold) return false;
+        if (now - pair_sweep_bound(mi, mj, layer) >= threshold) continue;
+        const bool clear = p.params.async_guard ? swept_apart(mi, mj, layer, threshold)
+                                                : swept_clear(mi, mj, layer, threshold);
+        if (!clear) return false;
+      }
+    }
+  }
+  return true;
+}
+
+// When each part of `a` starts: the first sample (of every kStartStride-th) after its positioner
+// has stopped from which it keeps clear of everything else; at the latest once its neighbours
+// have stopped too, where it was planned among them as they stand. None if even that fails.
+std::optional<std::vector<Timed>> schedule(const Problem& p, const Trajectory& tr, const Action& a,
+                                           const std::vector<long>& moved) {
+  std::vector<Timed> plan;
+  FrameCache cache(*p.scene, tr);
+  for (const Part& part : a.parts) {
+    const size_t i = part.who;
+    const long earliest = last_move(moved, plan, i);
+    long latest = earliest;
+    for (int k : p.pairs_of[i])
+      latest = std::max(latest, last_move(moved, plan, other_of(p, k, i)));
+    bool placed = false;
+    for (long start = earliest; start < latest && !placed; start += kStartStride) {
+      plan.push_back({&part, start});
+      placed = fits(p, tr, plan, moved, cache);
+      if (!placed) plan.pop_back();
+    }
+    if (!placed) {
+      plan.push_back({&part, latest});
+      if (!fits(p, tr, plan, moved, cache)) return std::nullopt;
+    }
+  }
+  return plan;
+}
+
+}  // namespace
+
+Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& tr,
+              long max_steps) {
+  Finish out;
+  const size_t n = p.size();
+  if (tr.samples() == 0) return out;
+  auto set = [&](long k, size_t i, const JointPose& q) {
+    tr.alpha[static_cast<size_t>(k) * n + i] = q.alpha;
+    tr.beta[static_cast<size_t>(k) * n + i] = q.beta;
+  };
+  const double dt = tr.times.size() > 1 ? tr.times[1] - tr.times[0] : p.params.dt_s;
+  auto extend = [&](long samples) {
+    while (static_cast<long>(tr.samples()) < samples) {
+      tr.times.push_back(static_cast<double>(tr.samples()) * dt);
+      const size_t row = (tr.samples() - 2) * n;
+      for (size_t i = 0; i < n; ++i) {
+        tr.alpha.push_back(tr.alpha[row + i]);
+        tr.beta.push_back(tr.beta[row + i]);
+      }
+    }
+  };
+  std::vector<JointPose> poses(n);
+  auto refresh = [&] {
+    for (size_t i = 0; i < n; ++i) poses[i] = tr.pose(tr.samples() - 1, i);
+  };
+  refresh();
+  std::vector<uint8_t> short_of(n, 0), stale(n, 1), was_short(n, 0);
+  auto shortfall = [&] {
+    std::vector<size_t> s;
+    for (size_t i = 0; i < n; ++i) {
+      short_of[i] = p.kind[i] == GoalKind::kTarget && !at(poses[i], goal[i]);
+      if (short_of[i]) s.push_back(i);
+    }
+    // Highest priority first.
+    std::sort(s.begin(), s.end(), [&](size_t a, size_t b) {
+      return p.rank[a] != p.rank[b] ? p.rank[a] < p.rank[b] : a < b;
+    });
+    return s;
+  };
+  const std::vector<size_t> first_short = shortfall();
+  if (first_short.empty()) return out;
+  // Each one left short holds from where it stopped gaining, so its move can start early.
+  std::vector<long> moved = last_moves(tr);
+  for (size_t i : first_short) {
+    was_short[i] = 1;
+    const long from = rewind(p, tr, i);
+    const JointPose q = tr.pose(from, i);
+    for (long k = from + 1; k < static_cast<long>(tr.samples()); ++k) set(k, i, q);
+    moved[i] = std::min(moved[i], from);
+  }
+  refresh();
+  for (std::vector<size_t> todo = shortfall(); !todo.empty(); todo = shortfall()) {
+    // Searches only for those whose surroundings changed since they last found nothing.
+    std::vector<size_t> ask;
+    for (size_t i : todo)
+      if (stale[i]) ask.push_back(i);
+    std::vector<std::optional<Action>> found(ask.size());
+    parallel_for(p.params.threads, static_cast<long>(ask.size()), 1,
+                 [&](long k) { found[k] = plan_action(p, ask[k], poses, goal, short_of); });
+    for (size_t i : ask) stale[i] = 0;
+    // Accept, in priority order, the actions whose positioners cannot touch those of another.
+    std::vector<uint8_t> busy(n, 0);
+    int chosen = 0;
+    for (const auto& a : found) {
+      if (!a) continue;
+      bool free = true;
+      for (const Part& part : a->parts) {
+        free = free && !busy[part.who];
+        for (int k : p.pairs_of[part.who]) free = free && !busy[other_of(p, k, part.who)];
+      }
+      if (!free) continue;
+      const std::optional<std::vector<Timed>> plan = schedule(p, tr, *a, moved);
+      if (!plan) continue;
+      long end = 0;
+      for (const Timed& t : *plan) end = std::max(end, t.end());
+      if (end > max_steps) continue;
+      extend(end + 1);
+      for (const Timed& t : *plan) {
+        busy[t.part->who] = 1;
+        for (long k = t.start + 1; k < static_cast<long>(tr.samples()); ++k)
+          set(k, t.part->who, pose_at(tr, {t}, t.part->who, k));
+        moved[t.part->who] = std::max(moved[t.part->who], t.end());
+      }
+      out.stepped += a->stepped;
+      ++chosen;
+    }
+    if (chosen == 0) break;
+    refresh();
+    // Those near a positioner that moved search again.
+    for (size_t i = 0; i < n; ++i) {
+      if (!busy[i]) continue;
+      stale[i] = 1;
+      for (int k : p.pairs_of[i]) {
+        const size_t j = other_of(p, k, i);
+        stale[j] = 1;
+        for (int k2 : p.pairs_of[j]) stale[other_of(p, k2, j)] = 1;
+      }
+    }
+  }
+  long end = 0;
+  for (long m : last_moves(tr)) end = std::max(end, m);
+  tr.keep_samples(static_cast<size_t>(end) + 1);
+  for (size_t i = 0; i < n; ++i) out.brought += was_short[i] && at(poses[i], goal[i]);
+  for (size_t i : shortfall())
+    if (!LatticeSearch(p, i, poses, movable_neighbours(p, i)).path(poses[i], goal[i], kMaxNodes))
+      out.walled_in.push_back(i);
+  return out;
+}
+
+}  // namespace fibertwin

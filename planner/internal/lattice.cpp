@@ -1,0 +1,277 @@
+#include "planner/internal/lattice.h"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <queue>
+#include <tuple>
+
+#include "models/envelope.h"
+#include "models/units.h"
+
+namespace fibertwin {
+
+namespace {
+
+// Cells of about this size per joint: fine enough to pass between two arms at the pitches of
+// MOONS and SDSS-V, coarse enough that a search of a whole joint space stays in milliseconds.
+constexpr double kCellDeg = 2.0;
+// What a step through a soft obstacle costs, in steps: a neighbour stepping aside costs it two
+// moves, so a detour of up to about a second is preferred.
+constexpr long kSoftPenalty = 10;
+
+// Angles as whole units of the file's 1e-6 degree grid (quantize_angle), so that every pose the
+// search writes is exactly what the trajectory file holds.
+long to_units(double radians) {
+  return std::lround(radians * kDegPerRad * 1e6);
+}
+double from_units(long units) {
+  return static_cast<double>(units) / 1e6 * kRadPerDeg;
+}
+
+long ceil_div(long x, long d) {
+  return (x + d - 1) / d;
+}
+long floor_div(long x, long d) {
+  return x >= 0 ? x / d : -ceil_div(-x, d);
+}
+
+}  // namespace
+
+bool motion_clear(const Motion& m, const Capsule& fixed, const JointPose& fixed_pose,
+                  const Arm& fixed_arm, const EnvelopeLayer& layer, double threshold) {
+  const double now = capsule_clearance(layer_capsule(*m.arm, layer, m.from), fixed);
+  if (now < threshold) return false;
+  // Quick proof first, as the guard does: the clearance now less how far the capsule can move.
+  if (now - sweep_bound(*m.arm, layer, m.to.alpha - m.from.alpha, m.to.beta - m.from.beta) >=
+      threshold)
+    return true;
+  return swept_clear(m, Motion{&fixed_arm, fixed_pose, fixed_pose}, layer, threshold);
+}
+
+LatticeSearch::LatticeSearch(const Problem& problem, size_t mover,
+                             const std::vector<JointPose>& poses, const std::vector<uint8_t>& soft)
+    : problem_(problem), mover_(mover) {
+  const Scene& s = *problem.scene;
+  from_.resize(s.model.layers.size());
+  sweep_.resize(s.model.layers.size());
+  for (int k : problem.pairs_of[mover]) {
+    const auto [i, j] = problem.pairs[k];
+    const size_t other = static_cast<size_t>(i) == mover ? j : i;
+    const bool is_soft = !soft.empty() && soft[other];
+    Obstacle o{other, poses[other], is_soft, {}};
+    // One the mover cannot reach in any pose, as it stands, is no obstacle.
+    const Arm& arm = s.arms[mover];
+    bool within = false;
+    for (const EnvelopeLayer& layer : s.model.layers) {
+      const Capsule c = layer_capsule(s.arms[other], layer, poses[other]);
+      o.capsules.push_back(c);
+      const double reach =
+          arm.l1 + std::max(std::abs(layer.s0_mm), std::abs(layer.s1_mm)) + layer.radius_mm;
+      within |= segment_distance(arm.base, arm.base, c.a, c.b) - c.radius - reach <
+                problem.params.guard_clearance_mm + 1e-6;
+    }
+    if (!within) continue;
+    any_soft_ |= is_soft;
+    obstacles_.push_back(std::move(o));
+  }
+  const Arm& arm = s.arms[mover];
+  const double dt = problem.params.dt_s;
+  const double speed[2] = {arm.alpha.max_speed, arm.beta.max_speed};
+  const long cell = std::lround(kCellDeg * 1e6);
+  for (int q = 0; q < 2; ++q) {
+    // A step a hair under full speed: rounding never takes it over the limit.
+    step_units_[q] =
+        std::max(1L, static_cast<long>(std::floor(speed[q] * dt * kDegPerRad * 1e6)) - 1);
+    const long steps =
+        std::max(1L, std::lround(static_cast<double>(cell) / static_cast<double>(step_units_[q])));
+    cell_units_[q] = step_units_[q] < cell ? steps * step_units_[q] : cell;
+  }
+}
+
+void LatticeSearch::shape(const JointPose& a, const JointPose& b) const {
+  const Scene& s = *problem_.scene;
+  const Arm& arm = s.arms[mover_];
+  const ArmFrame f = arm_frame(arm, a);
+  for (size_t l = 0; l < s.model.layers.size(); ++l) {
+    from_[l] = frame_capsule(f, s.model.layers[l]);
+    sweep_[l] = sweep_bound(arm, s.model.layers[l], b.alpha - a.alpha, b.beta - a.beta);
+  }
+}
+
+bool LatticeSearch::clear_of(const Obstacle& o, const JointPose& a, const JointPose& b) const {
+  const Scene& s = *problem_.scene;
+  const double threshold = problem_.params.guard_clearance_mm;
+  for (size_t l = 0; l < s.model.layers.size(); ++l) {
+    const double now = capsule_clearance(from_[l], o.capsules[l]);
+    if (now < threshold) return false;
+    // Quick proof first, as the guard does: the clearance now less how far the arm can move.
+    if (now - sweep_[l] >= threshold) continue;
+    if (!swept_clear(Motion{&s.arms[mover_], a, b}, Motion{&s.arms[o.index], o.pose, o.pose},
+                     s.model.layers[l], threshold))
+      return false;
+  }
+  return true;
+}
+
+bool LatticeSearch::clear(const JointPose& a, const JointPose& b) const {
+  shape(a, b);
+  for (const Obstacle& o : obstacles_)
+    if (!o.soft && !clear_of(o, a, b)) return false;
+  return true;
+}
+
+int LatticeSearch::conflicts(const JointPose& a, const JointPose& b) const {
+  shape(a, b);
+  int c = 0;
+  for (const Obstacle& o : obstacles_) c += o.soft && !clear_of(o, a, b);
+  return c;
+}
+
+std::vector<size_t> LatticeSearch::touched(const StepPath& path) const {
+  std::vector<size_t> out;
+  for (size_t k = 0; k < path.size(); ++k)
+    for (const Obstacle& o : obstacles_)
+      if (o.soft && std::find(out.begin(), out.end(), o.index) == out.end()) {
+        shape(path[k], path[std::min(k + 1, path.size() - 1)]);
+        if (!clear_of(o, path[k], path[std::min(k + 1, path.size() - 1)])) out.push_back(o.index);
+      }
+  return out;
+}
+
+bool LatticeSearch::segment(Units a, Units b, StepPath& out) const {
+  const long da = b.a - a.a, db = b.b - a.b;
+  const long steps =
+      std::max(ceil_div(std::abs(da), step_units_[0]), ceil_div(std::abs(db), step_units_[1]));
+  JointPose prev{from_units(a.a), from_units(a.b)};
+  for (long k = 1; k <= steps; ++k) {
+    const double f = static_cast<double>(k) / static_cast<double>(steps);
+    const JointPose next{from_units(a.a + std::lround(f * static_cast<double>(da))),
+                         from_units(a.b + std::lround(f * static_cast<double>(db)))};
+    if (!clear(prev, next)) return false;
+    out.push_back(next);
+    prev = next;
+  }
+  return true;
+}
+
+template <class Done>
+std::optional<StepPath> LatticeSearch::search(const JointPose& from, const JointPose* to, Done done,
+                                              int max_nodes) const {
+  const Arm& arm = problem_.scene->arms[mover_];
+  const Units start{to_units(from.alpha), to_units(from.beta)};
+  // The hard stops, inclusive (a positioner folded at its datum sits on one).
+  const long lo[2] = {static_cast<long>(std::ceil(arm.alpha.min * kDegPerRad * 1e6 - 1e-6)),
+                      static_cast<long>(std::ceil(arm.beta.min * kDegPerRad * 1e6 - 1e-6))};
+  const long hi[2] = {static_cast<long>(std::floor(arm.alpha.max * kDegPerRad * 1e6 + 1e-6)),
+                      static_cast<long>(std::floor(arm.beta.max * kDegPerRad * 1e6 + 1e-6))};
+  const long at[2] = {start.a, start.b};
+  long first[2], count[2];
+  for (int q = 0; q < 2; ++q) {
+    if (at[q] < lo[q] || at[q] > hi[q]) return std::nullopt;
+    first[q] = -floor_div(at[q] - lo[q], cell_units_[q]);
+    count[q] = floor_div(hi[q] - at[q], cell_units_[q]) - first[q] + 1;
+  }
+  const long cells = count[0] * count[1];
+  auto units_of = [&](long c) {
+    return Units{start.a + (first[0] + c / count[1]) * cell_units_[0],
+                 start.b + (first[1] + c % count[1]) * cell_units_[1]};
+  };
+  auto estimate = [&](Units u) -> long {
+    if (!to) return 0;
+    return std::max(ceil_div(std::abs(to_units(to->alpha) - u.a), step_units_[0]),
+                    ceil_div(std::abs(to_units(to->beta) - u.b), step_units_[1]));
+  };
+  std::vector<long> cost(cells, LONG_MAX);
+  std::vector<long> parent(cells, -1);
+  std::vector<uint8_t> closed(cells, 0);
+  using Entry = std::tuple<long, long, long>;  // (estimated total, cost, cell): ties by cell
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  const long origin = (-first[0]) * count[1] + (-first[1]);
+  cost[origin] = 0;
+  open.emplace(estimate(start), 0, origin);
+  int expanded = 0;
+  StepPath scratch;
+  while (!open.empty()) {
+    const auto [f, g, c] = open.top();
+    open.pop();
+    if (closed[c]) continue;
+    closed[c] = 1;
+    if (++expanded > max_nodes) return std::nullopt;
+    const Units here = units_of(c);
+    if (std::optional<StepPath> tail = done(here)) {
+      std::vector<long> chain;
+      for (long x = c; x >= 0; x = parent[x]) chain.push_back(x);
+      std::reverse(chain.begin(), chain.end());
+      StepPath out{from};
+      for (size_t k = 1; k < chain.size(); ++k)
+        segment(units_of(chain[k - 1]), units_of(chain[k]), out);
+      out.insert(out.end(), tail->begin(), tail->end());
+      return out;
+    }
+    const long row = c / count[1], col = c % count[1];
+    for (int dr = -1; dr <= 1; ++dr)
+      for (int dc = -1; dc <= 1; ++dc) {
+        if (!dr && !dc) continue;
+        const long r2 = row + dr, c2 = col + dc;
+        if (r2 < 0 || r2 >= count[0] || c2 < 0 || c2 >= count[1]) continue;
+        const long n = r2 * count[1] + c2;
+        if (closed[n]) continue;
+        const Units there = units_of(n);
+        const long steps = std::max(ceil_div(std::abs(there.a - here.a), step_units_[0]),
+                                    ceil_div(std::abs(there.b - here.b), step_units_[1]));
+        if (g + steps >= cost[n]) continue;
+        scratch.clear();
+        if (!segment(here, there, scratch)) continue;
+        long through = g + steps;
+        if (any_soft_) {
+          JointPose prev{from_units(here.a), from_units(here.b)};
+          for (const JointPose& q : scratch) {
+            through += kSoftPenalty * conflicts(prev, q);
+            prev = q;
+          }
+          if (through >= cost[n]) continue;
+        }
+        cost[n] = through;
+        parent[n] = c;
+        open.emplace(through + estimate(there), through, n);
+      }
+  }
+  return std::nullopt;
+}
+
+std::optional<StepPath> LatticeSearch::path(const JointPose& from, const JointPose& to,
+                                            int max_nodes) const {
+  const Units goal{to_units(to.alpha), to_units(to.beta)};
+  auto done = [&](Units u) -> std::optional<StepPath> {
+    if (std::abs(goal.a - u.a) > cell_units_[0] || std::abs(goal.b - u.b) > cell_units_[1])
+      return std::nullopt;
+    StepPath tail;
+    if (!segment(u, goal, tail)) return std::nullopt;
+    return tail;
+  };
+  return search(from, &to, done, max_nodes);
+}
+
+std::optional<StepPath> LatticeSearch::park(const JointPose& from, size_t other,
+                                            const StepPath& path, int max_nodes) const {
+  const Scene& s = *problem_.scene;
+  const double threshold = problem_.params.guard_clearance_mm;
+  auto done = [&](Units u) -> std::optional<StepPath> {
+    const JointPose here{from_units(u.a), from_units(u.b)};
+    for (size_t l = 0; l < s.model.layers.size(); ++l) {
+      const EnvelopeLayer& layer = s.model.layers[l];
+      const Capsule mine = layer_capsule(s.arms[mover_], layer, here);
+      for (size_t k = 0; k < path.size(); ++k) {
+        const Motion theirs{&s.arms[other], path[k], path[std::min(k + 1, path.size() - 1)]};
+        if (!motion_clear(theirs, mine, here, s.arms[mover_], layer, threshold))
+          return std::nullopt;
+      }
+    }
+    return StepPath{};
+  };
+  return search(from, nullptr, done, max_nodes);
+}
+
+}  // namespace fibertwin

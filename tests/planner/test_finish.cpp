@@ -1,0 +1,173 @@
+// The finishing searches (planner/internal/finish.h, lattice.h): what the descents leave short is
+// brought home by searches in each positioner's own joint space, collision free.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "models/units.h"
+#include "planner/check.h"
+#include "planner/internal/guard.h"
+#include "planner/internal/lattice.h"
+#include "planner/planner.h"
+#include "scenes/scene.h"
+#include "tests/testing/helpers.h"
+
+namespace fibertwin {
+namespace {
+
+constexpr double kPitch = 25.2587;
+
+int converged(const PlanResult& r) {
+  int c = 0;
+  for (Outcome o : r.outcome) c += o == Outcome::kConverged;
+  return c;
+}
+
+int sent(const Problem& p) {
+  int c = 0;
+  for (GoalKind k : p.kind) c += k == GoalKind::kTarget;
+  return c;
+}
+
+PlanResult forward_plan(const Scene& s, bool finish, int threads = 1, bool async = false) {
+  PlannerParams params;
+  params.reverse = false;
+  params.finish = finish;
+  params.threads = threads;
+  params.async_guard = async;
+  return plan(make_problem(s, params));
+}
+
+Scene two_units(JointPose second) {
+  Layout l;
+  l.origin = "test layout";
+  l.positioners = {testing::layout_entry(1, {0, 0}),
+                   testing::layout_entry(2, {kPitch, 0}, second, false)};
+  return make_scene(load_model("moons"), l, TargetSet{}, "two units");
+}
+
+TEST(Lattice, APathAroundAFixedNeighbourKeepsTheLimitsAndTheClearance) {
+  // The neighbour's arm reaches towards the mover: the mover turns its arm round it to point at
+  // the neighbour's base side, a quarter turn away.
+  const Scene s = two_units(JointPose{std::numbers::pi, 0.5 * std::numbers::pi});
+  const Problem p = make_problem(s, PlannerParams{});
+  const JointPose from{quantize_angle(s.start[0].alpha), quantize_angle(s.start[0].beta)};
+  const JointPose to{quantize_angle(200 * kRadPerDeg), quantize_angle(150 * kRadPerDeg)};
+  ASSERT_GT(pose_clearance(s, 0, to, 1, s.start[1]), p.params.guard_clearance_mm);
+  const LatticeSearch search(p, 0, s.start);
+  const auto path = search.path(from, to, 100000);
+  ASSERT_TRUE(path.has_value());
+  EXPECT_EQ(path->front().alpha, from.alpha);
+  EXPECT_EQ(path->back().alpha, to.alpha);
+  EXPECT_EQ(path->back().beta, to.beta);
+  // As a trajectory, the neighbour holding: the checker finds no collision, speed or range fault.
+  Trajectory t;
+  t.positioners = 2;
+  for (size_t k = 0; k < path->size(); ++k) {
+    t.times.push_back(static_cast<double>(k) * p.params.dt_s);
+    t.alpha.insert(t.alpha.end(), {(*path)[k].alpha, s.start[1].alpha});
+    t.beta.insert(t.beta.end(), {(*path)[k].beta, s.start[1].beta});
+  }
+  const CheckResult c = check_trajectory(s, t);
+  EXPECT_TRUE(c.ok()) << c.collisions.size() << " collisions, " << c.violations.size()
+                      << " violations";
+  EXPECT_GE(c.min_clearance_mm[0], p.params.guard_clearance_mm - 1e-4);
+}
+
+TEST(Lattice, NoPathToAPoseInsideTheNeighbour) {
+  const Scene s = two_units(JointPose{std::numbers::pi, 0.5 * std::numbers::pi});
+  const Problem p = make_problem(s, PlannerParams{});
+  // The mover's arm straight at the neighbour's base: it overlaps the neighbour's arm.
+  const JointPose to{0, 0};
+  ASSERT_LT(pose_clearance(s, 0, to, 1, s.start[1]), 0.0);
+  const JointPose from{quantize_angle(s.start[0].alpha), quantize_angle(s.start[0].beta)};
+  EXPECT_FALSE(LatticeSearch(p, 0, s.start).path(from, to, 100000).has_value());
+}
+
+TEST(Finish, BringsHomeWhatTheForwardDescentLeavesShort) {
+  // The fields of Diagnose.EachKindOnASmallField...: one deadlock of every kind going forward.
+  for (auto [n, seed] : {std::pair{7, 8}, {7, 45}, {7, 5}, {7, 44}, {7, 63}, {19, 77}}) {
+    const std::string name = "hex " + std::to_string(n) + " seed " + std::to_string(seed);
+    const Scene s = testing::hex_scene(n, static_cast<uint64_t>(seed));
+    const Problem p = make_problem(s, PlannerParams{});
+    const PlanResult descent = forward_plan(s, false);
+    ASSERT_LT(converged(descent), sent(p)) << name;
+    const PlanResult r = forward_plan(s, true);
+    EXPECT_EQ(converged(r), sent(p)) << name;
+    EXPECT_GE(r.finished, 1) << name;
+    EXPECT_TRUE(r.deadlocks.empty()) << name;
+    const CheckResult c = check_trajectory(s, r.trajectory);
+    EXPECT_TRUE(c.ok()) << name << ": " << c.collisions.size() << " collisions";
+    EXPECT_EQ(c.converged, converged(r)) << name;
+  }
+}
+
+TEST(Finish, OnAHundredSmallFieldsEveryTargetIsReached) {
+  // Measured (docs/performance.md): the descents alone leave 4 of 1900 short on these fields.
+  int short_of = 0;
+  for (uint64_t seed = 1; seed <= 100; ++seed) {
+    const Scene s = testing::hex_scene(19, seed);
+    const PlanResult r = plan(make_problem(s, PlannerParams{}));
+    short_of += static_cast<int>(r.deadlocks.size());
+    EXPECT_TRUE(check_trajectory(s, r.trajectory).ok()) << "seed " << seed;
+  }
+  EXPECT_EQ(short_of, 0);
+}
+
+TEST(Finish, SameTrajectoryForAnyThreadCount) {
+  const Scene s = testing::hex_scene(61, 4);
+  const PlanResult one = forward_plan(s, true, 1), two = forward_plan(s, true, 2);
+  EXPECT_GE(one.finished, 1);
+  EXPECT_EQ(one.trajectory.times, two.trajectory.times);
+  EXPECT_EQ(one.trajectory.alpha, two.trajectory.alpha);
+  EXPECT_EQ(one.trajectory.beta, two.trajectory.beta);
+}
+
+TEST(Finish, TheAsynchronousGuardHoldsForTheFinishingMoves) {
+  const Scene s = testing::hex_scene(61, 4);
+  const PlanResult r = forward_plan(s, true, 1, true);
+  EXPECT_GE(r.finished, 1);
+  const CheckResult c = check_trajectory(s, r.trajectory, 1, true);
+  EXPECT_TRUE(c.ok()) << c.timing_collisions.size() << " steps not apart, " << c.collisions.size()
+                      << " collisions";
+}
+
+TEST(Finish, AGivenMaximumTimeCapsTheWholeMove) {
+  const Scene s = testing::hex_scene(61, 4);
+  PlannerParams params;
+  params.reverse = false;
+  const Problem p = make_problem(s, params);
+  params.max_time_s = std::max(2 * p.lower_bound_s, p.lower_bound_s + 10);
+  const PlanResult capped = plan(make_problem(s, params));
+  EXPECT_LE(capped.makespan_s, params.max_time_s + 1e-9);
+  const PlanResult open = plan(p);
+  EXPECT_LE(open.makespan_s, params.finish_time_factor * p.lower_bound_s + 1e-9);
+  EXPECT_GE(converged(open), converged(capped));
+}
+
+TEST(Finish, EveryMoonsSoftwareTestCaseComplete) {
+  if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping";
+  const std::string dir = testing::shared_data(
+      "moons/from_Stefano/VLT-TRE-MON-14620-3010 Fibre Positioner Software Test Cases/");
+  const Model model = load_model("moons");
+  int cases = 0;
+  for (int n : {2, 3, 4, 5, 6, 19})
+    for (int k = 0; k <= 15; ++k) {
+      const std::string targets =
+          dir + "targets_" + std::to_string(n) + "fp_case_" + std::to_string(k) + ".txt";
+      if (!std::filesystem::exists(targets)) continue;
+      const Layout layout =
+          read_any_layout(dir + "config_" + std::to_string(n) + "fp_cases.cfg", model);
+      const Scene s = make_scene(model, layout, read_any_targets(targets, layout), targets, true);
+      const PlanResult r = plan(make_problem(s, PlannerParams{}));
+      ++cases;
+      EXPECT_TRUE(check_trajectory(s, r.trajectory).ok()) << targets;
+      EXPECT_TRUE(r.deadlocks.empty()) << targets << ": " << r.deadlocks.size() << " short";
+    }
+  EXPECT_EQ(cases, 30);
+}
+
+}  // namespace
+}  // namespace fibertwin

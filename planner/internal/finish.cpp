@@ -81,8 +81,9 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const std::vector<
     if (short_of[j]) ret = back.path(now[j], goal[j], kMaxNodes);
     if (!ret) ret = back.path(now[j], poses[j], kMaxNodes);
     if (!ret) {
-      // One without a target of its own may stay where it stepped aside to.
-      if (p.kind[j] != GoalKind::kTarget) continue;
+      // One without a target of its own, or short of it anyway, may stay where it stepped aside
+      // to (and is tried again from there).
+      if (p.kind[j] != GoalKind::kTarget || short_of[j]) continue;
       return std::nullopt;
     }
     now[j] = ret->back();

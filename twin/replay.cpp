@@ -49,6 +49,43 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
   for (size_t i = 0; i < n; ++i) start[i] = tr.pose(0, i);
   Twin twin(scene, start, options);
   ReplayResult r;
+  // Each (unit, joint, kind) reported once, at its first occurrence.
+  std::map<std::tuple<size_t, int, int>, bool> seen;
+  auto fault = [&](size_t i, int joint, int kind, double t, double value, double limit) {
+    if (!seen.emplace(std::tuple{i, joint, kind}, true).second) return;
+    static const char* const kJoints[] = {"alpha", "beta", "fiber"};
+    static const char* const kKinds[] = {"range", "speed", "tracking", "final fiber"};
+    r.follow_faults.push_back(
+        {scene.layout.positioners[i].id, kJoints[joint], kKinds[kind], t, value, limit});
+  };
+  constexpr double kSlack = 2 * kAngleGridRad;  // the file's angle grid, as check allows
+  for (size_t i = 0; i < n; ++i) {
+    const Arm& arm = scene.arms[i];
+    for (size_t k = 0; k < tr.samples(); ++k) {
+      const JointPose q = tr.pose(k, i);
+      const JointLimits* lim[2] = {&arm.alpha, &arm.beta};
+      const double v[2] = {q.alpha, q.beta};
+      for (int j = 0; j < 2; ++j) {
+        if (v[j] < lim[j]->min - kSlack || v[j] > lim[j]->max + kSlack)
+          fault(i, j, 0, tr.times[k], v[j] * kDegPerRad,
+                (v[j] < lim[j]->min ? lim[j]->min : lim[j]->max) * kDegPerRad);
+        if (k == 0) continue;
+        const JointPose p = tr.pose(k - 1, i);
+        const double dt = tr.times[k] - tr.times[k - 1];
+        const double d = std::abs(j == 0 ? q.alpha - p.alpha : q.beta - p.beta);
+        if (dt > 0 && d > lim[j]->max_speed * dt + kSlack)
+          fault(i, j, 1, tr.times[k], d / dt * kDegPerRad, lim[j]->max_speed * kDegPerRad);
+      }
+    }
+  }
+  // A joint's lag that moves the fiber by the positioning tolerance: alpha turns the fiber about
+  // the base (lever l1 + l2), beta about the elbow (l2).
+  const double tolerance = scene.model.positioning_tolerance_mm;
+  std::vector<double> lag_limit(2 * n);
+  for (size_t i = 0; i < n; ++i) {
+    lag_limit[2 * i] = tolerance / (scene.arms[i].l1 + scene.arms[i].l2);
+    lag_limit[2 * i + 1] = tolerance / scene.arms[i].l2;
+  }
   std::vector<ContactEvent> events;
   auto collect = [&] { events.insert(events.end(), twin.events().begin(), twin.events().end()); };
   for (size_t k = 0; k + 1 < tr.samples(); ++k) {
@@ -72,9 +109,14 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
       for (size_t i = 0; i < n; ++i) {
         const JointPose a = tr.pose(k, i), b = tr.pose(k + 1, i), q = twin.pose(i);
         const double ca = a.alpha + f * (b.alpha - a.alpha), cb = a.beta + f * (b.beta - a.beta);
-        const double err = std::max(std::abs(q.alpha - ca), std::abs(q.beta - cb));
+        const double ea = std::abs(q.alpha - ca), eb = std::abs(q.beta - cb);
+        const double err = std::max(ea, eb);
         FIBERTWIN_DEMAND(std::isfinite(err), "twin: a joint angle became non-finite");
         r.max_tracking_error_rad = std::max(r.max_tracking_error_rad, err);
+        if (ea > lag_limit[2 * i])
+          fault(i, 0, 2, twin.time(), ea * kDegPerRad, lag_limit[2 * i] * kDegPerRad);
+        if (eb > lag_limit[2 * i + 1])
+          fault(i, 1, 2, twin.time(), eb * kDegPerRad, lag_limit[2 * i + 1] * kDegPerRad);
       }
     }
   }
@@ -86,6 +128,10 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
   r.final_error_mm.assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
     r.final_pose[i] = twin.pose(i);
+    const double off = (fiber_position(scene.arms[i], r.final_pose[i]) -
+                        fiber_position(scene.arms[i], tr.pose(tr.samples() - 1, i)))
+                           .norm();
+    if (off > tolerance) fault(i, 2, 3, twin.time(), off, tolerance);
     const int t = scene.target_of[i];
     if (t >= 0)
       r.final_error_mm[i] =
@@ -117,7 +163,7 @@ nlohmann::json episode_json(const Scene& scene, const ContactEpisode& ep, bool c
 std::string replay_report_json(const Scene& scene, const ReplayResult& r,
                                const TwinOptions& options) {
   nlohmann::json j;
-  j["verdict"] = r.clean() ? "clean" : "contact";
+  j["verdict"] = r.verdict();
   j["positioners"] = scene.arms.size();
   j["model"] = scene.model.name;
   j["substep_s"] = options.substep_s;
@@ -125,6 +171,14 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
   j["substeps"] = r.substeps;
   j["simulated_s"] = r.simulated_s;
   j["max_tracking_error_deg"] = r.max_tracking_error_rad * kDegPerRad;
+  j["follow_faults"] = nlohmann::json::array();
+  for (const FollowFault& f : r.follow_faults)
+    j["follow_faults"].push_back({{"id", f.id},
+                                  {"joint", f.joint},
+                                  {"what", f.what},
+                                  {"t_s", f.t_s},
+                                  {"value", f.value},
+                                  {"limit", f.limit}});
   j["contacts"] = nlohmann::json::array();
   for (const auto& ep : r.contacts) j["contacts"].push_back(episode_json(scene, ep, true));
   j["near_contacts"] = nlohmann::json::array();

@@ -90,16 +90,35 @@ struct ContactEpisode {
 void merge_events(const std::vector<ContactEvent>& events, std::vector<ContactEpisode>& contacts,
                   std::vector<ContactEpisode>& near);
 
+/// Where the twin could not follow the trajectory: the first time, per unit, joint and kind.
+struct FollowFault {
+  int id = 0;
+  std::string joint;  ///< "alpha", "beta" or "fiber"
+  std::string what;   ///< "range", "speed", "tracking" or "final fiber"
+  double t_s = 0;
+  double value = 0, limit = 0;  ///< deg, deg/s or mm
+};
+
 /// The result of replaying a trajectory in the twin.
 struct ReplayResult {
   std::vector<ContactEpisode> contacts;       ///< distance < 0
   std::vector<ContactEpisode> near_contacts;  ///< 0 <= distance < margin, never in contact
-  double max_tracking_error_rad = 0;          ///< over joints and substeps, vs linear interpolation
-  std::vector<JointPose> final_pose;          ///< per positioner, measured at the end
-  std::vector<double> final_error_mm;         ///< fiber to target (0 without a target)
+  /// The trajectory leaves a joint range or speed limit, a joint lags its interpolated angle by
+  /// more than moves the fiber by the positioning tolerance (tolerance / lever arm), or a fiber
+  /// ends further than the tolerance from where the trajectory puts it.
+  std::vector<FollowFault> follow_faults;
+  double max_tracking_error_rad = 0;   ///< over joints and substeps, vs linear interpolation
+  std::vector<JointPose> final_pose;   ///< per positioner, measured at the end
+  std::vector<double> final_error_mm;  ///< fiber to target (0 without a target)
   int substeps = 0;
   double simulated_s = 0;
-  bool clean() const { return contacts.empty(); }
+  bool followed() const { return follow_faults.empty(); }
+  /// No contact, and the move was followed: a move the twin could not follow is not clean.
+  bool clean() const { return contacts.empty() && follow_faults.empty(); }
+  /// "clean", "contact" or "not followed".
+  const char* verdict() const {
+    return !contacts.empty() ? "contact" : !follow_faults.empty() ? "not followed" : "clean";
+  }
 };
 
 /// Replays `trajectory` (design.md §2 linear interpolation): in every substep each motor is

@@ -33,6 +33,30 @@ TEST(Cli, PlanThenCheckOnAGeneratedField) {
   EXPECT_NE(out.find("collisions: 0"), std::string::npos) << out;
 }
 
+TEST(Cli, ValidateFailsATrajectoryTheTwinCannotFollow) {
+  // Issue 13: beta driven 30 degrees past its hard stop, clear of the neighbour.
+  const std::string dir = testing::temp_dir();
+  testing::write_text(dir + "/l.csv", "id,x_mm,y_mm\n1,0,0\n2,25.2587,0\n");
+  testing::write_text(dir + "/t.csv", "id,x_mm,y_mm\n");
+  std::string traj = "id,t_s,alpha_deg,beta_deg\n";
+  for (int id : {1, 2})
+    for (int k = 0; k <= 180; ++k) {
+      const double beta = id == 1 ? std::max(0.0, 180.0 - k) : 180.0;
+      traj += std::to_string(id) + "," + std::to_string(k * 0.05) + ",90," +
+              std::to_string(beta) + "\n";
+    }
+  testing::write_text(dir + "/m.csv", traj);
+  std::string out;
+  EXPECT_EQ(run_fibertwin("validate --layout " + dir + "/l.csv --targets " + dir +
+                              "/t.csv --traj " + dir + "/m.csv --report " + dir + "/v.json",
+                          &out),
+            1)
+      << out;
+  EXPECT_NE(out.find("NOT FOLLOWED"), std::string::npos) << out;
+  EXPECT_NE(out.find("positioner 1 beta range"), std::string::npos) << out;
+  EXPECT_NE(testing::read_text(dir + "/v.json").find("\"not followed\""), std::string::npos);
+}
+
 TEST(Cli, CampaignPlansAndChecksEveryField) {
   const std::string dir = testing::temp_dir();
   std::string out;

@@ -189,6 +189,41 @@ TEST(Twin, CleanPlanOnAMoonsFieldHasNoContactAndTracksWithinBound) {
     }
 }
 
+TEST(Twin, ATrajectoryPastAHardStopIsNotFollowedAndNotClean) {
+  // Issue 13: beta driven from 180 to 0 degrees, 30 past MOONS's stop at 30, apart from the
+  // neighbour: the twin holds the joint at its stop, nothing touches, and the move is not clean.
+  const Scene s = pair_scene({0, 0}, {25.2587, 0});
+  const Trajectory tr = linear_move({{90 * kDeg, 180 * kDeg}, {90 * kDeg, 180 * kDeg}},
+                                    {{90 * kDeg, 0}, {90 * kDeg, 180 * kDeg}}, 9.0, 0.05);
+  const ReplayResult r = replay(s, tr, TwinOptions{});
+  EXPECT_TRUE(r.contacts.empty());
+  EXPECT_FALSE(r.clean());
+  EXPECT_STREQ(r.verdict(), "not followed");
+  bool range = false, tracking = false, fiber = false;
+  for (const FollowFault& f : r.follow_faults) {
+    EXPECT_EQ(f.id, 1);
+    range |= f.joint == "beta" && f.what == "range" && std::abs(f.limit - 30) < 1e-9;
+    tracking |= f.joint == "beta" && f.what == "tracking" && f.value > f.limit;
+    fiber |= f.what == "final fiber" && f.value > 8;
+  }
+  EXPECT_TRUE(range);
+  EXPECT_TRUE(tracking);
+  EXPECT_TRUE(fiber);
+  const auto j = nlohmann::json::parse(replay_report_json(s, r, TwinOptions{}));
+  EXPECT_EQ(j["verdict"], "not followed");
+  EXPECT_EQ(j["follow_faults"].size(), r.follow_faults.size());
+}
+
+TEST(Twin, AMoveWithinTheLimitsIsFollowed) {
+  const Scene s = pair_scene({0, 0}, {25.2587, 0});
+  const Trajectory tr = linear_move({{90 * kDeg, 180 * kDeg}, {90 * kDeg, 180 * kDeg}},
+                                    {{120 * kDeg, 60 * kDeg}, {90 * kDeg, 180 * kDeg}}, 6.0, 0.05);
+  const ReplayResult r = replay(s, tr, TwinOptions{});
+  EXPECT_TRUE(r.follow_faults.empty()) << r.follow_faults.size() << " faults, first "
+                                       << (r.follow_faults.empty() ? "" : r.follow_faults[0].what);
+  EXPECT_TRUE(r.clean());
+}
+
 TEST(Twin, StuckJointInClosedLoopIsDetectedAndAvoided) {
   Field& f = moons_field();
   // The central positioner's beta sticks half a second in.

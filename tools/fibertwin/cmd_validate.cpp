@@ -38,7 +38,20 @@ int run_validate(const ValidateOptions& o) {
       std::printf("  positioners %d and %d, layer %s, from t = %.3f s, depth %.4f mm\n", c.id_a,
                   c.id_b, scene.model.layers[c.layer].name.c_str(), c.first_s,
                   -c.deepest.distance_mm);
-    std::printf("%s\n", r.clean() ? "clean: no contact" : "CONTACT");
+    for (const FollowFault& f : r.follow_faults) {
+      if (f.joint == "fiber")
+        std::printf(
+            "  not followed: positioner %d's fiber ends %.4f mm from the trajectory's "
+            "(limit %.4f mm)\n",
+            f.id, f.value, f.limit);
+      else
+        std::printf("  not followed: positioner %d %s %s at t = %.3f s: %.6g (limit %.6g %s)\n",
+                    f.id, f.joint.c_str(), f.what.c_str(), f.t_s, f.value, f.limit,
+                    f.what == "speed" ? "deg/s" : "deg");
+    }
+    std::printf("%s\n", !r.contacts.empty() ? "CONTACT"
+                        : !r.followed() ? "NOT FOLLOWED: the twin could not follow the trajectory"
+                                        : "clean: no contact");
   }
   return r.clean() ? 0 : static_cast<int>(ExitCode::kCollision);
 }

@@ -107,7 +107,9 @@ RecordedOutcome replay_recorded_field(const RecordedField& f, const ReplayOption
   // The twin, where the manifest asks for it (it costs ~2 s per simulated second at 1000 units).
   if (f.twin && o.twin) {
     const ReplayResult r = replay(scene, result.trajectory, TwinOptions());
-    out.twin = r.clean() ? "clean" : std::to_string(r.contacts.size()) + " contacts";
+    out.twin = r.clean()             ? "clean"
+               : !r.contacts.empty() ? std::to_string(r.contacts.size()) + " contacts"
+                                     : std::to_string(r.follow_faults.size()) + " not followed";
   } else {
     out.twin = "not run";
   }

@@ -42,8 +42,8 @@ TEST(Cli, ValidateFailsATrajectoryTheTwinCannotFollow) {
   for (int id : {1, 2})
     for (int k = 0; k <= 180; ++k) {
       const double beta = id == 1 ? std::max(0.0, 180.0 - k) : 180.0;
-      traj += std::to_string(id) + "," + std::to_string(k * 0.05) + ",90," +
-              std::to_string(beta) + "\n";
+      traj += std::to_string(id) + "," + std::to_string(k * 0.05) + ",90," + std::to_string(beta) +
+              "\n";
     }
   testing::write_text(dir + "/m.csv", traj);
   std::string out;

@@ -327,11 +327,18 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
     moved[i] = std::min(moved[i], from);
   }
   refresh();
+  auto alone_steps = [&](size_t i) {
+    const Arm& arm = p.scene->arms[i];
+    const double t = std::max(std::abs(goal[i].alpha - poses[i].alpha) / arm.alpha.max_speed,
+                              std::abs(goal[i].beta - poses[i].beta) / arm.beta.max_speed);
+    return static_cast<long>(std::floor(t / dt));
+  };
   for (std::vector<size_t> todo = shortfall(); !todo.empty(); todo = shortfall()) {
     // Searches only for those whose surroundings changed since they last found nothing.
+    // (One that could not arrive within the cap even alone, from when it stopped, is not asked.)
     std::vector<size_t> ask;
     for (size_t i : todo)
-      if (stale[i]) ask.push_back(i);
+      if (stale[i] && moved[i] + alone_steps(i) <= max_steps) ask.push_back(i);
     std::vector<std::optional<Action>> found(ask.size());
     parallel_for(p.params.threads, static_cast<long>(ask.size()), 1,
                  [&](long k) { found[k] = plan_action(p, ask[k], poses, goal, short_of); });

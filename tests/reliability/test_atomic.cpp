@@ -41,6 +41,7 @@ TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
                                     std::to_string(seed),
                                     "--max-time",
                                     "4",
+                                    "--no-finish",  // the write is under test, not the searches
                                     "--quiet",
                                     "--out",
                                     out};

@@ -28,7 +28,7 @@ class LatticeSearch {
   LatticeSearch(const Problem& problem, size_t mover, const std::vector<JointPose>& poses,
                 const std::vector<uint8_t>& soft = {});
 
-  /// The quickest path on the lattice (cells of about `cell_deg` per joint, moves at full speed)
+  /// The quickest path on the lattice (cells of about 2° per joint, moves at full speed)
   /// from `from` to exactly `to`, or none within `max_nodes` expanded cells.
   std::optional<StepPath> path(const JointPose& from, const JointPose& to, int max_nodes) const;
 

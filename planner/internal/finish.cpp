@@ -92,10 +92,6 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const std::vector<
   return action;
 }
 
-}  // namespace
-
-namespace {
-
 // Per positioner, the last sample at which it moves (0: never).
 std::vector<long> last_moves(const Trajectory& tr) {
   const size_t n = tr.positioners;

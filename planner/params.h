@@ -54,12 +54,12 @@ struct PlannerParams {
   bool forward_fallback = true;
   /// ... and, where its target leaves the parity open, tried with the other parity.
   bool parity_retry = true;
-  double overlap_step_s = 0.25;
+  double overlap_step_s = 0.25;  ///< the delays tried when joining leg A and the way back
   /// Those every descent leaves short are brought home by searches in their own joint spaces,
   /// one neighbourhood at a time (planner/internal/finish.h).
   bool finish = true;
   /// ... within a move of at most this many lower bounds, or `max_time_s` where that is given.
-  double finish_time_factor = 4.0;  ///< the delays tried when joining leg A and the way back
+  double finish_time_factor = 4.0;
 };
 
 }  // namespace fibertwin

@@ -7,6 +7,7 @@
 #include "models/envelope.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/lattice.h"
+#include "planner/internal/timed_search.h"
 #include "planner/parallel.h"
 
 namespace fibertwin {
@@ -15,6 +16,8 @@ namespace {
 
 // Cells one search may expand: a whole joint space of MOONS or SDSS-V at 2° is 20000-40000.
 constexpr int kMaxNodes = 60000;
+// States one timed search may expand.
+constexpr int kMaxTimedNodes = 40000;
 // Neighbours asked to step aside for one positioner.
 constexpr size_t kMaxAsked = 3;
 
@@ -22,10 +25,13 @@ bool at(const JointPose& a, const JointPose& b) {
   return a.alpha == b.alpha && a.beta == b.beta;
 }
 
-// One positioner's part of an action: a path from where it stands (schedule() decides when).
+// One positioner's part of an action: a path from where it stands, started at sample `at` (a
+// timed path) or when schedule() decides (-1).
 struct Part {
   size_t who;
   StepPath path;
+  long at = -1;
+  bool retime = false;  // may take a timed path instead, among the parts before it
 };
 // The parts in the order they run: those who step aside, the one they make way for, and their
 // returns.
@@ -54,9 +60,13 @@ std::vector<uint8_t> movable_neighbours(const Problem& p, size_t i) {
 // its way stepping aside first, one after another, and returning after in the opposite order (to
 // their own goals if they are short of them too, else to where they were; one without a target
 // that cannot return stays aside).
-std::optional<Action> plan_action(const Problem& p, size_t i, const std::vector<JointPose>& poses,
+std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& tr, long since,
+                                  long max_steps, const std::vector<JointPose>& poses,
                                   const std::vector<JointPose>& goal,
                                   const std::vector<uint8_t>& short_of) {
+  // First alone, through its neighbours as they move: it may slip by before they arrive.
+  if (auto path = TimedSearch(p, i, tr).path(poses[i], since, goal[i], max_steps, kMaxTimedNodes))
+    return Action{{Part{i, std::move(*path), since}}, 0};
   if (auto path = LatticeSearch(p, i, poses).path(poses[i], goal[i], kMaxNodes))
     return Action{{Part{i, std::move(*path)}}, 0};
   const LatticeSearch through(p, i, poses, movable_neighbours(p, i));
@@ -73,7 +83,7 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const std::vector<
     action.parts.push_back(Part{j, std::move(*aside)});
   }
   now[i] = goal[i];
-  action.parts.push_back(Part{i, std::move(*mine)});
+  action.parts.push_back(Part{i, std::move(*mine), -1, true});
   for (size_t h = helpers.size(); h-- > 0;) {
     const size_t j = helpers[h];
     const LatticeSearch back(p, j, now);
@@ -219,7 +229,6 @@ long last_move(const std::vector<long>& moved, const std::vector<Timed>& plan, s
 bool fits(const Problem& p, const Trajectory& tr, const std::vector<Timed>& plan,
           const std::vector<long>& moved, FrameCache& cache) {
   const Scene& s = *p.scene;
-  const double threshold = p.params.guard_clearance_mm;
   const Timed& t = plan.back();
   const size_t i = t.part->who;
   for (int pk : p.pairs_of[i]) {
@@ -229,16 +238,9 @@ bool fits(const Problem& p, const Trajectory& tr, const std::vector<Timed>& plan
     for (long k = t.start; k <= end; ++k) {
       const Motion mi{&s.arms[i], pose_at(tr, plan, i, k), pose_at(tr, plan, i, k + 1)};
       const Motion mj{&s.arms[j], pose_at(tr, plan, j, k), pose_at(tr, plan, j, k + 1)};
-      const ArmFrame fi = frame_at(s, tr, plan, cache, i, k),
-                     fj = frame_at(s, tr, plan, cache, j, k);
-      for (const EnvelopeLayer& layer : s.model.layers) {
-        const double now = capsule_clearance(frame_capsule(fi, layer), frame_capsule(fj, layer));
-        if (now < threshold) return false;
-        if (now - pair_sweep_bound(mi, mj, layer) >= threshold) continue;
-        const bool clear = p.params.async_guard ? swept_apart(mi, mj, layer, threshold)
-                                                : swept_clear(mi, mj, layer, threshold);
-        if (!clear) return false;
-      }
+      if (!pair_step_clear(p, mi, frame_at(s, tr, plan, cache, i, k), mj,
+                           frame_at(s, tr, plan, cache, j, k)))
+        return false;
     }
   }
   return true;
@@ -247,11 +249,30 @@ bool fits(const Problem& p, const Trajectory& tr, const std::vector<Timed>& plan
 // When each part of `a` starts: the first sample (of every kStartStride-th) after its positioner
 // has stopped from which it keeps clear of everything else; at the latest once its neighbours
 // have stopped too, where it was planned among them as they stand. None if even that fails.
-std::optional<std::vector<Timed>> schedule(const Problem& p, const Trajectory& tr, const Action& a,
-                                           const std::vector<long>& moved) {
+std::optional<std::vector<Timed>> schedule(const Problem& p, const Trajectory& tr, Action& a,
+                                           const std::vector<long>& moved,
+                                           const std::vector<JointPose>& goal, long max_steps) {
   std::vector<Timed> plan;
   FrameCache cache(*p.scene, tr);
-  for (const Part& part : a.parts) {
+  for (Part& part : a.parts) {
+    if (part.retime) {
+      // Once those in its way have stepped aside, the quickest way among them as they move.
+      long samples = static_cast<long>(tr.samples());
+      for (const Timed& t : plan) samples = std::max(samples, t.end() + 1);
+      const TimedSearch search(p, part.who, samples,
+                               [&](size_t who, long k) { return pose_at(tr, plan, who, k); });
+      const long since = last_move(moved, plan, part.who);
+      if (auto path =
+              search.path(part.path.front(), since, goal[part.who], max_steps, kMaxTimedNodes)) {
+        part.path = std::move(*path);
+        part.at = since;
+      }
+    }
+    if (part.at >= 0) {
+      plan.push_back({&part, part.at});
+      if (!fits(p, tr, plan, moved, cache)) return std::nullopt;
+      continue;
+    }
     const size_t i = part.who;
     const long earliest = last_move(moved, plan, i);
     long latest = earliest;
@@ -336,13 +357,14 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
     for (size_t i : todo)
       if (stale[i] && moved[i] + alone_steps(i) <= max_steps) ask.push_back(i);
     std::vector<std::optional<Action>> found(ask.size());
-    parallel_for(p.params.threads, static_cast<long>(ask.size()), 1,
-                 [&](long k) { found[k] = plan_action(p, ask[k], poses, goal, short_of); });
+    parallel_for(p.params.threads, static_cast<long>(ask.size()), 1, [&](long k) {
+      found[k] = plan_action(p, ask[k], tr, moved[ask[k]], max_steps, poses, goal, short_of);
+    });
     for (size_t i : ask) stale[i] = 0;
     // Accept, in priority order, the actions whose positioners cannot touch those of another.
     std::vector<uint8_t> busy(n, 0);
     int chosen = 0;
-    for (const auto& a : found) {
+    for (auto& a : found) {
       if (!a) continue;
       bool free = true;
       for (const Part& part : a->parts) {
@@ -350,7 +372,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
         for (int k : p.pairs_of[part.who]) free = free && !busy[other_of(p, k, part.who)];
       }
       if (!free) continue;
-      const std::optional<std::vector<Timed>> plan = schedule(p, tr, *a, moved);
+      const std::optional<std::vector<Timed>> plan = schedule(p, tr, *a, moved, goal, max_steps);
       if (!plan) continue;
       long end = 0;
       for (const Timed& t : *plan) end = std::max(end, t.end());

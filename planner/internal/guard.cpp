@@ -11,6 +11,21 @@
 
 namespace fibertwin {
 
+bool pair_step_clear(const Problem& p, const Motion& a, const ArmFrame& fa, const Motion& b,
+                     const ArmFrame& fb) {
+  const double threshold = p.params.guard_clearance_mm;
+  for (const EnvelopeLayer& layer : p.scene->model.layers) {
+    const double now = capsule_clearance(frame_capsule(fa, layer), frame_capsule(fb, layer));
+    if (now < threshold) return false;
+    // Quick proof first: the clearance now less how far the two capsules can come closer.
+    if (now - pair_sweep_bound(a, b, layer) >= threshold) continue;
+    const bool clear = p.params.async_guard ? swept_apart(a, b, layer, threshold)
+                                            : swept_clear(a, b, layer, threshold);
+    if (!clear) return false;
+  }
+  return true;
+}
+
 double pose_clearance(const Scene& s, size_t i, const JointPose& pi, size_t j,
                       const JointPose& pj) {
   double c = 1e300;

@@ -3,6 +3,7 @@
 
 #include <vector>
 
+#include "models/envelope.h"
 #include "planner/problem.h"
 
 namespace fibertwin {
@@ -15,6 +16,12 @@ namespace fibertwin {
 /// `clearance` holds [pair * layers + layer] at the current poses and is updated to `next`.
 int guard_step(const Problem& problem, const std::vector<JointPose>& current,
                std::vector<JointPose>& next, std::vector<double>& clearance);
+
+/// The guard's rule for one pair over one sample interval: every layer's capsules clear by the
+/// guard clearance at the start (`fa`, `fb`: the frames of the motions' first poses) and all
+/// along the two linear moves (for any timing of the two under params.async_guard).
+bool pair_step_clear(const Problem& problem, const Motion& a, const ArmFrame& fa, const Motion& b,
+                     const ArmFrame& fb);
 
 /// The smallest reference-envelope clearance, over the layers, of positioners i and j at the
 /// given poses.

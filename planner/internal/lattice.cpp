@@ -21,15 +21,6 @@ constexpr double kCellDeg = 2.0;
 // moves, so a detour of up to about a second is preferred.
 constexpr long kSoftPenalty = 10;
 
-// Angles as whole units of the file's 1e-6 degree grid (quantize_angle), so that every pose the
-// search writes is exactly what the trajectory file holds.
-long to_units(double radians) {
-  return std::lround(radians * kDegPerRad * 1e6);
-}
-double from_units(long units) {
-  return static_cast<double>(units) / 1e6 * kRadPerDeg;
-}
-
 long ceil_div(long x, long d) {
   return (x + d - 1) / d;
 }
@@ -37,7 +28,59 @@ long floor_div(long x, long d) {
   return x >= 0 ? x / d : -ceil_div(-x, d);
 }
 
+long to_units(double radians) {
+  return std::lround(radians * kDegPerRad * 1e6);
+}
+double from_units(long units) {
+  return static_cast<double>(units) / 1e6 * kRadPerDeg;
+}
+
 }  // namespace
+
+JointGrid::JointGrid(const Problem& problem, size_t mover) {
+  const Arm& arm = problem.scene->arms[mover];
+  const double dt = problem.params.dt_s;
+  const double speed[2] = {arm.alpha.max_speed, arm.beta.max_speed};
+  const JointLimits* limit[2] = {&arm.alpha, &arm.beta};
+  const long c = std::lround(kCellDeg * 1e6);
+  for (int q = 0; q < 2; ++q) {
+    // A step a hair under full speed: rounding never takes it over the limit.
+    step[q] = std::max(1L, static_cast<long>(std::floor(speed[q] * dt * kDegPerRad * 1e6)) - 1);
+    const long n = std::max(1L, std::lround(static_cast<double>(c) / static_cast<double>(step[q])));
+    cell[q] = step[q] < c ? n * step[q] : c;
+    lo[q] = static_cast<long>(std::ceil(limit[q]->min * kDegPerRad * 1e6 - 1e-6));
+    hi[q] = static_cast<long>(std::floor(limit[q]->max * kDegPerRad * 1e6 + 1e-6));
+  }
+}
+
+JointGrid::Units JointGrid::units(const JointPose& q) {
+  return {to_units(q.alpha), to_units(q.beta)};
+}
+
+JointPose JointGrid::pose(Units u) {
+  return {from_units(u.a), from_units(u.b)};
+}
+
+long JointGrid::steps(Units a, Units b) const {
+  return std::max(ceil_div(std::abs(b.a - a.a), step[0]), ceil_div(std::abs(b.b - a.b), step[1]));
+}
+
+JointPose JointGrid::along(Units a, Units b, long k, long steps) {
+  const double f = static_cast<double>(k) / static_cast<double>(steps);
+  return pose({a.a + std::lround(f * static_cast<double>(b.a - a.a)),
+               a.b + std::lround(f * static_cast<double>(b.b - a.b))});
+}
+
+std::optional<JointGrid::Window> JointGrid::window(Units origin) const {
+  Window w{origin, {}, {}};
+  const long at[2] = {origin.a, origin.b};
+  for (int q = 0; q < 2; ++q) {
+    if (at[q] < lo[q] || at[q] > hi[q]) return std::nullopt;
+    w.first[q] = -floor_div(at[q] - lo[q], cell[q]);
+    w.count[q] = floor_div(hi[q] - at[q], cell[q]) - w.first[q] + 1;
+  }
+  return w;
+}
 
 bool motion_clear(const Motion& m, const Capsule& fixed, const JointPose& fixed_pose,
                   const Arm& fixed_arm, const EnvelopeLayer& layer, double threshold) {
@@ -52,7 +95,7 @@ bool motion_clear(const Motion& m, const Capsule& fixed, const JointPose& fixed_
 
 LatticeSearch::LatticeSearch(const Problem& problem, size_t mover,
                              const std::vector<JointPose>& poses, const std::vector<uint8_t>& soft)
-    : problem_(problem), mover_(mover) {
+    : problem_(problem), mover_(mover), grid_(problem, mover) {
   const Scene& s = *problem.scene;
   from_.resize(s.model.layers.size());
   sweep_.resize(s.model.layers.size());
@@ -75,18 +118,6 @@ LatticeSearch::LatticeSearch(const Problem& problem, size_t mover,
     if (!within) continue;
     any_soft_ |= is_soft;
     obstacles_.push_back(std::move(o));
-  }
-  const Arm& arm = s.arms[mover];
-  const double dt = problem.params.dt_s;
-  const double speed[2] = {arm.alpha.max_speed, arm.beta.max_speed};
-  const long cell = std::lround(kCellDeg * 1e6);
-  for (int q = 0; q < 2; ++q) {
-    // A step a hair under full speed: rounding never takes it over the limit.
-    step_units_[q] =
-        std::max(1L, static_cast<long>(std::floor(speed[q] * dt * kDegPerRad * 1e6)) - 1);
-    const long steps =
-        std::max(1L, std::lround(static_cast<double>(cell) / static_cast<double>(step_units_[q])));
-    cell_units_[q] = step_units_[q] < cell ? steps * step_units_[q] : cell;
   }
 }
 
@@ -141,14 +172,10 @@ std::vector<size_t> LatticeSearch::touched(const StepPath& path) const {
 }
 
 bool LatticeSearch::segment(Units a, Units b, StepPath& out) const {
-  const long da = b.a - a.a, db = b.b - a.b;
-  const long steps =
-      std::max(ceil_div(std::abs(da), step_units_[0]), ceil_div(std::abs(db), step_units_[1]));
-  JointPose prev{from_units(a.a), from_units(a.b)};
+  const long steps = grid_.steps(a, b);
+  JointPose prev = JointGrid::pose(a);
   for (long k = 1; k <= steps; ++k) {
-    const double f = static_cast<double>(k) / static_cast<double>(steps);
-    const JointPose next{from_units(a.a + std::lround(f * static_cast<double>(da))),
-                         from_units(a.b + std::lround(f * static_cast<double>(db)))};
+    const JointPose next = JointGrid::along(a, b, k, steps);
     if (!clear(prev, next)) return false;
     out.push_back(next);
     prev = next;
@@ -159,36 +186,20 @@ bool LatticeSearch::segment(Units a, Units b, StepPath& out) const {
 template <class Done>
 std::optional<StepPath> LatticeSearch::search(const JointPose& from, const JointPose* to, Done done,
                                               int max_nodes) const {
-  const Arm& arm = problem_.scene->arms[mover_];
-  const Units start{to_units(from.alpha), to_units(from.beta)};
-  // The hard stops, inclusive (a positioner folded at its datum sits on one).
-  const long lo[2] = {static_cast<long>(std::ceil(arm.alpha.min * kDegPerRad * 1e6 - 1e-6)),
-                      static_cast<long>(std::ceil(arm.beta.min * kDegPerRad * 1e6 - 1e-6))};
-  const long hi[2] = {static_cast<long>(std::floor(arm.alpha.max * kDegPerRad * 1e6 + 1e-6)),
-                      static_cast<long>(std::floor(arm.beta.max * kDegPerRad * 1e6 + 1e-6))};
-  const long at[2] = {start.a, start.b};
-  long first[2], count[2];
-  for (int q = 0; q < 2; ++q) {
-    if (at[q] < lo[q] || at[q] > hi[q]) return std::nullopt;
-    first[q] = -floor_div(at[q] - lo[q], cell_units_[q]);
-    count[q] = floor_div(hi[q] - at[q], cell_units_[q]) - first[q] + 1;
-  }
-  const long cells = count[0] * count[1];
-  auto units_of = [&](long c) {
-    return Units{start.a + (first[0] + c / count[1]) * cell_units_[0],
-                 start.b + (first[1] + c % count[1]) * cell_units_[1]};
-  };
-  auto estimate = [&](Units u) -> long {
-    if (!to) return 0;
-    return std::max(ceil_div(std::abs(to_units(to->alpha) - u.a), step_units_[0]),
-                    ceil_div(std::abs(to_units(to->beta) - u.b), step_units_[1]));
-  };
+  const Units start = JointGrid::units(from);
+  const std::optional<JointGrid::Window> win = grid_.window(start);
+  if (!win) return std::nullopt;
+  const long cells = win->cells();
+  const long* count = win->count;
+  auto units_of = [&](long c) { return win->at(c, grid_); };
+  const Units goal = to ? JointGrid::units(*to) : start;
+  auto estimate = [&](Units u) -> long { return to ? grid_.steps(u, goal) : 0; };
   std::vector<long> cost(cells, LONG_MAX);
   std::vector<long> parent(cells, -1);
   std::vector<uint8_t> closed(cells, 0);
   using Entry = std::tuple<long, long, long>;  // (estimated total, cost, cell): ties by cell
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
-  const long origin = (-first[0]) * count[1] + (-first[1]);
+  const long origin = win->home();
   cost[origin] = 0;
   open.emplace(estimate(start), 0, origin);
   int expanded = 0;
@@ -219,14 +230,13 @@ std::optional<StepPath> LatticeSearch::search(const JointPose& from, const Joint
         const long n = r2 * count[1] + c2;
         if (closed[n]) continue;
         const Units there = units_of(n);
-        const long steps = std::max(ceil_div(std::abs(there.a - here.a), step_units_[0]),
-                                    ceil_div(std::abs(there.b - here.b), step_units_[1]));
+        const long steps = grid_.steps(here, there);
         if (g + steps >= cost[n]) continue;
         scratch.clear();
         if (!segment(here, there, scratch)) continue;
         long through = g + steps;
         if (any_soft_) {
-          JointPose prev{from_units(here.a), from_units(here.b)};
+          JointPose prev = JointGrid::pose(here);
           for (const JointPose& q : scratch) {
             through += kSoftPenalty * conflicts(prev, q);
             prev = q;
@@ -243,10 +253,9 @@ std::optional<StepPath> LatticeSearch::search(const JointPose& from, const Joint
 
 std::optional<StepPath> LatticeSearch::path(const JointPose& from, const JointPose& to,
                                             int max_nodes) const {
-  const Units goal{to_units(to.alpha), to_units(to.beta)};
+  const Units goal = JointGrid::units(to);
   auto done = [&](Units u) -> std::optional<StepPath> {
-    if (std::abs(goal.a - u.a) > cell_units_[0] || std::abs(goal.b - u.b) > cell_units_[1])
-      return std::nullopt;
+    if (!grid_.near(u, goal)) return std::nullopt;
     StepPath tail;
     if (!segment(u, goal, tail)) return std::nullopt;
     return tail;
@@ -259,7 +268,7 @@ std::optional<StepPath> LatticeSearch::park(const JointPose& from, size_t other,
   const Scene& s = *problem_.scene;
   const double threshold = problem_.params.guard_clearance_mm;
   auto done = [&](Units u) -> std::optional<StepPath> {
-    const JointPose here{from_units(u.a), from_units(u.b)};
+    const JointPose here = JointGrid::pose(u);
     for (size_t l = 0; l < s.model.layers.size(); ++l) {
       const EnvelopeLayer& layer = s.model.layers[l];
       const Capsule mine = layer_capsule(s.arms[mover_], layer, here);

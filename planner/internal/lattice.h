@@ -3,6 +3,7 @@
 // finishing stage (finish.h) for the few positioners the descents leave short.
 #pragma once
 
+#include <cstdlib>
 #include <optional>
 #include <vector>
 
@@ -19,6 +20,43 @@ using StepPath = std::vector<JointPose>;
 /// `fixed_arm` held at `fixed_pose`?
 bool motion_clear(const Motion& m, const Capsule& fixed, const JointPose& fixed_pose,
                   const Arm& fixed_arm, const EnvelopeLayer& layer, double threshold);
+
+/// One positioner's joint lattice: poses in whole units of the trajectory file's 1e-6° grid (so
+/// every pose a search writes is exactly what the file holds), steps a hair under full speed, cells
+/// of whole steps of about 2° per joint, and its hard stops.
+struct JointGrid {
+  struct Units {
+    long a, b;
+  };
+  JointGrid(const Problem& problem, size_t mover);
+  static Units units(const JointPose& q);
+  static JointPose pose(Units u);
+  /// Steps of the straight move from `a` to `b` at full speed on the slower joint: also a lower
+  /// bound on any path's.
+  long steps(Units a, Units b) const;
+  /// The pose after `k` of the `steps` steps from `a` to `b`.
+  static JointPose along(Units a, Units b, long k, long steps);
+  /// The cells around `origin` within the hard stops, in row-major order of (alpha, beta).
+  struct Window {
+    Units origin;
+    long first[2], count[2];  ///< offset (in cells) of the first row and column, and their numbers
+    long cells() const { return count[0] * count[1]; }
+    long home() const { return -first[0] * count[1] - first[1]; }  ///< the origin's cell
+    Units at(long c, const JointGrid& g) const {
+      return {origin.a + (first[0] + c / count[1]) * g.cell[0],
+              origin.b + (first[1] + c % count[1]) * g.cell[1]};
+    }
+  };
+  /// None if `origin` is outside the hard stops.
+  std::optional<Window> window(Units origin) const;
+  /// Is `u` within one cell of `goal` on each joint (a straight move joins them)?
+  bool near(Units u, Units goal) const {
+    return std::abs(goal.a - u.a) <= cell[0] && std::abs(goal.b - u.b) <= cell[1];
+  }
+  long step[2];       ///< grid units of one step at full speed, alpha and beta
+  long cell[2];       ///< grid units of one cell
+  long lo[2], hi[2];  ///< the hard stops, inclusive (a positioner folded at its datum sits on one)
+};
 
 class LatticeSearch {
  public:
@@ -56,9 +94,7 @@ class LatticeSearch {
   bool clear_of(const Obstacle& o, const JointPose& a, const JointPose& b) const;
   // Soft obstacles not clear of the step (a, b).
   int conflicts(const JointPose& a, const JointPose& b) const;
-  struct Units {
-    long a, b;
-  };
+  using Units = JointGrid::Units;
   // Best-first over the lattice around `from`; `done(cell)` gives the path's last part from a
   // cell (empty: not done there) and ends the search.
   template <class Done>
@@ -74,8 +110,7 @@ class LatticeSearch {
   const Problem& problem_;
   size_t mover_;
   std::vector<Obstacle> obstacles_;
-  long step_units_[2];  ///< grid units of one step at full speed, alpha and beta
-  long cell_units_[2];
+  JointGrid grid_;
 };
 
 }  // namespace fibertwin

@@ -1,0 +1,279 @@
+#include "planner/internal/timed_search.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <tuple>
+#include <unordered_map>
+
+#include "models/envelope.h"
+#include "planner/internal/guard.h"
+
+namespace fibertwin {
+
+namespace {
+
+// Departure times tried for one move out of one safe interval: a move blocked longer than this
+// while both its ends are safe is left to another way round.
+constexpr long kMaxDepartures = 100000;
+
+}  // namespace
+
+TimedSearch::TimedSearch(const Problem& problem, size_t mover, const Trajectory& tr)
+    : TimedSearch(problem, mover, static_cast<long>(tr.samples()),
+                  [&tr](size_t who, long k) { return tr.pose(static_cast<size_t>(k), who); }) {}
+
+TimedSearch::TimedSearch(const Problem& problem, size_t mover, long samples, const PoseOf& pose_of)
+    : problem_(problem), mover_(mover), grid_(problem, mover) {
+  const Scene& s = *problem.scene;
+  for (int pk : problem.pairs_of[mover]) {
+    const auto [a, b] = problem.pairs[pk];
+    Neighbour nb{static_cast<size_t>(a) == mover ? static_cast<size_t>(b) : static_cast<size_t>(a),
+                 {},
+                 {},
+                 {},
+                 {}};
+    for (long k = 0; k < samples; ++k) {
+      nb.poses.push_back(pose_of(nb.index, k));
+      if (k > 0 &&
+          (nb.poses[k].alpha != nb.poses[k - 1].alpha || nb.poses[k].beta != nb.poses[k - 1].beta))
+        last_ = std::max(last_, k);
+    }
+    near_.push_back(std::move(nb));
+  }
+  // Beyond the last sample at which a neighbour moves, every one holds: keep only that far.
+  for (Neighbour& nb : near_) {
+    const Arm& arm = s.arms[nb.index];
+    nb.poses.resize(static_cast<size_t>(std::min(samples, last_ + 1)));
+    for (const JointPose& q : nb.poses) nb.frames.push_back(arm_frame(arm, q));
+    for (const EnvelopeLayer& layer : s.model.layers) {
+      std::vector<double> sum{0};
+      for (size_t k = 1; k < nb.poses.size(); ++k)
+        sum.push_back(sum.back() + sweep_bound(arm, layer,
+                                               nb.poses[k].alpha - nb.poses[k - 1].alpha,
+                                               nb.poses[k].beta - nb.poses[k - 1].beta));
+      sum.push_back(sum.back());  // holding after the last sample
+      nb.swept.push_back(std::move(sum));
+      nb.reach.push_back(arm.l1 + std::max(std::abs(layer.s0_mm), std::abs(layer.s1_mm)) +
+                         layer.radius_mm);
+    }
+  }
+}
+
+bool TimedSearch::step_clear(const JointPose& a, const JointPose& b, long k) const {
+  const Arm& arm = problem_.scene->arms[mover_];
+  const Motion mine{&arm, a, b};
+  const ArmFrame f = arm_frame(arm, a);
+  const size_t k0 = static_cast<size_t>(std::min(k, last_)),
+               k1 = static_cast<size_t>(std::min(k + 1, last_));
+  for (const Neighbour& nb : near_) {
+    if (nb.poses.empty()) continue;
+    const Motion theirs{&problem_.scene->arms[nb.index], nb.poses[k0], nb.poses[k1]};
+    if (!pair_step_clear(problem_, mine, f, theirs, nb.frames[k0])) return false;
+  }
+  return true;
+}
+
+bool TimedSearch::segment(Units a, Units b, long k, StepPath& out) const {
+  const long steps = grid_.steps(a, b);
+  JointPose prev = JointGrid::pose(a);
+  for (long s = 1; s <= steps; ++s) {
+    const JointPose next = JointGrid::along(a, b, s, steps);
+    if (!step_clear(prev, next, k + s - 1)) return false;
+    out.push_back(next);
+    prev = next;
+  }
+  return true;
+}
+
+std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& q) const {
+  const Scene& s = *problem_.scene;
+  const Arm& arm = s.arms[mover_];
+  const double threshold = problem_.params.guard_clearance_mm;
+  const ArmFrame f = arm_frame(arm, q);
+  const Motion hold{&arm, q, q};
+  // unsafe[k]: holding q from sample k to k + 1 breaks the guard's rule (pair_step_clear) with a
+  // neighbour; from the last sample on nothing moves.
+  std::vector<uint8_t> unsafe(static_cast<size_t>(last_) + 1, 0);
+  for (const Neighbour& nb : near_) {
+    if (nb.poses.empty()) continue;
+    const Arm& theirs = s.arms[nb.index];
+    for (size_t l = 0; l < s.model.layers.size(); ++l) {
+      const EnvelopeLayer& layer = s.model.layers[l];
+      const Capsule mine = frame_capsule(f, layer);
+      // Out of its reach in every pose it can take.
+      if (segment_distance(mine.a, mine.b, theirs.base, theirs.base) - mine.radius - nb.reach[l] >=
+          threshold)
+        continue;
+      for (long k = 0; k <= last_;) {
+        const size_t k0 = static_cast<size_t>(k);
+        if (unsafe[k0]) {
+          ++k;
+          continue;
+        }
+        const double now = capsule_clearance(mine, frame_capsule(nb.frames[k0], layer));
+        if (now < threshold) {
+          unsafe[k0] = 1;
+          ++k;
+          continue;
+        }
+        // Every step the capsule's moves since keep within `now` less the threshold passes the
+        // guard's quick proof: the first that may not is where to look again.
+        const std::vector<double>& sum = nb.swept[l];
+        const long next =
+            std::upper_bound(sum.begin() + k + 1, sum.end(), sum[k0] + now - threshold) -
+            sum.begin() - 1;
+        if (next > k) {
+          k = next;
+          continue;
+        }
+        const size_t k1 = static_cast<size_t>(std::min(k + 1, last_));
+        const Motion step{&theirs, nb.poses[k0], nb.poses[k1]};
+        if (now - pair_sweep_bound(hold, step, layer) < threshold &&
+            !(problem_.params.async_guard ? swept_apart(hold, step, layer, threshold)
+                                          : swept_clear(hold, step, layer, threshold)))
+          unsafe[k0] = 1;
+        ++k;
+      }
+    }
+  }
+  std::vector<Interval> out;
+  long first = -1;
+  for (long k = 0; k <= last_; ++k) {
+    if (!unsafe[static_cast<size_t>(k)]) {
+      if (first < 0) first = k;
+      continue;
+    }
+    // At an unsafe sample it may still be there, leaving at once.
+    if (first >= 0) out.push_back({first, k});
+    first = -1;
+  }
+  if (first >= 0) out.push_back({first, kForever});
+  return out;
+}
+
+std::optional<StepPath> TimedSearch::path(const JointPose& from, long start, const JointPose& to,
+                                          long max_end, int max_nodes) const {
+  const std::vector<Interval> at_goal = safe_intervals(to);
+  if (at_goal.empty() || at_goal.back().last != kForever) return std::nullopt;
+  const long free = at_goal.back().first;  // held at the goal from here on, clear to the end
+  return search(from, start, start, to, free, max_end, max_nodes);
+}
+
+std::optional<StepPath> TimedSearch::search(const JointPose& from, long start, long leave,
+                                            const JointPose& to, long free, long max_end,
+                                            int max_nodes) const {
+  // Safe-interval search: a state is a cell and one of its safe intervals, reached as early as
+  // possible (waiting within an interval is free), so time adds few states.
+  const std::optional<JointGrid::Window> win = grid_.window(JointGrid::units(from));
+  if (!win) return std::nullopt;
+  const Units goal = JointGrid::units(to);
+  std::unordered_map<long, std::vector<Interval>> intervals;
+  auto intervals_of = [&](long cell) -> const std::vector<Interval>& {
+    auto it = intervals.find(cell);
+    if (it == intervals.end())
+      it = intervals.emplace(cell, safe_intervals(JointGrid::pose(win->at(cell, grid_)))).first;
+    return it->second;
+  };
+  struct Node {
+    long cell;
+    int interval;
+    long arrive, depart_parent, parent;  // it left its parent's cell at depart_parent
+  };
+  std::vector<Node> nodes;
+  std::unordered_map<long, long> best;  // (cell, interval) -> earliest arrival pushed
+  auto key = [](long cell, int interval) { return (cell << 24) | interval; };
+  // (estimated arrival, closer first, earlier first, node). Leaving late, no arrival counts before
+  // `free`: of the many states that estimate it, those nearer the goal go first.
+  using Entry = std::tuple<long, long, long, long>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  auto push = [&](long cell, int interval, long arrive, long depart, long parent) {
+    const long k = key(cell, interval);
+    if (auto it = best.find(k); it != best.end() && it->second <= arrive) return;
+    best[k] = arrive;
+    nodes.push_back({cell, interval, arrive, depart, parent});
+    const long h = grid_.steps(win->at(cell, grid_), goal);
+    open.emplace(arrive + h, h, arrive, static_cast<long>(nodes.size()) - 1);
+  };
+  {
+    // It stands at `from` from `start` (its hold there is already decided), and holds to `leave`.
+    const std::vector<Interval>& home = intervals_of(win->home());
+    int in = -1;
+    for (size_t v = 0; v < home.size(); ++v)
+      if (home[v].first <= start && leave <= home[v].last) in = static_cast<int>(v);
+    if (in < 0) return std::nullopt;
+    push(win->home(), in, leave, leave, -1);
+  }
+  // The first departure in [lo, hi] at which the straight move from `a` to `b` is clear.
+  StepPath scratch;
+  auto depart = [&](Units a, Units b, long lo, long hi) -> long {
+    for (long t = lo, tries = 0; t <= hi && tries < kMaxDepartures; ++t, ++tries) {
+      scratch.clear();
+      if (segment(a, b, t, scratch)) return t;
+      if (t >= last_) break;  // nothing moves from here on: later is no different
+    }
+    return -1;
+  };
+  int expanded = 0;
+  while (!open.empty()) {
+    const long idx = std::get<3>(open.top());
+    open.pop();
+    const Node node = nodes[static_cast<size_t>(idx)];
+    if (best[key(node.cell, node.interval)] < node.arrive) continue;  // a better one was pushed
+    if (++expanded > max_nodes) return std::nullopt;
+    const Units here = win->at(node.cell, grid_);
+    const Interval stay = intervals_of(node.cell)[static_cast<size_t>(node.interval)];
+    const long leave_by = std::min(stay.last, max_end);
+    if (grid_.near(here, goal)) {
+      const long d = grid_.steps(here, goal);
+      const long t =
+          depart(here, goal, std::max(node.arrive, free - d), std::min(leave_by, max_end - d));
+      if (t >= 0) {
+        const StepPath tail = scratch;
+        std::vector<long> chain;
+        for (long x = idx; x >= 0; x = nodes[static_cast<size_t>(x)].parent) chain.push_back(x);
+        std::reverse(chain.begin(), chain.end());
+        StepPath out{from};
+        auto hold_until = [&](long sample) {
+          while (start + static_cast<long>(out.size()) - 1 < sample) out.push_back(out.back());
+        };
+        for (size_t k = 1; k < chain.size(); ++k) {
+          const Node& p = nodes[static_cast<size_t>(chain[k - 1])];
+          const Node& q = nodes[static_cast<size_t>(chain[k])];
+          hold_until(q.depart_parent);
+          const Units a = win->at(p.cell, grid_), b = win->at(q.cell, grid_);
+          const long steps = grid_.steps(a, b);
+          for (long s = 1; s <= steps; ++s) out.push_back(JointGrid::along(a, b, s, steps));
+        }
+        hold_until(t);
+        out.insert(out.end(), tail.begin(), tail.end());
+        return out;
+      }
+    }
+    const long row = node.cell / win->count[1], col = node.cell % win->count[1];
+    for (int dr = -1; dr <= 1; ++dr)
+      for (int dc = -1; dc <= 1; ++dc) {
+        if (!dr && !dc) continue;
+        const long r2 = row + dr, c2 = col + dc;
+        if (r2 < 0 || r2 >= win->count[0] || c2 < 0 || c2 >= win->count[1]) continue;
+        const long n = r2 * win->count[1] + c2;
+        const Units there = win->at(n, grid_);
+        const long d = grid_.steps(here, there);
+        const long h = grid_.steps(there, goal);
+        const std::vector<Interval>& theirs = intervals_of(n);
+        for (size_t v = 0; v < theirs.size(); ++v) {
+          const long lo = std::max(node.arrive, theirs[v].first - d);
+          const long hi = std::min({leave_by, theirs[v].last - d, max_end - h - d});
+          if (lo > hi) continue;
+          if (auto it = best.find(key(n, static_cast<int>(v)));
+              it != best.end() && it->second <= lo + d)
+            continue;
+          const long t = depart(here, there, lo, hi);
+          if (t >= 0) push(n, static_cast<int>(v), t + d, t, idx);
+        }
+      }
+  }
+  return std::nullopt;
+}
+
+}  // namespace fibertwin

@@ -1,0 +1,72 @@
+// A search in one positioner's joint space and in time, around its neighbours as they move: where
+// the lattice search (lattice.h) plans among the neighbours as they stand at the end of the move,
+// this one may pass before they arrive, and wait for them to pass. The finishing stage (finish.h)
+// tries it first for each positioner the descents leave short: it arrives when the way opens, not
+// after everyone has stopped.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "planner/internal/lattice.h"
+#include "planner/problem.h"
+#include "scenes/trajectory.h"
+
+namespace fibertwin {
+
+class TimedSearch {
+ public:
+  /// Where positioner `who` is at sample `k`.
+  using PoseOf = std::function<JointPose(size_t who, long k)>;
+  /// Searches for `mover` of `problem` among its neighbours moving as `pose_of` has them for
+  /// `samples` samples, each holding its last pose after.
+  TimedSearch(const Problem& problem, size_t mover, long samples, const PoseOf& pose_of);
+  /// The same with the neighbours moving as `trajectory` has them.
+  TimedSearch(const Problem& problem, size_t mover, const Trajectory& trajectory);
+
+  /// The earliest arrival on the lattice from `from`, held until sample `start`, at exactly `to`,
+  /// from where holding keeps clear of every neighbour to the end: the poses from sample `start`
+  /// on (waits included), every step clear of every neighbour's step by the guard's rule
+  /// (pair_step_clear). None if it cannot arrive by sample `max_end`, or within `max_nodes`
+  /// expanded states.
+  std::optional<StepPath> path(const JointPose& from, long start, const JointPose& to, long max_end,
+                               int max_nodes) const;
+
+  /// A run of samples [first, last] at which the mover may stand in a pose: it may hold there
+  /// from any of them to any later one (it must leave at `last` if that is not kForever).
+  struct Interval {
+    long first, last;
+  };
+  static constexpr long kForever = 1L << 40;
+  /// The safe intervals of `pose`, in order (the last reaches kForever if its neighbours' final
+  /// poses leave it room).
+  std::vector<Interval> safe_intervals(const JointPose& pose) const;
+
+ private:
+  using Units = JointGrid::Units;
+  struct Neighbour {
+    size_t index;
+    std::vector<JointPose> poses;  // per sample
+    std::vector<ArmFrame> frames;
+    // Per layer: how far its capsule may have moved, summed over the steps before each sample.
+    std::vector<std::vector<double>> swept;
+    std::vector<double> reach;  // per layer: the farthest its capsule reaches from its base
+  };
+  // path() leaving `from` no earlier than `leave`; none before the goal is free to hold (`free`).
+  std::optional<StepPath> search(const JointPose& from, long start, long leave, const JointPose& to,
+                                 long free, long max_end, int max_nodes) const;
+  // Is the mover's step from `a` to `b`, over samples k to k + 1, clear of every neighbour's?
+  bool step_clear(const JointPose& a, const JointPose& b, long k) const;
+  // The straight move from `a` to `b` at full speed, started at sample k: its poses into `out`;
+  // false if a step is not clear.
+  bool segment(Units a, Units b, long k, StepPath& out) const;
+
+  const Problem& problem_;
+  size_t mover_;
+  JointGrid grid_;
+  std::vector<Neighbour> near_;
+  long last_ = 0;  // the last sample: every neighbour holds its pose from here on
+};
+
+}  // namespace fibertwin

@@ -62,6 +62,9 @@ const std::vector<ParamEntry>& planner_param_table() {
        "the finishing searches may extend a move to this many lower bounds (--max-time, where "
        "given, caps the whole move)",
        1, 100, kPlanFlag},
+      {"compact", &P::compact, "!--no-compact",
+       "keep the move as planned: no common earlier start for those that start late", 0, 0,
+       kPlanFlag},
   };
   return table;
 }

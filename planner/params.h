@@ -60,6 +60,10 @@ struct PlannerParams {
   bool finish = true;
   /// ... within a move of at most this many lower bounds, or `max_time_s` where that is given.
   double finish_time_factor = 4.0;
+  /// The move is shortened where the positioners that start late can all start earlier together
+  /// and the few that start early find timed paths that arrive as soon
+  /// (planner/internal/compact.h).
+  bool compact = true;
 };
 
 }  // namespace fibertwin

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "models/error.h"
+#include "planner/internal/compact.h"
 #include "planner/internal/descent.h"
 #include "planner/internal/finish.h"
 #include "planner/internal/guard.h"
@@ -219,6 +220,19 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
 // arrival of a positioner that stays arrived (the stragglers creeping until the cap) is dropped,
 // and the searches take over from there, within the move's cap. Kept only if it brings more
 // fibers onto their targets (or as many, sooner).
+// The smallest clearance per layer over every sample of `t`, into `least`.
+void min_clearances(const Problem& p, const Trajectory& t, std::vector<double>& least) {
+  const size_t n = p.size(), layers = p.scene->model.layers.size();
+  std::vector<double> c;
+  std::vector<JointPose> q(n);
+  least.assign(layers, 1e300);
+  for (size_t k = 0; k < t.samples(); ++k) {
+    for (size_t i = 0; i < n; ++i) q[i] = t.pose(k, i);
+    pair_clearances(p, q, c);
+    for (size_t x = 0; x < c.size(); ++x) least[x % layers] = std::min(least[x % layers], c[x]);
+  }
+}
+
 void finish_stragglers(const Problem& p, const std::vector<JointPose>& goal, long max_steps,
                        PlanResult& r) {
   const Scene& s = *p.scene;
@@ -253,17 +267,7 @@ void finish_stragglers(const Problem& p, const std::vector<JointPose>& goal, lon
   t = std::move(cut);
   r.steps = static_cast<int>(t.samples() - 1);
   // The clearance of the move as it now is (what was cut no longer counts).
-  std::vector<double> c;
-  r.min_clearance_mm.assign(s.model.layers.size(), 1e300);
-  for (size_t k = 0; k < t.samples(); ++k) {
-    std::vector<JointPose> q(n);
-    for (size_t i = 0; i < n; ++i) q[i] = t.pose(k, i);
-    pair_clearances(p, q, c);
-    for (size_t x = 0; x < c.size(); ++x) {
-      double& least = r.min_clearance_mm[x % s.model.layers.size()];
-      least = std::min(least, c[x]);
-    }
-  }
+  min_clearances(p, t, r.min_clearance_mm);
   r.finished = f.brought;
   r.stepped_aside = f.stepped;
   r.walled_in = f.walled_in;
@@ -395,6 +399,14 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
                                       p.params.finish_time_factor * p.lower_bound_s / dt + 1e-9)));
     finish_stragglers(p, r.goal, finish_steps, r);
     conclude(r);
+  }
+  if (p.params.compact) {
+    if (const long saved = compact(p, r.trajectory); saved > 0) {
+      r.compacted_s = static_cast<double>(saved) * dt;
+      r.steps = static_cast<int>(r.trajectory.samples() - 1);
+      min_clearances(p, r.trajectory, r.min_clearance_mm);
+      conclude(r);
+    }
   }
   r.plan_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();

@@ -18,6 +18,12 @@ namespace {
 constexpr int kMaxNodes = 60000;
 // States one timed search may expand.
 constexpr int kMaxTimedNodes = 40000;
+// States all the timed searches of one finishing stage may expand, per positioner of the field
+// (O(N) however many stay short): on full MOONS fields they took 6000-225000 in all; where many
+// stay short (SDSS-V), what is over is left to the lattice search.
+constexpr long kTimedBudgetPerPositioner = 400;
+// A search allowed fewer states than this is not started.
+constexpr int kMinTimedNodes = 1000;
 // Neighbours asked to step aside for one positioner.
 constexpr size_t kMaxAsked = 3;
 
@@ -61,12 +67,15 @@ std::vector<uint8_t> movable_neighbours(const Problem& p, size_t i) {
 // their own goals if they are short of them too, else to where they were; one without a target
 // that cannot return stays aside).
 std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& tr, long since,
-                                  long max_steps, const std::vector<JointPose>& poses,
+                                  long max_steps, int timed_nodes, int& spent,
+                                  const std::vector<JointPose>& poses,
                                   const std::vector<JointPose>& goal,
                                   const std::vector<uint8_t>& short_of) {
   // First alone, through its neighbours as they move: it may slip by before they arrive.
-  if (auto path = TimedSearch(p, i, tr).path(poses[i], since, goal[i], max_steps, kMaxTimedNodes))
-    return Action{{Part{i, std::move(*path), since}}, 0};
+  if (timed_nodes >= kMinTimedNodes)
+    if (auto path =
+            TimedSearch(p, i, tr).path(poses[i], since, goal[i], max_steps, timed_nodes, &spent))
+      return Action{{Part{i, std::move(*path), since}}, 0};
   if (auto path = LatticeSearch(p, i, poses).path(poses[i], goal[i], kMaxNodes))
     return Action{{Part{i, std::move(*path)}}, 0};
   const LatticeSearch through(p, i, poses, movable_neighbours(p, i));
@@ -251,11 +260,12 @@ bool fits(const Problem& p, const Trajectory& tr, const std::vector<Timed>& plan
 // have stopped too, where it was planned among them as they stand. None if even that fails.
 std::optional<std::vector<Timed>> schedule(const Problem& p, const Trajectory& tr, Action& a,
                                            const std::vector<long>& moved,
-                                           const std::vector<JointPose>& goal, long max_steps) {
+                                           const std::vector<JointPose>& goal, long max_steps,
+                                           long& timed_left) {
   std::vector<Timed> plan;
   FrameCache cache(*p.scene, tr);
   for (Part& part : a.parts) {
-    if (part.retime) {
+    if (part.retime && timed_left >= kMinTimedNodes) {
       // Once those in its way have stepped aside, the quickest way among them as they move.
       long samples = static_cast<long>(tr.samples());
       for (const Timed& t : plan) samples = std::max(samples, t.end() + 1);
@@ -333,6 +343,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
     return s;
   };
   const std::vector<size_t> first_short = shortfall();
+  long timed_left = kTimedBudgetPerPositioner * static_cast<long>(n);
   if (first_short.empty()) return out;
   // Each one left short holds from where it stopped gaining, so its move can start early.
   std::vector<long> moved = last_moves(tr);
@@ -357,9 +368,15 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
     for (size_t i : todo)
       if (stale[i] && moved[i] + alone_steps(i) <= max_steps) ask.push_back(i);
     std::vector<std::optional<Action>> found(ask.size());
+    // The budget shared evenly and counted after the round: the same for any thread count.
+    const int timed_nodes = static_cast<int>(std::min<long>(
+        kMaxTimedNodes, timed_left / std::max<long>(1, static_cast<long>(ask.size()))));
+    std::vector<int> spent(ask.size(), 0);
     parallel_for(p.params.threads, static_cast<long>(ask.size()), 1, [&](long k) {
-      found[k] = plan_action(p, ask[k], tr, moved[ask[k]], max_steps, poses, goal, short_of);
+      found[k] = plan_action(p, ask[k], tr, moved[ask[k]], max_steps, timed_nodes, spent[k], poses,
+                             goal, short_of);
     });
+    for (int x : spent) timed_left -= x;
     for (size_t i : ask) stale[i] = 0;
     // Accept, in priority order, the actions whose positioners cannot touch those of another.
     std::vector<uint8_t> busy(n, 0);
@@ -372,7 +389,8 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
         for (int k : p.pairs_of[part.who]) free = free && !busy[other_of(p, k, part.who)];
       }
       if (!free) continue;
-      const std::optional<std::vector<Timed>> plan = schedule(p, tr, *a, moved, goal, max_steps);
+      const std::optional<std::vector<Timed>> plan =
+          schedule(p, tr, *a, moved, goal, max_steps, timed_left);
       if (!plan) continue;
       long end = 0;
       for (const Timed& t : *plan) end = std::max(end, t.end());

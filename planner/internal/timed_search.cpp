@@ -86,7 +86,16 @@ bool TimedSearch::segment(Units a, Units b, long k, StepPath& out) const {
   return true;
 }
 
-std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& q) const {
+bool TimedSearch::follows(const StepPath& path, long start) const {
+  for (size_t k = 1; k < path.size(); ++k)
+    if (!step_clear(path[k - 1], path[k], start + static_cast<long>(k) - 1)) return false;
+  const std::vector<Interval> end = safe_intervals(path.back(), start);
+  const long arrive = start + static_cast<long>(path.size()) - 1;
+  return !end.empty() && end.back().last == kForever && end.back().first <= arrive;
+}
+
+std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& q,
+                                                               long from) const {
   const Scene& s = *problem_.scene;
   const Arm& arm = s.arms[mover_];
   const double threshold = problem_.params.guard_clearance_mm;
@@ -105,7 +114,7 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
       if (segment_distance(mine.a, mine.b, theirs.base, theirs.base) - mine.radius - nb.reach[l] >=
           threshold)
         continue;
-      for (long k = 0; k <= last_;) {
+      for (long k = std::min(from, last_); k <= last_;) {
         const size_t k0 = static_cast<size_t>(k);
         if (unsafe[k0]) {
           ++k;
@@ -139,7 +148,7 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
   }
   std::vector<Interval> out;
   long first = -1;
-  for (long k = 0; k <= last_; ++k) {
+  for (long k = std::min(from, last_); k <= last_; ++k) {
     if (!unsafe[static_cast<size_t>(k)]) {
       if (first < 0) first = k;
       continue;
@@ -153,18 +162,20 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
 }
 
 std::optional<StepPath> TimedSearch::path(const JointPose& from, long start, const JointPose& to,
-                                          long max_end, int max_nodes) const {
-  const std::vector<Interval> at_goal = safe_intervals(to);
-  if (at_goal.empty() || at_goal.back().last != kForever) return std::nullopt;
-  const long free = at_goal.back().first;  // held at the goal from here on, clear to the end
-  return search(from, start, start, to, free, max_end, max_nodes);
+                                          long max_end, int max_nodes, int* spent) const {
+  int expanded = 0;
+  std::optional<StepPath> out = search(from, start, to, max_end, max_nodes, expanded);
+  if (spent) *spent = expanded;
+  return out;
 }
 
-std::optional<StepPath> TimedSearch::search(const JointPose& from, long start, long leave,
-                                            const JointPose& to, long free, long max_end,
-                                            int max_nodes) const {
+std::optional<StepPath> TimedSearch::search(const JointPose& from, long start, const JointPose& to,
+                                            long max_end, int max_nodes, int& expanded) const {
   // Safe-interval search: a state is a cell and one of its safe intervals, reached as early as
   // possible (waiting within an interval is free), so time adds few states.
+  const std::vector<Interval> at_goal = safe_intervals(to, start);
+  if (at_goal.empty() || at_goal.back().last != kForever) return std::nullopt;
+  const long free = at_goal.back().first;  // held at the goal from here on, clear to the end
   const std::optional<JointGrid::Window> win = grid_.window(JointGrid::units(from));
   if (!win) return std::nullopt;
   const Units goal = JointGrid::units(to);
@@ -172,7 +183,8 @@ std::optional<StepPath> TimedSearch::search(const JointPose& from, long start, l
   auto intervals_of = [&](long cell) -> const std::vector<Interval>& {
     auto it = intervals.find(cell);
     if (it == intervals.end())
-      it = intervals.emplace(cell, safe_intervals(JointGrid::pose(win->at(cell, grid_)))).first;
+      it = intervals.emplace(cell, safe_intervals(JointGrid::pose(win->at(cell, grid_)), start))
+               .first;
     return it->second;
   };
   struct Node {
@@ -196,13 +208,13 @@ std::optional<StepPath> TimedSearch::search(const JointPose& from, long start, l
     open.emplace(arrive + h, h, arrive, static_cast<long>(nodes.size()) - 1);
   };
   {
-    // It stands at `from` from `start` (its hold there is already decided), and holds to `leave`.
+    // It stands at `from` from `start` (its hold there is already decided).
     const std::vector<Interval>& home = intervals_of(win->home());
     int in = -1;
     for (size_t v = 0; v < home.size(); ++v)
-      if (home[v].first <= start && leave <= home[v].last) in = static_cast<int>(v);
+      if (home[v].first <= start && start <= home[v].last) in = static_cast<int>(v);
     if (in < 0) return std::nullopt;
-    push(win->home(), in, leave, leave, -1);
+    push(win->home(), in, start, start, -1);
   }
   // The first departure in [lo, hi] at which the straight move from `a` to `b` is clear.
   StepPath scratch;
@@ -214,7 +226,6 @@ std::optional<StepPath> TimedSearch::search(const JointPose& from, long start, l
     }
     return -1;
   };
-  int expanded = 0;
   while (!open.empty()) {
     const long idx = std::get<3>(open.top());
     open.pop();

@@ -29,9 +29,13 @@ class TimedSearch {
   /// from where holding keeps clear of every neighbour to the end: the poses from sample `start`
   /// on (waits included), every step clear of every neighbour's step by the guard's rule
   /// (pair_step_clear). None if it cannot arrive by sample `max_end`, or within `max_nodes`
-  /// expanded states.
+  /// expanded states (`spent`, if given, receives how many it expanded).
   std::optional<StepPath> path(const JointPose& from, long start, const JointPose& to, long max_end,
-                               int max_nodes) const;
+                               int max_nodes, int* spent = nullptr) const;
+
+  /// Does `path`, started at sample `start` (its first pose held until then is not checked), keep
+  /// the guard's rule with every neighbour at every step, and holding its last pose to the end?
+  bool follows(const StepPath& path, long start) const;
 
   /// A run of samples [first, last] at which the mover may stand in a pose: it may hold there
   /// from any of them to any later one (it must leave at `last` if that is not kForever).
@@ -39,9 +43,9 @@ class TimedSearch {
     long first, last;
   };
   static constexpr long kForever = 1L << 40;
-  /// The safe intervals of `pose`, in order (the last reaches kForever if its neighbours' final
-  /// poses leave it room).
-  std::vector<Interval> safe_intervals(const JointPose& pose) const;
+  /// The safe intervals of `pose` from sample `from` on, in order (the last reaches kForever if
+  /// its neighbours' final poses leave it room).
+  std::vector<Interval> safe_intervals(const JointPose& pose, long from = 0) const;
 
  private:
   using Units = JointGrid::Units;
@@ -53,9 +57,9 @@ class TimedSearch {
     std::vector<std::vector<double>> swept;
     std::vector<double> reach;  // per layer: the farthest its capsule reaches from its base
   };
-  // path() leaving `from` no earlier than `leave`; none before the goal is free to hold (`free`).
-  std::optional<StepPath> search(const JointPose& from, long start, long leave, const JointPose& to,
-                                 long free, long max_end, int max_nodes) const;
+  // path(), counting the states it expands in `expanded`.
+  std::optional<StepPath> search(const JointPose& from, long start, const JointPose& to,
+                                 long max_end, int max_nodes, int& expanded) const;
   // Is the mover's step from `a` to `b`, over samples k to k + 1, clear of every neighbour's?
   bool step_clear(const JointPose& a, const JointPose& b, long k) const;
   // The straight move from `a` to `b` at full speed, started at sample k: its poses into `out`;

@@ -65,6 +65,7 @@ TEST(Diagnose, EachKindOnASmallFieldAndTheWayBackResolvesIt) {
     PlannerParams forward;
     forward.reverse = false;
     forward.finish = false;  // the descent alone
+    forward.compact = false;
     const PlanResult f = plan(make_problem(s, forward));
     const Deadlock* found = nullptr;
     for (const Deadlock& d : f.deadlocks)
@@ -104,6 +105,7 @@ TEST(Diagnose, TheMoonsDeadlockCasesNameTheNeighbourInTheWayAndTheWayBackResolve
     PlannerParams forward;
     forward.reverse = false;
     forward.finish = false;  // the descent alone
+    forward.compact = false;
     const PlanResult f = plan(make_problem(s, forward));
     ASSERT_EQ(f.deadlocks.size(), 1u) << name;
     const Deadlock& d = f.deadlocks[0];

@@ -14,6 +14,7 @@ PlanResult plan_with(const Scene& s, Strategy strategy, int threads = 1, bool as
   PlannerParams params;
   params.reverse = strategy == Strategy::kReverse;
   params.finish = false;  // the descents alone (test_finish.cpp tests the finishing searches)
+  params.compact = false;
   params.threads = threads;
   params.async_guard = async;
   return plan(make_problem(s, params));

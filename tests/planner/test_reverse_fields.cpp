@@ -25,6 +25,7 @@ PlanResult plan_with(const Scene& s, Strategy strategy) {
   PlannerParams params;
   params.reverse = strategy == Strategy::kReverse;
   params.finish = false;  // the descents alone: the finishing searches are tested in test_finish
+  params.compact = false;
   return plan(make_problem(s, params));
 }
 

@@ -25,6 +25,9 @@ Arm make_arm(const Model& model, Vec2 base, double orient);
 struct JointPose {
   double alpha = 0;  ///< rad
   double beta = 0;   ///< rad
+  /// Exactly the same angles: the planner's poses lie on the file's grid, so holding still
+  /// means equal.
+  bool operator==(const JointPose&) const = default;
 };
 
 /// `R`: beta in (0, 180°); `L`: beta in (180°, 360°), equivalently (-180°, 0) (design.md §1).

@@ -19,10 +19,7 @@ std::vector<Deadlock> diagnose_deadlocks(const Problem& p, const Trajectory& t,
   std::vector<uint8_t> short_of(n, 0);
   for (size_t i = 0; i < n; ++i)
     short_of[i] = p.kind[i] == GoalKind::kTarget && !fiber_on_target(s, i, end[i]);
-  auto neighbour = [&](int k, size_t i) {
-    const auto [a, b] = p.pairs[k];
-    return static_cast<size_t>(a) == i ? static_cast<size_t>(b) : static_cast<size_t>(a);
-  };
+  auto neighbour = [&](int k, size_t i) { return p.other(k, i); };
   // The wait-for graph: i waits for the neighbours within a millimetre of where it would be
   // half a second further on its way.
   std::vector<std::vector<size_t>> waits(n);

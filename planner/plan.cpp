@@ -56,10 +56,6 @@ std::vector<JointPose> last_poses(const Trajectory& t) {
   return out;
 }
 
-bool at(const JointPose& a, const JointPose& b) {
-  return a.alpha == b.alpha && a.beta == b.beta;
-}
-
 void absorb(PlanResult& r, const Descent& d) {
   r.guard_holds += d.guard_cuts;
   r.escapes += d.escapes;
@@ -115,8 +111,7 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
     if (!alt) return std::nullopt;
     const JointPose q{quantize_angle(alt->alpha), quantize_angle(alt->beta)};
     for (int k : p.pairs_of[i]) {
-      const size_t j =
-          p.pairs[k].first == static_cast<int>(i) ? p.pairs[k].second : p.pairs[k].first;
+      const size_t j = p.other(k, i);
       if (pose_clearance(s, i, q, j, sent[j] ? goal[j] : after_a[j]) < p.params.guard_clearance_mm)
         return std::nullopt;
     }
@@ -134,7 +129,7 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
     std::vector<uint8_t> off(n, 0), turned(n, 0);
     bool any_off = false, any_out = false;
     for (size_t i = 0; i < n; ++i) {
-      off[i] = !at(end[i], after_a[i]);
+      off[i] = end[i] != after_a[i];
       turned[i] = off[i] && end[i].beta == after_a[i].beta;
       any_off |= off[i] != 0;
       any_out |= off[i] && !turned[i];
@@ -145,7 +140,7 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
         const Descent zero = descend(approach_problem(p, off, end), start, budget);
         const std::vector<JointPose> there = last_poses(zero.trajectory);
         bool all = true;
-        for (size_t i = 0; i < n && all; ++i) all = at(there[i], end[i]);
+        for (size_t i = 0; i < n && all; ++i) all = there[i] == end[i];
         if (all) {
           absorb(r, zero);
           absorb(r, back);
@@ -206,7 +201,7 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
   // Those of leg A may have made way in leg B: then B can only follow A.
   bool still = true;
   for (size_t k = 1; k < leg_b.samples() && still; ++k)
-    for (size_t i = 0; i < n && still; ++i) still = !ahead[i] || at(leg_b.pose(k, i), after_a[i]);
+    for (size_t i = 0; i < n && still; ++i) still = !ahead[i] || leg_b.pose(k, i) == after_a[i];
   if (!still) {
     Trajectory t = leg_a;
     append(t, leg_b, dt);
@@ -243,14 +238,14 @@ void finish_stragglers(const Problem& p, const std::vector<JointPose>& goal, lon
   std::vector<uint8_t> stays(n, 0);
   bool any_short = false;
   for (size_t i = 0; i < n; ++i) {
-    stays[i] = at(t.pose(m - 1, i), goal[i]);
+    stays[i] = t.pose(m - 1, i) == goal[i];
     any_short |= p.kind[i] == GoalKind::kTarget && !stays[i];
   }
   if (!any_short) return;
   size_t last = 0;  // the last sample at which one that stays arrived was not yet there
   for (size_t k = m; k-- > 0 && last == 0;)
     for (size_t i = 0; i < n; ++i)
-      if (stays[i] && !at(t.pose(k, i), goal[i])) {
+      if (stays[i] && t.pose(k, i) != goal[i]) {
         last = k + 1;
         break;
       }
@@ -273,7 +268,7 @@ void finish_stragglers(const Problem& p, const std::vector<JointPose>& goal, lon
   r.walled_in = f.walled_in;
   bool home = true;
   for (size_t i = 0; i < n; ++i)
-    home = home && (!p.movable(i) || at(t.pose(t.samples() - 1, i), goal[i]));
+    home = home && (!p.movable(i) || t.pose(t.samples() - 1, i) == goal[i]);
   if (home) r.stop_reason = "converged";
 }
 
@@ -307,7 +302,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     budget = std::max(0L, max_steps - r.steps);
   }
   bool all_home = true;
-  for (size_t i = 0; i < n; ++i) all_home = all_home && (!p.movable(i) || at(from[i], goal[i]));
+  for (size_t i = 0; i < n; ++i) all_home = all_home && (!p.movable(i) || from[i] == goal[i]);
   r.stop_reason = "converged";
   if (!all_home && budget > 0) {
     // The forward descent, from the start or from where the reversed leg leaves off.
@@ -359,8 +354,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
         d.kind = "walled in";
         d.blockers.clear();
         for (int k : p.pairs_of[d.index]) {
-          const auto [a, b] = p.pairs[k];
-          const size_t j = static_cast<size_t>(a) == d.index ? b : a;
+          const size_t j = p.other(k, d.index);
           if (!p.movable(j)) d.blockers.push_back(s.layout.positioners[j].id);
         }
       }

@@ -135,8 +135,7 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
   auto conflicts = [&](size_t i, int c) {
     int count = 0;
     for (int k : p.pairs_of[i]) {
-      const size_t j =
-          p.pairs[k].first == static_cast<int>(i) ? p.pairs[k].second : p.pairs[k].first;
+      const size_t j = p.other(k, i);
       if (p.kind[j] == GoalKind::kUnreachable) continue;
       if (pose_clearance(scene, i, pose_of(i, c), j, pose_of(j, choice[j])) < final_threshold)
         ++count;

@@ -38,6 +38,11 @@ struct Problem {
 
   size_t size() const { return goal.size(); }
   bool movable(size_t i) const { return kind[i] != GoalKind::kDisabled; }
+  /// The other positioner of pair `k`, of which `i` is one.
+  size_t other(int k, size_t i) const {
+    const auto [a, b] = pairs[static_cast<size_t>(k)];
+    return static_cast<size_t>(a) == i ? static_cast<size_t>(b) : static_cast<size_t>(a);
+  }
 };
 
 /// Builds the problem; throws InputError (kInvalidScene) if the start poses already collide

@@ -21,14 +21,10 @@ constexpr int kMaxRungs = 8;
 // O(N) however many shifts fail.
 constexpr long kBudgetPerPositioner = 600;
 
-bool same(const JointPose& a, const JointPose& b) {
-  return a.alpha == b.alpha && a.beta == b.beta;
-}
-
 // The last sample at which `i` moves in `tr` (0: never).
 long last_move(const Trajectory& tr, size_t i) {
   for (size_t k = tr.samples(); k-- > 1;)
-    if (!same(tr.pose(k, i), tr.pose(k - 1, i))) return static_cast<long>(k);
+    if (tr.pose(k, i) != tr.pose(k - 1, i)) return static_cast<long>(k);
   return 0;
 }
 
@@ -44,7 +40,7 @@ long compact(const Problem& p, Trajectory& tr) {
   for (long k = 1; k <= last; ++k)
     for (size_t i = 0; i < n; ++i)
       if (first[i] == LONG_MAX &&
-          !same(tr.pose(static_cast<size_t>(k), i), tr.pose(static_cast<size_t>(k - 1), i)))
+          tr.pose(static_cast<size_t>(k), i) != tr.pose(static_cast<size_t>(k - 1), i))
         first[i] = k - 1;
   const long bound = static_cast<long>(std::ceil(p.lower_bound_s / dt - 1e-9));
   int rungs = 0;

@@ -27,10 +27,6 @@ constexpr int kMinTimedNodes = 1000;
 // Neighbours asked to step aside for one positioner.
 constexpr size_t kMaxAsked = 3;
 
-bool at(const JointPose& a, const JointPose& b) {
-  return a.alpha == b.alpha && a.beta == b.beta;
-}
-
 // One positioner's part of an action: a path from where it stands, started at sample `at` (a
 // timed path) or when schedule() decides (-1).
 struct Part {
@@ -46,17 +42,12 @@ struct Action {
   int stepped = 0;  // neighbours that step aside
 };
 
-size_t other_of(const Problem& p, int pair, size_t i) {
-  const auto [a, b] = p.pairs[pair];
-  return static_cast<size_t>(a) == i ? b : a;
-}
-
 // The neighbours of `i` that can step aside: all but the disabled (one without a target, or with
 // one it cannot reach, steps aside and back as one on its target does).
 std::vector<uint8_t> movable_neighbours(const Problem& p, size_t i) {
   std::vector<uint8_t> soft(p.size(), 0);
   for (int k : p.pairs_of[i]) {
-    const size_t j = other_of(p, k, i);
+    const size_t j = p.other(k, i);
     soft[j] = p.movable(j);
   }
   return soft;
@@ -117,7 +108,7 @@ std::vector<long> last_moves(const Trajectory& tr) {
   std::vector<long> last(n, 0);
   for (size_t k = 1; k < tr.samples(); ++k)
     for (size_t i = 0; i < n; ++i)
-      if (!at(tr.pose(k, i), tr.pose(k - 1, i))) last[i] = static_cast<long>(k);
+      if (tr.pose(k, i) != tr.pose(k - 1, i)) last[i] = static_cast<long>(k);
   return last;
 }
 
@@ -133,7 +124,7 @@ long rewind(const Problem& p, const Trajectory& tr, size_t i) {
   const long last = static_cast<long>(tr.samples()) - 1;
   // The neighbours' frames at every sample, once.
   std::vector<size_t> near;
-  for (int pk : p.pairs_of[i]) near.push_back(other_of(p, pk, i));
+  for (int pk : p.pairs_of[i]) near.push_back(p.other(pk, i));
   std::vector<ArmFrame> frames(near.size() * static_cast<size_t>(last + 1));
   for (size_t q = 0; q < near.size(); ++q)
     for (long k = 0; k <= last; ++k)
@@ -144,7 +135,7 @@ long rewind(const Problem& p, const Trajectory& tr, size_t i) {
   JointPose checked_pose = tr.pose(last, i);
   for (long cand = last - kRewindStride; cand >= 0; cand -= kRewindStride) {
     const JointPose here = tr.pose(cand, i);
-    const long until = at(here, checked_pose) ? checked_from : last;
+    const long until = here == checked_pose ? checked_from : last;
     const ArmFrame mine = arm_frame(s.arms[i], here);
     bool ok = true;
     for (size_t q = 0; q < near.size() && ok; ++q) {
@@ -201,7 +192,7 @@ JointPose pose_at(const Trajectory& tr, const std::vector<Timed>& plan, size_t w
 class FrameCache {
  public:
   FrameCache(const Scene& s, const Trajectory& tr) : s_(s), tr_(tr) {}
-  const ArmFrame& at(size_t who, long k) {
+  const ArmFrame& frame(size_t who, long k) {
     std::vector<ArmFrame>& f = frames_[who];
     if (f.empty())
       for (size_t q = 0; q < tr_.samples(); ++q)
@@ -221,7 +212,7 @@ ArmFrame frame_at(const Scene& s, const Trajectory& tr, const std::vector<Timed>
   for (const Timed& t : plan)
     if (t.part->who == who && k >= t.start)
       return arm_frame(s.arms[who], pose_at(tr, plan, who, k));
-  return cache.at(who, k);
+  return cache.frame(who, k);
 }
 
 // When `who` last moves in `tr` with `plan`'s parts.
@@ -241,7 +232,7 @@ bool fits(const Problem& p, const Trajectory& tr, const std::vector<Timed>& plan
   const Timed& t = plan.back();
   const size_t i = t.part->who;
   for (int pk : p.pairs_of[i]) {
-    const size_t j = other_of(p, pk, i);
+    const size_t j = p.other(pk, i);
     // After both have stopped, one look at the poses they keep suffices.
     const long end = std::max(t.end(), last_move(moved, plan, j));
     for (long k = t.start; k <= end; ++k) {
@@ -286,8 +277,7 @@ std::optional<std::vector<Timed>> schedule(const Problem& p, const Trajectory& t
     const size_t i = part.who;
     const long earliest = last_move(moved, plan, i);
     long latest = earliest;
-    for (int k : p.pairs_of[i])
-      latest = std::max(latest, last_move(moved, plan, other_of(p, k, i)));
+    for (int k : p.pairs_of[i]) latest = std::max(latest, last_move(moved, plan, p.other(k, i)));
     bool placed = false;
     for (long start = earliest; start < latest && !placed; start += kStartStride) {
       plan.push_back({&part, start});
@@ -333,7 +323,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
   auto shortfall = [&] {
     std::vector<size_t> s;
     for (size_t i = 0; i < n; ++i) {
-      short_of[i] = p.kind[i] == GoalKind::kTarget && !at(poses[i], goal[i]);
+      short_of[i] = p.kind[i] == GoalKind::kTarget && poses[i] != goal[i];
       if (short_of[i]) s.push_back(i);
     }
     // Highest priority first.
@@ -386,7 +376,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
       bool free = true;
       for (const Part& part : a->parts) {
         free = free && !busy[part.who];
-        for (int k : p.pairs_of[part.who]) free = free && !busy[other_of(p, k, part.who)];
+        for (int k : p.pairs_of[part.who]) free = free && !busy[p.other(k, part.who)];
       }
       if (!free) continue;
       const std::optional<std::vector<Timed>> plan =
@@ -412,16 +402,16 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
       if (!busy[i]) continue;
       stale[i] = 1;
       for (int k : p.pairs_of[i]) {
-        const size_t j = other_of(p, k, i);
+        const size_t j = p.other(k, i);
         stale[j] = 1;
-        for (int k2 : p.pairs_of[j]) stale[other_of(p, k2, j)] = 1;
+        for (int k2 : p.pairs_of[j]) stale[p.other(k2, j)] = 1;
       }
     }
   }
   long end = 0;
   for (long m : last_moves(tr)) end = std::max(end, m);
   tr.keep_samples(static_cast<size_t>(end) + 1);
-  for (size_t i = 0; i < n; ++i) out.brought += was_short[i] && at(poses[i], goal[i]);
+  for (size_t i = 0; i < n; ++i) out.brought += was_short[i] && poses[i] == goal[i];
   for (size_t i : shortfall())
     if (!LatticeSearch(p, i, poses, movable_neighbours(p, i)).path(poses[i], goal[i], kMaxNodes))
       out.walled_in.push_back(i);

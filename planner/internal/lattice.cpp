@@ -100,8 +100,7 @@ LatticeSearch::LatticeSearch(const Problem& problem, size_t mover,
   from_.resize(s.model.layers.size());
   sweep_.resize(s.model.layers.size());
   for (int k : problem.pairs_of[mover]) {
-    const auto [i, j] = problem.pairs[k];
-    const size_t other = static_cast<size_t>(i) == mover ? j : i;
+    const size_t other = problem.other(k, mover);
     const bool is_soft = !soft.empty() && soft[other];
     Obstacle o{other, poses[other], is_soft, {}};
     // One the mover cannot reach in any pose, as it stands, is no obstacle.

@@ -12,15 +12,6 @@
 
 namespace fibertwin {
 
-namespace {
-
-size_t other(const Problem& p, int pair, size_t i) {
-  const auto [a, b] = p.pairs[pair];
-  return static_cast<size_t>(a) == i ? static_cast<size_t>(b) : static_cast<size_t>(a);
-}
-
-}  // namespace
-
 JointPose pose_ahead(const Problem& p, size_t stuck, const JointPose& now, const JointPose& heading,
                      double horizon_s) {
   const Arm& arm = p.scene->arms[stuck];
@@ -38,7 +29,7 @@ int blocker_ahead(const Problem& p, size_t stuck, const JointPose& ahead,
   int best = -1;
   double best_c = 1.0;  // farther than a millimetre is not in the way
   for (int k : p.pairs_of[stuck]) {
-    const size_t j = other(p, k, stuck);
+    const size_t j = p.other(k, stuck);
     const double c = pose_clearance(s, stuck, ahead, j, poses[j]);
     if (c < best_c) best_c = c, best = static_cast<int>(j);
   }
@@ -48,7 +39,7 @@ int blocker_ahead(const Problem& p, size_t stuck, const JointPose& ahead,
   best = -1;
   best_c = 1e300;
   for (int k : p.pairs_of[stuck]) {
-    const size_t j = other(p, k, stuck);
+    const size_t j = p.other(k, stuck);
     if (!may_yield[j]) continue;
     const double c = pose_clearance(s, stuck, poses[stuck], j, poses[j]);
     if (c < best_c) best_c = c, best = static_cast<int>(j);
@@ -87,7 +78,7 @@ std::optional<JointPose> make_way_pose(const Problem& p, size_t blocker, size_t 
         if (r < best_room) continue;
         bool clear = true;
         for (int k : p.pairs_of[blocker]) {
-          const size_t j = other(p, k, blocker);
+          const size_t j = p.other(k, blocker);
           if (j != stuck && pose_clearance(s, blocker, q, j, poses[j]) < threshold) {
             clear = false;
             break;

@@ -27,17 +27,10 @@ TimedSearch::TimedSearch(const Problem& problem, size_t mover, long samples, con
     : problem_(problem), mover_(mover), grid_(problem, mover) {
   const Scene& s = *problem.scene;
   for (int pk : problem.pairs_of[mover]) {
-    const auto [a, b] = problem.pairs[pk];
-    Neighbour nb{static_cast<size_t>(a) == mover ? static_cast<size_t>(b) : static_cast<size_t>(a),
-                 {},
-                 {},
-                 {},
-                 {}};
+    Neighbour nb{problem.other(pk, mover), {}, {}, {}, {}};
     for (long k = 0; k < samples; ++k) {
       nb.poses.push_back(pose_of(nb.index, k));
-      if (k > 0 &&
-          (nb.poses[k].alpha != nb.poses[k - 1].alpha || nb.poses[k].beta != nb.poses[k - 1].beta))
-        last_ = std::max(last_, k);
+      if (k > 0 && nb.poses[k] != nb.poses[k - 1]) last_ = std::max(last_, k);
     }
     near_.push_back(std::move(nb));
   }

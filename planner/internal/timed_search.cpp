@@ -188,8 +188,8 @@ std::optional<StepPath> TimedSearch::search(const JointPose& from, long start, c
   std::vector<Node> nodes;
   std::unordered_map<long, long> best;  // (cell, interval) -> earliest arrival pushed
   auto key = [](long cell, int interval) { return (cell << 24) | interval; };
-  // (estimated arrival, closer first, earlier first, node). Leaving late, no arrival counts before
-  // `free`: of the many states that estimate it, those nearer the goal go first.
+  // (estimated arrival, closer first, earlier first, node): of equal estimates the one nearer the
+  // goal goes first, so the search runs towards it rather than wide.
   using Entry = std::tuple<long, long, long, long>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
   auto push = [&](long cell, int interval, long arrive, long depart, long parent) {

@@ -211,22 +211,27 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
                  std::max(1L, std::lround(p.params.overlap_step_s / dt)));
 }
 
-// The finishing stage for those the descents leave short. What the descents did after the last
-// arrival of a positioner that stays arrived (the stragglers creeping until the cap) is dropped,
-// and the searches take over from there, within the move's cap. Kept only if it brings more
-// fibers onto their targets (or as many, sooner).
 // The smallest clearance per layer over every sample of `t`, into `least`.
 void min_clearances(const Problem& p, const Trajectory& t, std::vector<double>& least) {
   const size_t n = p.size(), layers = p.scene->model.layers.size();
   std::vector<double> c;
-  std::vector<JointPose> q(n);
+  std::vector<JointPose> q(n), before(n);
   least.assign(layers, 1e300);
   for (size_t k = 0; k < t.samples(); ++k) {
     for (size_t i = 0; i < n; ++i) q[i] = t.pose(k, i);
-    pair_clearances(p, q, c);
+    if (k == 0)
+      pair_clearances(p, q, c);
+    else
+      update_clearances(p, before, q, c);
     for (size_t x = 0; x < c.size(); ++x) least[x % layers] = std::min(least[x % layers], c[x]);
+    std::swap(q, before);
   }
 }
+
+// The finishing stage for those the descents leave short. What the descents did after the last
+// arrival of a positioner that stays arrived (the stragglers creeping until the cap) is dropped,
+// and the searches take over from there, within the move's cap. Kept only if it brings more
+// fibers onto their targets (or as many, sooner).
 
 void finish_stragglers(const Problem& p, const std::vector<JointPose>& goal, long max_steps,
                        PlanResult& r) {

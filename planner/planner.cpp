@@ -42,12 +42,9 @@ bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose) {
 
 namespace {
 
-// Per pair, the repulsive gradient on each side: d φ_i / d(alpha_i, beta_i) and
-// d φ_j / d(alpha_j, beta_j), summed over layers.
-struct PairGradient {
-  double gi[2] = {0, 0};
-  double gj[2] = {0, 0};
-};
+long count_of(size_t n) { return static_cast<long>(n); }
+
+using PairGradient = DnfStepper::PairGradient;
 
 // How far from its base the layer's capsule reaches at the frame's beta, for any alpha.
 double layer_reach(const Arm& arm, const ArmFrame& f, const EnvelopeLayer& layer) {
@@ -55,17 +52,21 @@ double layer_reach(const Arm& arm, const ArmFrame& f, const EnvelopeLayer& layer
   return std::max((c.a - arm.base).norm(), (c.b - arm.base).norm()) + c.radius;
 }
 
+// `out` holds the gradients of the poses before; only the pairs with a member whose pose
+// `changed` are computed again (a pair's gradient depends on its two poses only).
 void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
-                         std::vector<PairGradient>& out) {
+                         const std::vector<uint8_t>& changed, std::vector<PairGradient>& out) {
   const Scene& s = *p.scene;
   const size_t layers = p.zones.size();
   const long pairs = static_cast<long>(p.pairs.size());
-  out.assign(p.pairs.size(), PairGradient{});
+  out.resize(p.pairs.size());
   parallel_for(p.params.threads, pairs, 512, [&](long k) {
     const auto [i, j] = p.pairs[k];
+    if (!changed[i] && !changed[j]) return;
+    PairGradient g;
+    out[k] = g;
     const bool mi = p.movable(i), mj = p.movable(j);
     if (!mi && !mj) return;
-    PairGradient g;
     const double apart = (s.arms[i].base - s.arms[j].base).norm() - p.params.reach_margin_mm;
     for (size_t l = 0; l < layers; ++l) {
       const Zone& zone = p.zones[l];
@@ -190,7 +191,8 @@ void DnfStepper::restore(const State& st) {
   escapes_total_ = st.escapes_total;
   yields_total_ = st.yields_total;
   steps_ = st.steps;
-  last_next_.clear();  // the clearance cache is rebuilt from the next measured poses
+  last_next_.clear();  // the caches are rebuilt from the next measured poses
+  posed_.clear();
 }
 
 std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
@@ -202,13 +204,20 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
     FIBERTWIN_DEMAND(std::isfinite(q.alpha) && std::isfinite(q.beta),
                      "DnfStepper: a measured angle is not finite");
   // 1. Every positioner's proposal from the measured poses only (synchronous update).
-  std::vector<ArmFrame> frames;
-  arm_frames(p.scene->arms, measured, p.params.threads, frames);
-  std::vector<PairGradient> grads;
-  repulsive_gradients(p, frames, grads);
+  // Frames and pair gradients carry over from the last step where the poses did not change.
+  std::vector<uint8_t> changed(n, 1);
+  if (posed_.size() == n)
+    for (size_t i = 0; i < n; ++i) changed[i] = !(posed_[i] == measured[i]);
+  frames_.resize(n);
+  parallel_for(p.params.threads, count_of(n), 512, [&](long i) {
+    if (changed[i]) frames_[i] = arm_frame(p.scene->arms[i], measured[i]);
+  });
+  if (posed_.size() != n) grads_.clear();
+  repulsive_gradients(p, frames_, changed, grads_);
+  posed_ = measured;
+  const std::vector<PairGradient>& grads = grads_;
   std::vector<JointPose> next(n);
-  const long count = static_cast<long>(n);
-  parallel_for(p.params.threads, count, 256, [&](long i) {
+  parallel_for(p.params.threads, count_of(n), 256, [&](long i) {
     const bool still = !p.movable(i) || (!frozen.empty() && frozen[i]);
     next[i] = still ? measured[i] : propose(p, i, measured[i], heading_[i], grads);
   });

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "models/envelope.h"
 #include "planner/diagnose.h"
 #include "planner/problem.h"
 #include "scenes/trajectory.h"
@@ -92,6 +93,13 @@ class DnfStepper {
   };
   static constexpr uint8_t kEscaping = 1;   ///< retracting on its way round
   static constexpr uint8_t kMakingWay = 2;  ///< stepped aside for a stuck neighbour
+
+  /// Per pair, the repulsive gradient on each side: d φ_i / d(alpha_i, beta_i) and
+  /// d φ_j / d(alpha_j, beta_j), summed over layers.
+  struct PairGradient {
+    double gi[2] = {0, 0};
+    double gj[2] = {0, 0};
+  };
   State state() const;
   /// Throws InternalError when `state` does not fit the problem.
   void restore(const State& state);
@@ -100,6 +108,11 @@ class DnfStepper {
   const Problem& problem_;
   std::vector<double> clearance_;
   std::vector<JointPose> last_next_;
+  // What the last step computed at the measured poses `posed_`: reused for the pairs whose two
+  // positioners are still there (most of a field sits still for most of a move).
+  std::vector<JointPose> posed_;
+  std::vector<ArmFrame> frames_;
+  std::vector<PairGradient> grads_;
   std::vector<JointPose> heading_;  // the goal, or the retracted waypoint while escaping
   std::vector<uint8_t> escaping_;
   std::vector<int> escapes_;

@@ -53,6 +53,40 @@ void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses
   });
 }
 
+void update_clearances(const Problem& problem, const std::vector<JointPose>& from,
+                       const std::vector<JointPose>& to, std::vector<double>& clearance) {
+  const Scene& s = *problem.scene;
+  const size_t n = from.size(), layers = s.model.layers.size();
+  FIBERTWIN_DEMAND(to.size() == n && clearance.size() == problem.pairs.size() * layers,
+                   "update_clearances: poses or clearances of another problem");
+  // The same frames and the same capsule distance as pair_clearances, so the values are the ones
+  // it would give; only the pairs with a member that moved are measured again.
+  std::vector<uint8_t> moved(n, 0), framed(n, 0);
+  bool any = false;
+  for (size_t i = 0; i < n; ++i) any |= (moved[i] = !(from[i] == to[i])) != 0;
+  if (!any) return;
+  std::vector<int> dirty;
+  for (size_t k = 0; k < problem.pairs.size(); ++k) {
+    const auto [i, j] = problem.pairs[k];
+    if (!moved[i] && !moved[j]) continue;
+    dirty.push_back(static_cast<int>(k));
+    framed[i] = framed[j] = 1;
+  }
+  std::vector<ArmFrame> frames(n);
+  parallel_for(problem.params.threads, static_cast<long>(n), 512, [&](long i) {
+    if (framed[i]) frames[i] = arm_frame(s.arms[i], to[i]);
+  });
+  parallel_for(problem.params.threads, static_cast<long>(dirty.size()), 1024, [&](long d) {
+    const int k = dirty[d];
+    const auto [i, j] = problem.pairs[k];
+    for (size_t l = 0; l < layers; ++l) {
+      const EnvelopeLayer& layer = s.model.layers[l];
+      clearance[k * layers + l] =
+          capsule_clearance(frame_capsule(frames[i], layer), frame_capsule(frames[j], layer));
+    }
+  });
+}
+
 int guard_step(const Problem& problem, const std::vector<JointPose>& current,
                std::vector<JointPose>& next, std::vector<double>& clearance) {
   const Scene& s = *problem.scene;
@@ -138,7 +172,7 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
     next[i] = pose(i);
     if (level[i] < initial[i]) ++cuts;
   }
-  pair_clearances(problem, next, clearance);
+  update_clearances(problem, current, next, clearance);
   return cuts;
 }
 

@@ -32,4 +32,9 @@ double pose_clearance(const Scene& scene, size_t i, const JointPose& pose_i, siz
 void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses,
                      std::vector<double>& clearance);
 
+/// `clearance`, the pair_clearances at `from`, made those at `to`: only the pairs with a member
+/// that moved are measured again (the same values as pair_clearances at `to`).
+void update_clearances(const Problem& problem, const std::vector<JointPose>& from,
+                       const std::vector<JointPose>& to, std::vector<double>& clearance);
+
 }  // namespace fibertwin

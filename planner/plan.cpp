@@ -67,6 +67,10 @@ void absorb(PlanResult& r, const Descent& d) {
 // Ways back planned at most: each later one leaves out, or promotes, those the last left short.
 constexpr int kMaxRounds = 8;
 
+// The forward plan is tried beside the way back only where the way back leaves at least this
+// share of its targets short (see plan()).
+constexpr double kForwardFallbackShare = 0.10;
+
 // The reverse strategy. Round 1 sends every positioner to its target and plans the way back
 // (leg B). Those it cannot bring home go ahead instead (leg A): forward, while every other
 // positioner waits at its start; the next round plans the way back of the rest with them frozen
@@ -373,10 +377,16 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     auto converged = [](const PlanResult& x) {
       return std::count(x.outcome.begin(), x.outcome.end(), Outcome::kConverged);
     };
-    bool short_of = false;
-    for (size_t i = 0; i < n; ++i)
-      short_of |= p.kind[i] == GoalKind::kTarget && r.outcome[i] != Outcome::kConverged;
-    if (short_of) {
+    // Only where the way back leaves many short: the forward DNF alone leaves 5-8 % of a full
+    // MOONS field short, the way back at most 3.3 % of any MOONS field recorded or generated,
+    // and 28-43 % of the recorded SDSS-V fields, where the forward plan wins (docs/performance.md,
+    // "Forward fallback"). Elsewhere the forward plan would be a third of the time, for nothing.
+    int sent = 0, short_of = 0;
+    for (size_t i = 0; i < n; ++i) {
+      sent += p.kind[i] == GoalKind::kTarget;
+      short_of += p.kind[i] == GoalKind::kTarget && r.outcome[i] != Outcome::kConverged;
+    }
+    if (short_of > 0 && short_of >= kForwardFallbackShare * sent) {
       Problem f = p;
       f.params.reverse = false;
       f.params.finish = false;

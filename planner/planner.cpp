@@ -42,7 +42,9 @@ bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose) {
 
 namespace {
 
-long count_of(size_t n) { return static_cast<long>(n); }
+long count_of(size_t n) {
+  return static_cast<long>(n);
+}
 
 using PairGradient = DnfStepper::PairGradient;
 

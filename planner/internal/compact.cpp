@@ -28,6 +28,26 @@ long last_move(const Trajectory& tr, size_t i) {
   return 0;
 }
 
+// `i`'s move to `stop` in `tr` with `shift` samples of its longest wait left out: what comes
+// after the wait keeps its timing relative to everyone shifted by `shift`, what comes before it
+// keeps its own. Empty when no wait is that long. (Taking the samples from the earliest or the
+// latest waits instead changed 2 of 100 fields, one for the worse: docs/performance.md.)
+StepPath without_wait(const Trajectory& tr, size_t i, long stop, long shift) {
+  long begin = 0, length = 0;
+  for (long k = 0; k <= stop;) {
+    long e = k;
+    while (e < stop && tr.pose(static_cast<size_t>(e + 1), i) == tr.pose(static_cast<size_t>(k), i))
+      ++e;
+    if (e - k > length) begin = k, length = e - k;
+    k = e + 1;
+  }
+  if (length < shift) return {};
+  StepPath path;
+  for (long k = 0; k <= stop; ++k)
+    if (k <= begin || k > begin + shift) path.push_back(tr.pose(static_cast<size_t>(k), i));
+  return path;
+}
+
 }  // namespace
 
 long compact(const Problem& p, Trajectory& tr) {
@@ -82,6 +102,14 @@ long compact(const Problem& p, Trajectory& tr) {
         StepPath before;
         for (long k = 0; k <= stop; ++k) before.push_back(tr.pose(static_cast<size_t>(k), i));
         if (search.follows(before, 0)) path = std::move(before);
+      }
+      // Or as it moved before with a wait of its own shortened (a turn at the fold first, then
+      // the way back's move from its time): the later part as timed as everyone else's.
+      if (!path) {
+        StepPath shorter = without_wait(tr, i, stop, shift);
+        if (!shorter.empty() && static_cast<long>(shorter.size()) <= end + 1 &&
+            search.follows(shorter, 0))
+          path = std::move(shorter);
       }
       if (!path && budget > 0) {
         int spent = 0;

@@ -263,8 +263,12 @@ std::optional<std::vector<Timed>> schedule(const Problem& p, const Trajectory& t
       const TimedSearch search(p, part.who, samples,
                                [&](size_t who, long k) { return pose_at(tr, plan, who, k); });
       const long since = last_move(moved, plan, part.who);
-      if (auto path =
-              search.path(part.path.front(), since, goal[part.who], max_steps, kMaxTimedNodes)) {
+      // Charged to the same budget as the first searches, so the stage stays O(N).
+      int spent = 0;
+      const int nodes = static_cast<int>(std::min<long>(kMaxTimedNodes, timed_left));
+      auto path = search.path(part.path.front(), since, goal[part.who], max_steps, nodes, &spent);
+      timed_left -= spent;
+      if (path) {
         part.path = std::move(*path);
         part.at = since;
       }

@@ -3,7 +3,9 @@
 // checker finds no collision.
 #include <gtest/gtest.h>
 
+#include "models/units.h"
 #include "planner/check.h"
+#include "planner/internal/compact.h"
 #include "planner/planner.h"
 #include "scenes/scene.h"
 #include "tests/testing/helpers.h"
@@ -71,6 +73,42 @@ TEST(Compact, SameTrajectoryForAnyThreadCount) {
   EXPECT_GT(a.compacted_s, 0);
   EXPECT_EQ(a.trajectory.alpha, b.trajectory.alpha);
   EXPECT_EQ(a.trajectory.beta, b.trajectory.beta);
+}
+
+TEST(Compact, AnEarlyMoverKeepsItsMovesWithItsWaitShortened) {
+  // Positioner 1 turns its alpha at the fold early, waits, and turns again at the end (as after
+  // leg 0 of the way back); positioner 2 turns only at the end; both folded, so nothing can
+  // touch. Shifted 100 samples earlier, 2 moves as before; 1 keeps both of its turns, the first
+  // at its own time and the last as timed as 2's, the wait between them 100 samples shorter.
+  const Scene s = testing::hex_scene(7, 1);
+  const Problem p = make_problem(s, PlannerParams{});
+  const size_t n = s.arms.size();
+  const long bound = static_cast<long>(std::ceil(p.lower_bound_s / p.params.dt_s - 1e-9));
+  const long last = bound + 100;
+  ASSERT_GT(bound, 40);
+  Trajectory tr;
+  tr.positioners = n;
+  const double turn = 0.1 * kRadPerDeg;
+  for (long k = 0; k <= last; ++k) {
+    tr.times.push_back(static_cast<double>(k) * p.params.dt_s);
+    for (size_t i = 0; i < n; ++i) {
+      double alpha = quantize_angle(s.start[i].alpha);
+      if (i == 1)
+        alpha += turn * static_cast<double>(std::min(k, 10L) + std::max(0L, k - (last - 20)));
+      if (i == 2) alpha += turn * static_cast<double>(std::max(0L, k - (last - 30)));
+      tr.alpha.push_back(quantize_angle(alpha));
+      tr.beta.push_back(quantize_angle(s.start[i].beta));
+    }
+  }
+  Trajectory out = tr;
+  ASSERT_EQ(compact(p, out), 100);
+  ASSERT_EQ(out.samples(), static_cast<size_t>(last - 100 + 1));
+  for (size_t k = 0; k < out.samples(); ++k) {
+    EXPECT_EQ(out.pose(k, 2), tr.pose(k + 100, 2)) << k;
+    const size_t was = k <= 10 ? k : std::max(10, static_cast<int>(k) + 100);
+    EXPECT_EQ(out.pose(k, 1), tr.pose(was, 1)) << k;
+  }
+  EXPECT_TRUE(check_trajectory(s, out).ok());
 }
 
 }  // namespace

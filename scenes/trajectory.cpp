@@ -1,6 +1,7 @@
 #include "scenes/trajectory.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -12,6 +13,23 @@
 #include "scenes/internal/format.h"
 
 namespace fibertwin {
+
+std::vector<long> move_starts(const Trajectory& tr) {
+  std::vector<long> first(tr.positioners, LONG_MAX);
+  for (size_t k = 1; k < tr.samples(); ++k)
+    for (size_t i = 0; i < tr.positioners; ++i)
+      if (first[i] == LONG_MAX && tr.pose(k, i) != tr.pose(k - 1, i))
+        first[i] = static_cast<long>(k) - 1;
+  return first;
+}
+
+std::vector<long> move_ends(const Trajectory& tr) {
+  std::vector<long> last(tr.positioners, 0);
+  for (size_t k = 1; k < tr.samples(); ++k)
+    for (size_t i = 0; i < tr.positioners; ++i)
+      if (tr.pose(k, i) != tr.pose(k - 1, i)) last[i] = static_cast<long>(k);
+  return last;
+}
 
 void write_trajectory(const std::string& path, const Trajectory& tr, const Layout& layout) {
   std::vector<size_t> order(layout.positioners.size());

@@ -29,6 +29,13 @@ struct Trajectory {
   }
 };
 
+/// Per positioner, the sample from which it starts to move (the last before its pose first
+/// changes); LONG_MAX for one that never moves.
+std::vector<long> move_starts(const Trajectory& trajectory);
+
+/// Per positioner, the sample at which its last move ends; 0 for one that never moves.
+std::vector<long> move_ends(const Trajectory& trajectory);
+
 /// Angles are written in degrees with 6 decimals, times with 6 decimals. Atomic.
 void write_trajectory(const std::string& path, const Trajectory& trajectory, const Layout& layout);
 

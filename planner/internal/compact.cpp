@@ -1,7 +1,6 @@
 #include "planner/internal/compact.h"
 
 #include <algorithm>
-#include <climits>
 #include <cmath>
 #include <optional>
 
@@ -20,13 +19,6 @@ constexpr int kMaxRungs = 8;
 // States all of compaction's searches may expand, per positioner of the field: the cost stays
 // O(N) however many shifts fail.
 constexpr long kBudgetPerPositioner = 600;
-
-// The last sample at which `i` moves in `tr` (0: never).
-long last_move(const Trajectory& tr, size_t i) {
-  for (size_t k = tr.samples(); k-- > 1;)
-    if (tr.pose(k, i) != tr.pose(k - 1, i)) return static_cast<long>(k);
-  return 0;
-}
 
 // `i`'s move to `stop` in `tr` with `shift` samples of its longest wait left out: what comes
 // after the wait keeps its timing relative to everyone shifted by `shift`, what comes before it
@@ -55,13 +47,7 @@ long compact(const Problem& p, Trajectory& tr) {
   const long last = static_cast<long>(tr.samples()) - 1;
   if (last <= 0 || n == 0) return 0;
   const double dt = tr.times[1] - tr.times[0];
-  // The sample from which each positioner starts to move (LONG_MAX: never).
-  std::vector<long> first(n, LONG_MAX);
-  for (long k = 1; k <= last; ++k)
-    for (size_t i = 0; i < n; ++i)
-      if (first[i] == LONG_MAX &&
-          tr.pose(static_cast<size_t>(k), i) != tr.pose(static_cast<size_t>(k - 1), i))
-        first[i] = k - 1;
+  const std::vector<long> first = move_starts(tr), stops = move_ends(tr);
   const long bound = static_cast<long>(std::ceil(p.lower_bound_s / dt - 1e-9));
   int rungs = 0;
   long budget = kBudgetPerPositioner * static_cast<long>(n);
@@ -97,7 +83,7 @@ long compact(const Problem& p, Trajectory& tr) {
       // As it moved before, if that still keeps clear of the others and ends in time; else a
       // timed path of its own.
       std::optional<StepPath> path;
-      const long stop = last_move(tr, i);
+      const long stop = stops[i];
       if (stop <= end) {
         StepPath before;
         for (long k = 0; k <= stop; ++k) before.push_back(tr.pose(static_cast<size_t>(k), i));

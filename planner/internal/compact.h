@@ -2,8 +2,9 @@
 // arrive at once, when the slowest one of the way back does, though most could arrive long
 // before. Every positioner that starts moving late is moved earlier by one common shift, so the
 // timing between any two of them, and with it every check of the guard between them, is
-// unchanged; the few that move before the shift are planned again, one at a time, by the timed
-// search (timed_search.h) among the others as shifted.
+// unchanged; the few that move before the shift keep their moves with a wait shortened where that
+// fits, else are planned again, one at a time, by the timed search (timed_search.h) among the
+// others as shifted.
 #pragma once
 
 #include "planner/problem.h"

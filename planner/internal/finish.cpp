@@ -103,15 +103,6 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
 }
 
 // Per positioner, the last sample at which it moves (0: never).
-std::vector<long> last_moves(const Trajectory& tr) {
-  const size_t n = tr.positioners;
-  std::vector<long> last(n, 0);
-  for (size_t k = 1; k < tr.samples(); ++k)
-    for (size_t i = 0; i < n; ++i)
-      if (tr.pose(k, i) != tr.pose(k - 1, i)) last[i] = static_cast<long>(k);
-  return last;
-}
-
 // Samples between the candidates `rewind` tries.
 constexpr long kRewindStride = 4;
 
@@ -340,7 +331,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
   long timed_left = kTimedBudgetPerPositioner * static_cast<long>(n);
   if (first_short.empty()) return out;
   // Each one left short holds from where it stopped gaining, so its move can start early.
-  std::vector<long> moved = last_moves(tr);
+  std::vector<long> moved = move_ends(tr);
   for (size_t i : first_short) {
     was_short[i] = 1;
     const long from = rewind(p, tr, i);
@@ -413,7 +404,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
     }
   }
   long end = 0;
-  for (long m : last_moves(tr)) end = std::max(end, m);
+  for (long m : move_ends(tr)) end = std::max(end, m);
   tr.keep_samples(static_cast<size_t>(end) + 1);
   for (size_t i = 0; i < n; ++i) out.brought += was_short[i] && poses[i] == goal[i];
   for (size_t i : shortfall())

@@ -1,6 +1,8 @@
 // The CSV readers: every kind of bad input names the file, the line and the field.
 #include <gtest/gtest.h>
 
+#include <climits>
+
 #include "models/error.h"
 #include "scenes/scene.h"
 #include "scenes/trajectory.h"
@@ -158,6 +160,23 @@ TEST(Readers, TrajectoryErrors) {
                                   ":3: column 't_s': times must increase");
   p = file("id,t_s,alpha_deg,beta_deg\n1,0,0,nan\n");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_trajectory(p, l), InputError, ":2: column 'beta_deg'");
+}
+
+TEST(Readers, MoveStartsAndEndsOfATrajectory) {
+  // Three positioners over five samples: one moves at samples 1-2 and 3-4, one never, one only
+  // into the last sample.
+  Trajectory tr;
+  tr.positioners = 3;
+  const double a[5][3] = {{0, 1, 2}, {0, 1, 2}, {0.1, 1, 2}, {0.1, 1, 2}, {0.2, 1, 2.5}};
+  for (int k = 0; k < 5; ++k) {
+    tr.times.push_back(0.05 * k);
+    for (int i = 0; i < 3; ++i) {
+      tr.alpha.push_back(a[k][i]);
+      tr.beta.push_back(3.0);
+    }
+  }
+  EXPECT_EQ(move_starts(tr), (std::vector<long>{1, LONG_MAX, 3}));
+  EXPECT_EQ(move_ends(tr), (std::vector<long>{4, 0, 4}));
 }
 
 }  // namespace

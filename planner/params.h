@@ -13,10 +13,12 @@ struct PlannerParams {
   double avoid_min = 1.0;            ///< smallest avoidance zone D (weighted distance, §2.4)
   double avoid_max = 1.3;            ///< largest avoidance zone D
   double guard_clearance_mm = 0.02;  ///< the guard keeps every sampled and swept clearance above
-  double stall_time_s = 2.0;      ///< stop when no positioner got closer to its goal for this long
-  double max_time_s = 0;          ///< hard cap on the move; 0: max(2 x bound, bound + 10 s)
-  double final_approach_s = 0.1;  ///< the repulsion fades out over the last this much of a move
-  double escape_time_s = 1.0;     ///< no progress for this long: retract and go round
+  double stall_time_s = 2.0;  ///< stop when no positioner got closer to its goal for this long
+  /// ... or when no more positioners have arrived than ever before for this long (0: never).
+  double arrival_stall_s = 0;
+  double max_time_s = 0;             ///< hard cap on the move; 0: max(2 x bound, bound + 10 s)
+  double final_approach_s = 0.1;     ///< the repulsion fades out over the last this much of a move
+  double escape_time_s = 1.0;        ///< no progress for this long: retract and go round
   bool escape_to_goal_alpha = true;  ///< retract while turning to the goal's alpha (else in place)
   int max_escapes = 1;               ///< retractions per positioner
   /// Progress is coming closer by this share of full speed since the last progress (a creep
@@ -43,7 +45,8 @@ struct PlannerParams {
   int reverse_rounds = 1;
   /// A descent back, or leg A, ends at this many lower bounds (or the bound plus the stall time).
   double reverse_time_factor = 2.0;
-  int reverse_yields = 3;  ///< max_yields on the way back
+  int reverse_yields = 3;                ///< max_yields on the way back
+  double reverse_arrival_stall_s = 5.0;  ///< arrival_stall_s on the way back
   /// Those the way back leaves short are first brought from their starts to where it left them
   /// (leg 0), if that succeeds within the time left.
   bool approach = true;

@@ -48,7 +48,12 @@ Descent descend(const Problem& p, const std::vector<JointPose>& from, long max_s
     return true;
   };
   DnfStepper stepper(p);
-  long last_progress = 0, last_motion = 0;
+  long last_progress = 0, last_motion = 0, last_arrival = 0;
+  const long arrival_steps =
+      p.params.arrival_stall_s > 0
+          ? std::max(1L, static_cast<long>(std::ceil(p.params.arrival_stall_s / dt)))
+          : 0;
+  int most_home = 0;
   d.stop_reason = "time limit";
   d.all_home = everyone_home();
   if (d.all_home) d.stop_reason = "converged";
@@ -81,6 +86,17 @@ Descent descend(const Problem& p, const std::vector<JointPose>& from, long max_s
     if (step - last_progress >= stall_steps) {
       d.stop_reason = "stalled";
       break;
+    }
+    if (arrival_steps > 0) {
+      // The stragglers of a way back creep on until the cap, and what the round learns (who
+      // is left short) is known long before.
+      int at_home = 0;
+      for (size_t i = 0; i < n; ++i) at_home += p.movable(i) && home(i);
+      if (at_home > most_home) most_home = at_home, last_arrival = step;
+      if (step - last_arrival >= arrival_steps) {
+        d.stop_reason = "stalled";
+        break;
+      }
     }
   }
   d.escapes = stepper.escapes();

@@ -1,6 +1,7 @@
 // One leg of a move: the DNF stepped from given poses until every positioner is at its goal, no
-// positioner progresses for the stall time, or a step budget runs out. plan() joins legs: the
-// forward descent, and the descent from the targets back to the start that it then reverses.
+// positioner progresses for the stall time (or, with arrival_stall_s, no more arrive for that
+// long), or a step budget runs out. plan() joins legs: the forward descent, and the descent from
+// the targets back to the start that it then reverses.
 #pragma once
 
 #include <string>

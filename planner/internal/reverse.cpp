@@ -34,6 +34,7 @@ std::unique_ptr<Reversed> reversed_problem(const Problem& forward,
   const size_t n = forward.size();
   q.params.beta_first = true;
   q.params.max_yields = forward.params.reverse_yields;
+  q.params.arrival_stall_s = forward.params.reverse_arrival_stall_s;
   for (size_t i = 0; i < n; ++i) {
     const JointPose home = to[i];
     s.start[i] = from[i];

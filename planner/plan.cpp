@@ -236,7 +236,6 @@ void min_clearances(const Problem& p, const Trajectory& t, std::vector<double>& 
 // arrival of a positioner that stays arrived (the stragglers creeping until the cap) is dropped,
 // and the searches take over from there, within the move's cap. Kept only if it brings more
 // fibers onto their targets (or as many, sooner).
-
 void finish_stragglers(const Problem& p, const std::vector<JointPose>& goal, long max_steps,
                        PlanResult& r) {
   const Scene& s = *p.scene;
@@ -377,10 +376,10 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     auto converged = [](const PlanResult& x) {
       return std::count(x.outcome.begin(), x.outcome.end(), Outcome::kConverged);
     };
-    // Only where the way back leaves many short: the forward DNF alone leaves 5-8 % of a full
+    // Only where the way back leaves many short: the forward DNF alone leaves 5-9 % of a full
     // MOONS field short, the way back at most 3.3 % of any MOONS field recorded or generated,
     // and 28-43 % of the recorded SDSS-V fields, where the forward plan wins (docs/performance.md,
-    // "Forward fallback"). Elsewhere the forward plan would be a third of the time, for nothing.
+    // "Where a plan's time goes"). Elsewhere the forward plan would cost time for nothing.
     int sent = 0, short_of = 0;
     for (size_t i = 0; i < n; ++i) {
       sent += p.kind[i] == GoalKind::kTarget;

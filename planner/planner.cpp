@@ -42,10 +42,6 @@ bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose) {
 
 namespace {
 
-long count_of(size_t n) {
-  return static_cast<long>(n);
-}
-
 using PairGradient = DnfStepper::PairGradient;
 
 // How far from its base the layer's capsule reaches at the frame's beta, for any alpha.
@@ -65,10 +61,10 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
   parallel_for(p.params.threads, pairs, 512, [&](long k) {
     const auto [i, j] = p.pairs[k];
     if (!changed[i] && !changed[j]) return;
-    PairGradient g;
-    out[k] = g;
+    out[k] = PairGradient{};
     const bool mi = p.movable(i), mj = p.movable(j);
     if (!mi && !mj) return;
+    PairGradient g;
     const double apart = (s.arms[i].base - s.arms[j].base).norm() - p.params.reach_margin_mm;
     for (size_t l = 0; l < layers; ++l) {
       const Zone& zone = p.zones[l];
@@ -210,18 +206,17 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
   std::vector<uint8_t> changed(n, 1);
   if (posed_.size() == n)
     for (size_t i = 0; i < n; ++i) changed[i] = !(posed_[i] == measured[i]);
+  const long count = static_cast<long>(n);
   frames_.resize(n);
-  parallel_for(p.params.threads, count_of(n), 512, [&](long i) {
+  parallel_for(p.params.threads, count, 512, [&](long i) {
     if (changed[i]) frames_[i] = arm_frame(p.scene->arms[i], measured[i]);
   });
-  if (posed_.size() != n) grads_.clear();
   repulsive_gradients(p, frames_, changed, grads_);
   posed_ = measured;
-  const std::vector<PairGradient>& grads = grads_;
   std::vector<JointPose> next(n);
-  parallel_for(p.params.threads, count_of(n), 256, [&](long i) {
+  parallel_for(p.params.threads, count, 256, [&](long i) {
     const bool still = !p.movable(i) || (!frozen.empty() && frozen[i]);
-    next[i] = still ? measured[i] : propose(p, i, measured[i], heading_[i], grads);
+    next[i] = still ? measured[i] : propose(p, i, measured[i], heading_[i], grads_);
   });
   // 2. The guard cuts what would come too close (the clearances are reused in open loop).
   bool same = last_next_.size() == n;

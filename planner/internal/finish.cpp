@@ -102,7 +102,6 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
   return action;
 }
 
-// Per positioner, the last sample at which it moves (0: never).
 // Samples between the candidates `rewind` tries.
 constexpr long kRewindStride = 4;
 

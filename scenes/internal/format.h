@@ -5,6 +5,8 @@
 #include <string>
 #include <system_error>
 
+#include "models/error.h"
+
 namespace fibertwin {
 
 /// `value` with exactly `decimals` decimals; "-0.000" is written as "0.000".
@@ -14,7 +16,8 @@ inline std::string fixed(double value, int decimals) {
   char buffer[400];
   const auto [end, error] =
       std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, decimals);
-  std::string s = error == std::errc() ? std::string(buffer, end) : std::string("inf");
+  FIBERTWIN_DEMAND(error == std::errc(), "fixed: the number does not fit its buffer");
+  std::string s(buffer, end);
   if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
   return s;
 }

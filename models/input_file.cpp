@@ -41,6 +41,8 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes) {
         1 + static_cast<long>(std::count(s.begin(), s.begin() + static_cast<long>(nul), '\n'));
     throw InputError(path, line, "binary data (a NUL byte), not a text file");
   }
+  // Spreadsheets and Windows editors start UTF-8 files with a byte-order mark; it is not text.
+  if (s.starts_with("\xEF\xBB\xBF")) s.erase(0, 3);
   return s;
 }
 

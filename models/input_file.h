@@ -16,7 +16,7 @@ inline constexpr std::size_t kMaxLineBytes = std::size_t{64} << 10;
 /// Reads `path` whole: the one gate of every reader of a text format. Throws InputError: cannot
 /// open, not a regular file (a FIFO, a directory, a device: refused without opening it, which
 /// could block), larger than `max_bytes` (ExitCode::kTooLarge, before reading it), or
-/// containing a NUL byte (binary).
+/// containing a NUL byte (binary). A leading UTF-8 byte-order mark is dropped.
 std::string read_input_file(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
 
 /// As `read_input_file`, for binary formats (PNG, MP4): every check but the NUL byte.

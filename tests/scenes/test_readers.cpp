@@ -32,6 +32,34 @@ TEST(Readers, LayoutWithCommentsAnyColumnOrderAndUnknownColumns) {
   EXPECT_FALSE(l.positioners[1].start.has_value());
 }
 
+// Files as spreadsheets and Windows editors save them: a UTF-8 byte-order mark, CRLF line ends,
+// spaces around the header names. Each read as the plain file is, and each alone.
+TEST(Readers, ByteOrderMarkCrlfAndSpacedHeadersReadAsThePlainFile) {
+  const std::string plain = "id,x_mm,y_mm\n7,1.5,2.5\n8,-3,4\n";
+  const Layout want = read_layout(file(plain));
+  for (const std::string& text :
+       {"\xEF\xBB\xBF" + plain, std::string("id,x_mm,y_mm\r\n7,1.5,2.5\r\n8,-3,4\r\n"),
+        std::string(" id , x_mm ,y_mm \n7,1.5,2.5\n8,-3,4\n"),
+        "\xEF\xBB\xBF" + std::string(" id ,x_mm,y_mm\r\n7,1.5,2.5\r\n8,-3,4\r\n")}) {
+    SCOPED_TRACE(text);
+    const Layout l = read_layout(file(text));
+    ASSERT_EQ(l.positioners.size(), 2u);
+    for (size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(l.positioners[k].id, want.positioners[k].id);
+      EXPECT_EQ(l.positioners[k].base, want.positioners[k].base);
+      EXPECT_EQ(l.positioners[k].line, want.positioners[k].line);
+    }
+  }
+  const TargetSet t = read_targets(file("\xEF\xBB\xBFid,x_mm,y_mm,parity\r\n7,1,2,L\r\n"));
+  ASSERT_EQ(t.targets.size(), 1u);
+  EXPECT_EQ(t.targets[0].id, 7);
+  EXPECT_EQ(t.targets[0].parity, Parity::kL);
+  // Only a mark at the very start is one: elsewhere the bytes are part of a cell.
+  EXPECT_THROW(read_layout(file("id,x_mm,y_mm\n\xEF\xBB\xBF"
+                                "7,1.5,2.5\n")),
+               InputError);
+}
+
 TEST(Readers, LayoutErrorsNameFileLineAndField) {
   std::string p = file("id,x_mm\n1,2\n");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(p), InputError, p + ":1: missing column 'y_mm'");

@@ -42,6 +42,15 @@ elseif(FIBERTWIN_SANITIZE)
   target_link_options(fibertwin_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
+# A library's internal/ headers are private to it: each stops with #error unless the target that
+# includes it defines FIBERTWIN_INTERNAL_<LIBRARY>, which only the library and its tests do.
+function(fibertwin_internal_access target)
+  foreach(library ${ARGN})
+    string(TOUPPER ${library} upper)
+    target_compile_definitions(${target} PRIVATE FIBERTWIN_INTERNAL_${upper})
+  endforeach()
+endfunction()
+
 add_subdirectory(models)
 add_subdirectory(scenes)
 add_subdirectory(planner)

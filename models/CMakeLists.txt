@@ -14,3 +14,4 @@ add_library(fibertwin_models STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_models.cpp)
 target_link_libraries(fibertwin_models PUBLIC fibertwin_flags Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json)
+fibertwin_internal_access(fibertwin_models models)

@@ -8,7 +8,6 @@
 #include "models/error.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/zones.h"
-#include "scenes/internal/format.h"
 #include "scenes/neighbours.h"
 #include "scenes/trajectory.h"
 

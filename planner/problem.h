@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "planner/internal/zones.h"
 #include "planner/params.h"
+#include "planner/zone.h"
 #include "scenes/scene.h"
 
 namespace fibertwin {

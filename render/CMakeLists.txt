@@ -13,3 +13,4 @@ get_target_property(deps_includes PkgConfig::FIBERTWIN_RENDER_DEPS INTERFACE_INC
 if(deps_includes)
   target_include_directories(fibertwin_render SYSTEM PRIVATE ${deps_includes})
 endif()
+fibertwin_internal_access(fibertwin_render render)

@@ -2,3 +2,4 @@
 add_library(fibertwin_scenes STATIC
   scene.cpp validate.cpp moons.cpp sdssv.cpp desi.cpp yanny.cpp recorded.cpp trajectory.cpp atomic_file.cpp neighbours.cpp generate.cpp internal/csv.cpp)
 target_link_libraries(fibertwin_scenes PUBLIC fibertwin_models PRIVATE nlohmann_json::nlohmann_json)
+fibertwin_internal_access(fibertwin_scenes scenes)

@@ -1,4 +1,5 @@
-// Locale-independent, deterministic number formatting for fibertwin's text outputs.
+// Locale-independent, deterministic number formatting: every text output of fibertwin writes its
+// numbers with it, so a file is the same bytes on any machine and locale.
 #pragma once
 
 #include <charconv>

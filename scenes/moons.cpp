@@ -10,8 +10,8 @@
 #include "models/error.h"
 #include "models/input_file.h"
 #include "models/units.h"
+#include "scenes/format.h"
 #include "scenes/internal/csv.h"
-#include "scenes/internal/format.h"
 
 namespace fibertwin {
 

@@ -15,7 +15,7 @@
 #include "models/json_integer.h"
 #include "models/units.h"
 #include "scenes/atomic_file.h"
-#include "scenes/internal/format.h"
+#include "scenes/format.h"
 
 namespace fibertwin {
 

@@ -9,8 +9,8 @@
 #include "models/error.h"
 #include "models/units.h"
 #include "scenes/atomic_file.h"
+#include "scenes/format.h"
 #include "scenes/internal/csv.h"
-#include "scenes/internal/format.h"
 
 namespace fibertwin {
 

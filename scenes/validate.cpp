@@ -6,7 +6,7 @@
 #include <numeric>
 
 #include "models/error.h"
-#include "scenes/internal/format.h"
+#include "scenes/format.h"
 
 namespace fibertwin {
 

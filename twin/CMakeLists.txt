@@ -7,3 +7,4 @@ target_link_libraries(fibertwin_twin PUBLIC fibertwin_planner PRIVATE PkgConfig:
   nlohmann_json::nlohmann_json fibertwin_flags)
 # Bullet's headers are not -Wconversion/-Wshadow clean: include them as system headers.
 target_include_directories(fibertwin_twin SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
+fibertwin_internal_access(fibertwin_twin twin)

@@ -2,6 +2,11 @@
 // shared by the planner's step and the make-way look-ahead.
 #pragma once
 
+// Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_PLANNER
+#error "planner/internal/ is private to planner/ and its tests: include a public header"
+#endif
+
 #include <algorithm>
 #include <cmath>
 

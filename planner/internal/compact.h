@@ -7,6 +7,11 @@
 // others as shifted.
 #pragma once
 
+// Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_PLANNER
+#error "planner/internal/ is private to planner/ and its tests: include a public header"
+#endif
+
 #include "planner/problem.h"
 #include "scenes/trajectory.h"
 

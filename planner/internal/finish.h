@@ -6,6 +6,11 @@
 // their sum.
 #pragma once
 
+// Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_PLANNER
+#error "planner/internal/ is private to planner/ and its tests: include a public header"
+#endif
+
 #include <vector>
 
 #include "planner/problem.h"

@@ -1,6 +1,11 @@
 // The step-safety guard: makes collision freedom a property of the planner (design.md §4).
 #pragma once
 
+// Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_PLANNER
+#error "planner/internal/ is private to planner/ and its tests: include a public header"
+#endif
+
 #include <vector>
 
 #include "models/envelope.h"

@@ -3,6 +3,11 @@
 // finishing stage (finish.h) for the few positioners the descents leave short.
 #pragma once
 
+// Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_PLANNER
+#error "planner/internal/ is private to planner/ and its tests: include a public header"
+#endif
+
 #include <cstdlib>
 #include <optional>
 #include <vector>

@@ -4,6 +4,11 @@
 // between the two sets stay clear, and never later than the end of A.
 #pragma once
 
+// Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_PLANNER
+#error "planner/internal/ is private to planner/ and its tests: include a public header"
+#endif
+
 #include <vector>
 
 #include "planner/problem.h"

@@ -4,6 +4,11 @@
 // in time: a linear motion reversed is the same segment, a pair of swept volumes the same pair).
 #pragma once
 
+// Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_PLANNER
+#error "planner/internal/ is private to planner/ and its tests: include a public header"
+#endif
+
 #include <memory>
 #include <vector>
 

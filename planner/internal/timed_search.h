@@ -5,6 +5,11 @@
 // after everyone has stopped.
 #pragma once
 
+// Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_PLANNER
+#error "planner/internal/ is private to planner/ and its tests: include a public header"
+#endif
+
 #include <functional>
 #include <optional>
 #include <vector>

@@ -10,20 +10,18 @@
 // the reference capsules must intersect (so the guard never lets a pair reach it).
 #pragma once
 
+// Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_PLANNER
+#error "planner/internal/ is private to planner/ and its tests: include a public header"
+#endif
+
 #include <vector>
 
 #include "models/kinematics.h"
 #include "planner/internal/arm_frame.h"
+#include "planner/zone.h"
 
 namespace fibertwin {
-
-/// One elliptical avoidance zone of eq. (6)-(7): centred at s along the beta arm.
-struct Zone {
-  double center_s_mm = 0;
-  double semi_major_mm = 0;  ///< along the arm
-  double semi_minor_mm = 0;
-  double singular = 0;  ///< d: below this weighted distance the capsules must intersect
-};
 
 /// The smallest ellipse (semi-axes along and across) containing a capsule of half-length `h`
 /// and radius `r` centred on its axis.

@@ -1,6 +1,11 @@
 // A built-in 5x7 bitmap font for the overlay: no font files, no display. Internal to render/.
 #pragma once
 
+// Private to render/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_RENDER
+#error "render/internal/ is private to render/ and its tests: include a public header"
+#endif
+
 #include <string>
 
 #include "render/image.h"

@@ -1,6 +1,11 @@
 // The OSMesa context and the few GL helpers the renderer needs. Internal to render/.
 #pragma once
 
+// Private to render/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_RENDER
+#error "render/internal/ is private to render/ and its tests: include a public header"
+#endif
+
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
 #include <GL/glext.h>

@@ -2,6 +2,11 @@
 // for the HTML report. Internal to render/.
 #pragma once
 
+// Private to render/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_RENDER
+#error "render/internal/ is private to render/ and its tests: include a public header"
+#endif
+
 #include <string>
 #include <vector>
 

@@ -2,6 +2,11 @@
 // columns in any order, unknown columns ignored, every error as `file:line: message`.
 #pragma once
 
+// Private to scenes/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_SCENES
+#error "scenes/internal/ is private to scenes/ and its tests: include a public header"
+#endif
+
 #include <string>
 #include <vector>
 

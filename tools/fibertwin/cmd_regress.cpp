@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "models/error.h"
-#include "scenes/internal/format.h"
+#include "scenes/format.h"
 #include "tools/fibertwin/commands.h"
 #include "tools/fibertwin/regress_runner.h"
 #include "tools/fibertwin/scene_options.h"

@@ -3,6 +3,11 @@
 // append-only binary journal beside it. Doubles are written with round-trip precision.
 #pragma once
 
+// Private to twin/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_TWIN
+#error "twin/internal/ is private to twin/ and its tests: include a public header"
+#endif
+
 #include <cstdio>
 #include <string>
 #include <vector>

@@ -20,9 +20,7 @@ const std::vector<ParamEntry>& planner_param_table() {
       {"stall_time_s", &P::stall_time_s, "--stall-time",
        "stop after this long without progress (s)", 0.01, 1000, kBothFlags},
       {"max_time_s", &P::max_time_s, "--max-time",
-       "cap on the move (s); 0 = plan: max(2 x lower bound, lower bound + 10 s), twin: 3 x lower "
-       "bound + 20 s",
-       0, 1e5, kBothFlags},
+       "cap on the move (s); 0 = max(2 x lower bound, lower bound + 10 s)", 0, 1e5, kBothFlags},
       {"final_approach_s", &P::final_approach_s, "--final-approach",
        "the repulsion fades out over this last part of a move (s)", 0, 100, kBothFlags},
       {"escape_time_s", &P::escape_time_s, "--escape-time",

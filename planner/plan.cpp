@@ -288,10 +288,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   const size_t n = p.size(), layers = s.model.layers.size();
   const double dt = p.params.dt_s;
   FIBERTWIN_DEMAND(dt > 0 && std::isfinite(dt), "planner: dt must be positive");
-  const double max_time = p.params.max_time_s > 0
-                              ? p.params.max_time_s
-                              : std::max(2 * p.lower_bound_s, p.lower_bound_s + 10);
-  const long max_steps = static_cast<long>(std::floor(max_time / dt + 1e-9));
+  const long max_steps = max_move_steps(p);
 
   PlanResult r;
   r.strategy_used = p.params.reverse ? "reverse" : "forward";

@@ -68,6 +68,13 @@ void disable_colliding_starts(Scene& scene) {
   }
 }
 
+long max_move_steps(const Problem& p) {
+  const double max_time = p.params.max_time_s > 0
+                              ? p.params.max_time_s
+                              : std::max(2 * p.lower_bound_s, p.lower_bound_s + 10);
+  return static_cast<long>(std::floor(max_time / p.params.dt_s + 1e-9));
+}
+
 Problem make_problem(const Scene& scene, const PlannerParams& params) {
   Problem p;
   p.scene = &scene;

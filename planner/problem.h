@@ -49,6 +49,11 @@ struct Problem {
 /// (except the pairs in Scene::accepted_start_contacts, which it leaves out).
 Problem make_problem(const Scene& scene, const PlannerParams& params);
 
+/// The cap of every move, planned (plan()) or run in the twin's closed loop: `params.max_time_s`
+/// where it is given, else the longer of 2 x the lower bound and the bound + 10 s, in whole steps
+/// of `params.dt_s`.
+long max_move_steps(const Problem& problem);
+
 /// Validation, separate from planning: the neighbour pairs (layout indices, first < second)
 /// whose start poses already collide.
 std::vector<std::pair<int, int>> start_collisions(const Scene& scene);

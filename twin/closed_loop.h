@@ -57,12 +57,11 @@ struct ClosedLoopResult {
   bool interrupted = false;   ///< stopped by interrupt_after_steps: resume it
 };
 
-/// Runs the move of `problem` in the twin. Throws InputError for a fault on an unknown id, or a
-/// checkpoint that is unreadable or was written for other inputs.
+/// Runs the move of `problem` in the twin, until every targeted unit that is not frozen is on
+/// target, no unit has come closer to its goal for `stall_time_s`, or the cap of every move
+/// (max_move_steps, planner/problem.h). Throws InputError for a fault on an unknown id, or a
+/// checkpoint that is unreadable or was written for other inputs (any planner parameter, fault
+/// or loop option that differs).
 ClosedLoopResult run_closed_loop(const Problem& problem, const ClosedLoopOptions& options);
-
-/// `fibertwin twin`'s JSON report.
-std::string closed_loop_report_json(const Problem& problem, const ClosedLoopResult& result,
-                                    const ClosedLoopOptions& options);
 
 }  // namespace fibertwin

@@ -1,11 +1,9 @@
-// Replaying a trajectory file in the twin, and the `fibertwin validate` report.
+// Replaying a trajectory file in the twin.
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <tuple>
-
-#include <nlohmann/json.hpp>
 
 #include "models/error.h"
 #include "models/units.h"
@@ -139,70 +137,6 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
               .norm();
   }
   return r;
-}
-
-namespace {
-
-nlohmann::json episode_json(const Scene& scene, const ContactEpisode& ep, bool contact) {
-  nlohmann::json j = {{"id_a", ep.id_a},
-                      {"id_b", ep.id_b},
-                      {"layer", scene.model.layers[ep.layer].name},
-                      {"first_s", ep.first_s},
-                      {"last_s", ep.last_s},
-                      {"t_s", ep.deepest.t_s},
-                      {"point_mm", {ep.deepest.x_mm, ep.deepest.y_mm, ep.deepest.z_mm}}};
-  if (contact)
-    j["penetration_mm"] = -ep.deepest.distance_mm;
-  else
-    j["min_distance_mm"] = ep.deepest.distance_mm;
-  return j;
-}
-
-}  // namespace
-
-std::string replay_report_json(const Scene& scene, const ReplayResult& r,
-                               const TwinOptions& options) {
-  nlohmann::json j;
-  j["verdict"] = r.verdict();
-  j["positioners"] = scene.arms.size();
-  j["model"] = scene.model.name;
-  j["substep_s"] = options.substep_s;
-  j["near_margin_mm"] = options.near_margin_mm;
-  j["substeps"] = r.substeps;
-  j["simulated_s"] = r.simulated_s;
-  j["max_tracking_error_deg"] = r.max_tracking_error_rad * kDegPerRad;
-  j["follow_faults"] = nlohmann::json::array();
-  for (const FollowFault& f : r.follow_faults)
-    j["follow_faults"].push_back({{"id", f.id},
-                                  {"joint", f.joint},
-                                  {"what", f.what},
-                                  {"t_s", f.t_s},
-                                  {"value", f.value},
-                                  {"limit", f.limit}});
-  j["contacts"] = nlohmann::json::array();
-  for (const auto& ep : r.contacts) j["contacts"].push_back(episode_json(scene, ep, true));
-  j["near_contacts"] = nlohmann::json::array();
-  for (const auto& ep : r.near_contacts)
-    j["near_contacts"].push_back(episode_json(scene, ep, false));
-  nlohmann::json fin = nlohmann::json::array();
-  double worst = 0;
-  for (size_t i = 0; i < scene.arms.size(); ++i) {
-    const Vec2 fiber = fiber_position(scene.arms[i], r.final_pose[i]);
-    nlohmann::json p = {{"id", scene.layout.positioners[i].id},
-                        {"x_mm", fiber.x()},
-                        {"y_mm", fiber.y()},
-                        {"alpha_deg", r.final_pose[i].alpha * kDegPerRad},
-                        {"beta_deg", r.final_pose[i].beta * kDegPerRad}};
-    if (scene.target_of[i] >= 0) {
-      p["error_mm"] = r.final_error_mm[i];
-      p["on_target"] = r.final_error_mm[i] <= scene.model.positioning_tolerance_mm;
-      worst = std::max(worst, r.final_error_mm[i]);
-    }
-    fin.push_back(p);
-  }
-  j["final"] = fin;
-  j["max_final_error_mm"] = worst;
-  return j.dump(1) + "\n";
 }
 
 }  // namespace fibertwin

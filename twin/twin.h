@@ -126,8 +126,4 @@ struct ReplayResult {
 /// at the end of the substep (the velocity between samples, plus a correction of the lag).
 ReplayResult replay(const Scene& scene, const Trajectory& trajectory, const TwinOptions& options);
 
-/// `fibertwin validate`'s JSON report.
-std::string replay_report_json(const Scene& scene, const ReplayResult& result,
-                               const TwinOptions& options);
-
 }  // namespace fibertwin

@@ -9,6 +9,7 @@
 
 #include "models/error.h"
 #include "planner/check.h"
+#include "planner/param_table.h"
 #include "scenes/generate.h"
 #include "tests/testing/helpers.h"
 #include "twin/closed_loop.h"
@@ -149,6 +150,18 @@ TEST(Resume, ACheckpointIsOnlyResumedByTheRunThatWroteIt) {
   other = o;
   other.faults.pop_back();
   FIBERTWIN_EXPECT_THROWS_MESSAGE(run_closed_loop(problem, other), InputError, "other inputs");
+  // Any planner parameter of the table, changed by the smallest step it can take.
+  for (const ParamEntry& entry : planner_param_table()) {
+    SCOPED_TRACE(entry.name);
+    Problem changed = problem;
+    const double v = planner_param_value(changed.params, entry);
+    const bool is_double = std::holds_alternative<double PlannerParams::*>(entry.member);
+    const double to = is_double ? std::nextafter(v, v + 1)
+                      : std::holds_alternative<int PlannerParams::*>(entry.member) ? v + 1
+                                                                                   : 1 - v;
+    ASSERT_FALSE(set_planner_param(changed.params, entry.name, to).has_value());
+    FIBERTWIN_EXPECT_THROWS_MESSAGE(run_closed_loop(changed, o), InputError, "other inputs");
+  }
 
   // A journal that lost samples (a disk that lied) is an error naming the journal.
   const std::string journal = ckpt + ".journal";
@@ -156,9 +169,13 @@ TEST(Resume, ACheckpointIsOnlyResumedByTheRunThatWroteIt) {
   FIBERTWIN_EXPECT_THROWS_MESSAGE(run_closed_loop(problem, o), InputError,
                                   journal + ": the journal holds");
   // A damaged checkpoint names the checkpoint.
-  testing::write_text(ckpt, "{\"format\": \"fibertwin-twin-checkpoint/1\", \"inputs\": 3}");
+  testing::write_text(ckpt, "{\"format\": \"fibertwin-twin-checkpoint/2\", \"inputs\": 3}");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(run_closed_loop(problem, o), InputError,
                                   ckpt + ": malformed checkpoint");
+  // One of an older format is refused by its format, not half read.
+  testing::write_text(ckpt, "{\"format\": \"fibertwin-twin-checkpoint/1\", \"inputs\": 3}");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(run_closed_loop(problem, o), InputError,
+                                  ckpt + ": not a checkpoint: expected format");
   fs::remove(ckpt);
   FIBERTWIN_EXPECT_THROWS_MESSAGE(run_closed_loop(problem, o), InputError, "nothing to resume");
 }

@@ -14,6 +14,7 @@
 #include "scenes/generate.h"
 #include "tests/testing/helpers.h"
 #include "twin/closed_loop.h"
+#include "twin/report.h"
 #include "twin/twin.h"
 
 namespace fibertwin {

@@ -11,6 +11,7 @@
 #include "tools/fibertwin/commands.h"
 #include "tools/fibertwin/scene_options.h"
 #include "twin/closed_loop.h"
+#include "twin/report.h"
 
 namespace fibertwin::cli {
 

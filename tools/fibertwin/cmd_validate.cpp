@@ -8,6 +8,7 @@
 #include "scenes/atomic_file.h"
 #include "tools/fibertwin/commands.h"
 #include "tools/fibertwin/scene_options.h"
+#include "twin/report.h"
 #include "twin/twin.h"
 
 namespace fibertwin::cli {

@@ -16,13 +16,14 @@
 #include "models/input_file.h"
 #include "models/json_integer.h"
 #include "scenes/atomic_file.h"
+#include "twin/internal/fault_fields.h"
 
 namespace fibertwin {
 
 namespace {
 
 using Json = nlohmann::json;
-constexpr const char* kFormat = "fibertwin-twin-checkpoint/1";
+constexpr const char* kFormat = "fibertwin-twin-checkpoint/2";
 constexpr char kMagic[8] = {'F', 'T', 'J', 'R', 'N', 'L', '0', '1'};
 
 template <typename T, typename F>
@@ -85,9 +86,10 @@ void write_checkpoint(const std::string& path, const std::string& inputs, const 
                   {"yields_total", st.yields_total},
                   {"steps", st.steps}};
   j["faults"] = column(s.faults, [](const FaultReport& f) {
-    return Json{{"detected", f.detected},        {"detected_s", f.detected_s},
-                {"retries", f.retries},          {"dropped", f.commands_dropped},
-                {"delayed", f.commands_delayed}, {"late", f.commands_late}};
+    Json e = Json::object();
+    for (const FaultField& field : kFaultFields)
+      std::visit([&](auto m) { e[field.name] = f.*m; }, field.member);
+    return e;
   });
   j["events"] = column(s.events, [](const ContactEvent& e) {
     return Json::array({e.t_s, e.id_a, e.id_b, e.layer, e.distance_mm, e.x_mm, e.y_mm, e.z_mm});
@@ -159,13 +161,17 @@ LoopState read_checkpoint(const std::string& path, const std::string& inputs, si
     for (size_t k = 0; k < faults.size(); ++k) {
       FaultReport f;
       f.fault = faults[k];
-      f.detected = fs[k].at("detected").get<bool>();
-      f.detected_s = fs[k].at("detected_s").get<double>();
-      const std::string where = path + ": faults";
-      f.retries = json_integer<int>(fs[k].at("retries"), where);
-      f.commands_dropped = json_integer<int>(fs[k].at("dropped"), where);
-      f.commands_delayed = json_integer<int>(fs[k].at("delayed"), where);
-      f.commands_late = json_integer<int>(fs[k].at("late"), where);
+      for (const FaultField& field : kFaultFields) {
+        const Json& v = fs[k].at(field.name);
+        const std::string where = path + ": faults: " + field.name;
+        if (auto b = std::get_if<bool FaultReport::*>(&field.member)) f.*(*b) = v.get<bool>();
+        if (auto i = std::get_if<int FaultReport::*>(&field.member))
+          f.*(*i) = json_integer<int>(v, where);
+        if (auto d = std::get_if<double FaultReport::*>(&field.member)) {
+          f.*(*d) = v.get<double>();
+          if (!std::isfinite(f.*(*d))) throw InputError(path, 0, where + ": not finite");
+        }
+      }
       s.faults.push_back(f);
     }
     for (const Json& e : j.at("events")) {

@@ -23,6 +23,7 @@
 #include "scenes/recorded.h"
 #include "scenes/sdssv.h"
 #include "scenes/trajectory.h"
+#include "scenes/validate.h"
 #include "twin/closed_loop.h"
 
 namespace fibertwin::fuzz {
@@ -130,7 +131,7 @@ void planner_target(const uint8_t* data, size_t size) {
   const bool skip = b.u8() % 2 == 0;
   try {
     Scene scene = make_scene(model, layout, targets, "fuzz", skip);
-    if (skip) disable_colliding_starts(scene);
+    make_plannable(scene, skip);
     const Problem problem = make_problem(scene, params);
     const PlanResult result = plan(problem);
     for (size_t k = 0; k < result.trajectory.alpha.size(); ++k)

@@ -10,6 +10,7 @@
 #include "planner/internal/zones.h"
 #include "scenes/neighbours.h"
 #include "scenes/trajectory.h"
+#include "scenes/validate.h"
 
 namespace fibertwin {
 
@@ -43,30 +44,6 @@ void drop_accepted_contacts(const Scene& scene, std::vector<std::pair<int, int>>
 }
 
 }  // namespace
-
-std::vector<std::pair<int, int>> start_collisions(const Scene& scene) {
-  std::vector<std::pair<int, int>> out;
-  for (const auto& [i, j] : neighbour_pairs(scene.arms, scene.model))
-    if (pose_clearance(scene, i, scene.start[i], j, scene.start[j]) < 0)
-      out.emplace_back(std::min(i, j), std::max(i, j));
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-void disable_colliding_starts(Scene& scene) {
-  for (const auto& [i, j] : start_collisions(scene)) {
-    for (const auto& [self, other] : {std::pair{i, j}, std::pair{j, i}}) {
-      LayoutEntry& e = scene.layout.positioners[self];
-      const std::string reason = "start pose collides with positioner " +
-                                 std::to_string(scene.layout.positioners[other].id) + " (disabled)";
-      scene.skipped.push_back(
-          {e.id, "positioner", reason, scene.layout.origin + ":" + std::to_string(e.line)});
-      e.enabled = false;
-      scene.target_of[self] = -1;
-    }
-    scene.accepted_start_contacts.emplace_back(i, j);
-  }
-}
 
 long max_move_steps(const Problem& p) {
   const double max_time = p.params.max_time_s > 0
@@ -109,13 +86,9 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
       continue;
     }
     if (scene.target_of[i] < 0) continue;
-    const Target& t = scene.targets.targets[scene.target_of[i]];
-    priority[i] = t.priority;
-    for (Parity parity : {Parity::kR, Parity::kL}) {
-      if (t.parity && *t.parity != parity) continue;
-      if (auto pose = inverse_kinematics(scene.arms[i], t.position, parity, scene.start[i].alpha))
-        options[i].push_back(JointPose{quantize_angle(pose->alpha), quantize_angle(pose->beta)});
-    }
+    priority[i] = scene.targets.targets[scene.target_of[i]].priority;
+    for (const JointPose& pose : target_poses(scene, i))
+      options[i].push_back(JointPose{quantize_angle(pose.alpha), quantize_angle(pose.beta)});
     // Faster first: the default of paper §2.1.
     std::stable_sort(options[i].begin(), options[i].end(),
                      [&](const JointPose& a, const JointPose& b) {

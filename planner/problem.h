@@ -46,21 +46,14 @@ struct Problem {
 };
 
 /// Builds the problem; throws InputError (kInvalidScene) if the start poses already collide
-/// (except the pairs in Scene::accepted_start_contacts, which it leaves out).
+/// (except the pairs in Scene::accepted_start_contacts, which it leaves out). A target no
+/// allowed parity reaches is GoalKind::kUnreachable: make_plannable (scenes/validate.h) refuses
+/// or drops those, as `fibertwin plan` does.
 Problem make_problem(const Scene& scene, const PlannerParams& params);
 
 /// The cap of every move, planned (plan()) or run in the twin's closed loop: `params.max_time_s`
 /// where it is given, else the longer of 2 x the lower bound and the bound + 10 s, in whole steps
 /// of `params.dt_s`.
 long max_move_steps(const Problem& problem);
-
-/// Validation, separate from planning: the neighbour pairs (layout indices, first < second)
-/// whose start poses already collide.
-std::vector<std::pair<int, int>> start_collisions(const Scene& scene);
-
-/// For --skip-invalid: disables both positioners of every pair whose start poses collide, drops
-/// their targets, accepts the contacts (Scene::accepted_start_contacts) and lists them in
-/// Scene::skipped. Neither unit of such a pair is ever commanded to move.
-void disable_colliding_starts(Scene& scene);
 
 }  // namespace fibertwin

@@ -64,7 +64,7 @@ struct Scene {
   std::vector<JointPose> start;  ///< index-aligned
   std::vector<int> target_of;    ///< per positioner: index into targets.targets, or -1
   std::string name;              ///< a short name for reports and overlays
-  std::vector<Skipped> skipped;  ///< what make_scene or the CLI left out (--skip-invalid)
+  std::vector<Skipped> skipped;  ///< what make_scene and make_plannable left out (--skip-invalid)
   /// Pairs of (disabled) positioners, by index, whose start poses already touch and were
   /// accepted by --skip-invalid: neither moves, so the planner leaves the pair out.
   std::vector<std::pair<int, int>> accepted_start_contacts;

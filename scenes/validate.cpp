@@ -5,8 +5,10 @@
 #include <limits>
 #include <numeric>
 
+#include "models/envelope.h"
 #include "models/error.h"
 #include "scenes/format.h"
+#include "scenes/neighbours.h"
 
 namespace fibertwin {
 
@@ -90,6 +92,92 @@ std::string describe_close_targets(const TargetSet& targets, const std::vector<C
     s += " and " + std::to_string(pairs.size() - max_listed) + " more;";
   s += " move or drop one target of each pair, or plan the rest with --skip-invalid";
   return s;
+}
+
+double pose_clearance(const Scene& s, size_t i, const JointPose& pi, size_t j,
+                      const JointPose& pj) {
+  double c = 1e300;
+  for (const EnvelopeLayer& layer : s.model.layers)
+    c = std::min(c, capsule_clearance(layer_capsule(s.arms[i], layer, pi),
+                                      layer_capsule(s.arms[j], layer, pj)));
+  return c;
+}
+
+std::vector<std::pair<int, int>> start_collisions(const Scene& scene) {
+  std::vector<std::pair<int, int>> out;
+  for (const auto& [i, j] : neighbour_pairs(scene.arms, scene.model)) {
+    const std::pair<int, int> key{std::min(i, j), std::max(i, j)};
+    if (std::find(scene.accepted_start_contacts.begin(), scene.accepted_start_contacts.end(),
+                  key) != scene.accepted_start_contacts.end())
+      continue;
+    if (pose_clearance(scene, i, scene.start[i], j, scene.start[j]) < 0) out.push_back(key);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<JointPose> target_poses(const Scene& scene, size_t i) {
+  std::vector<JointPose> out;
+  if (scene.target_of[i] < 0) return out;
+  const Target& t = scene.targets.targets[scene.target_of[i]];
+  for (Parity parity : {Parity::kR, Parity::kL}) {
+    if (t.parity && *t.parity != parity) continue;
+    if (auto pose = inverse_kinematics(scene.arms[i], t.position, parity, scene.start[i].alpha))
+      out.push_back(*pose);
+  }
+  return out;
+}
+
+void make_plannable(Scene& scene, bool skip_invalid) {
+  const auto where = [](const std::string& file, long line) {
+    return file + ":" + std::to_string(line);
+  };
+  for (const auto& [i, j] : start_collisions(scene)) {
+    if (!skip_invalid)
+      throw InputError(scene.layout.origin, scene.layout.positioners[i].line,
+                       "positioners " + std::to_string(scene.layout.positioners[i].id) + " and " +
+                           std::to_string(scene.layout.positioners[j].id) +
+                           " already collide in their start poses",
+                       ExitCode::kInvalidScene);
+    for (const auto& [self, other] : {std::pair{i, j}, std::pair{j, i}}) {
+      LayoutEntry& e = scene.layout.positioners[self];
+      scene.skipped.push_back({e.id, "positioner",
+                               "start pose collides with positioner " +
+                                   std::to_string(scene.layout.positioners[other].id) +
+                                   " (disabled)",
+                               where(scene.layout.origin, e.line)});
+      e.enabled = false;
+      scene.target_of[self] = -1;
+    }
+    scene.accepted_start_contacts.emplace_back(i, j);
+  }
+  // A target inside the patrol annulus but beyond the hard stops in every allowed parity.
+  std::string ids;
+  size_t count = 0;
+  long first_line = 0;
+  for (size_t i = 0; i < scene.arms.size(); ++i) {
+    if (scene.target_of[i] < 0 || !scene.layout.positioners[i].enabled ||
+        !target_poses(scene, i).empty())
+      continue;
+    const Target& t = scene.targets.targets[scene.target_of[i]];
+    if (skip_invalid) {
+      scene.skipped.push_back({t.id, "target",
+                               "unreachable within the joint ranges in every allowed parity",
+                               where(scene.targets.origin, t.line)});
+      scene.target_of[i] = -1;
+      continue;
+    }
+    if (count++ == 0) first_line = t.line;
+    if (count <= 10) ids.append(" ").append(std::to_string(t.id));
+  }
+  if (count > 0)
+    throw InputError(
+        scene.targets.origin, first_line,
+        std::to_string(count) +
+            " target(s) unreachable within the joint ranges in every allowed parity (ids" + ids +
+            (count > 10 ? " ..." : "") +
+            "): change their parity or position, or plan the rest with --skip-invalid",
+        ExitCode::kInvalidScene);
 }
 
 }  // namespace fibertwin

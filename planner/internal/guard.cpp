@@ -26,15 +26,6 @@ bool pair_step_clear(const Problem& p, const Motion& a, const ArmFrame& fa, cons
   return true;
 }
 
-double pose_clearance(const Scene& s, size_t i, const JointPose& pi, size_t j,
-                      const JointPose& pj) {
-  double c = 1e300;
-  for (const EnvelopeLayer& layer : s.model.layers)
-    c = std::min(c, capsule_clearance(layer_capsule(s.arms[i], layer, pi),
-                                      layer_capsule(s.arms[j], layer, pj)));
-  return c;
-}
-
 void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses,
                      std::vector<double>& clearance) {
   const Scene& s = *problem.scene;

@@ -10,6 +10,7 @@
 
 #include "models/envelope.h"
 #include "planner/problem.h"
+#include "scenes/validate.h"  // pose_clearance
 
 namespace fibertwin {
 
@@ -27,11 +28,6 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
 /// along the two linear moves (for any timing of the two under params.async_guard).
 bool pair_step_clear(const Problem& problem, const Motion& a, const ArmFrame& fa, const Motion& b,
                      const ArmFrame& fb);
-
-/// The smallest reference-envelope clearance, over the layers, of positioners i and j at the
-/// given poses.
-double pose_clearance(const Scene& scene, size_t i, const JointPose& pose_i, size_t j,
-                      const JointPose& pose_j);
 
 /// The reference-envelope clearance of every pair and layer at `poses`.
 void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses,

@@ -167,18 +167,21 @@ TEST_F(BadInput, InvalidScenesAreListed) {
 
 TEST_F(BadInput, SkipInvalidPlansTheRestAndListsWhatItSkipped) {
   // 1: start collides with 2 (both disabled); 4: outside its annulus; 5 and 6: too close (6 is
-  // dropped, the later line); 7: start pose out of range (disabled); 3: plannable.
+  // dropped, the later line); 7: start pose out of range (disabled); 8: its parity R needs beta
+  // beyond the stop; 3: plannable.
   write_text(dir + "/s.csv",
              "id,x_mm,y_mm,alpha_deg,beta_deg\n"
              "1,0,0,0,360\n2,25.2587,0,180,360\n3,0,60,,\n4,60,0,,\n5,-60,0,,\n6,-85.26,0,,\n7,0,-"
-             "60,0,400\n");
-  write_text(dir + "/b.csv", "id,x_mm,y_mm\n1,0,10\n3,10,60\n4,60,40\n5,-72,0\n6,-74,0\n7,0,-45\n");
+             "60,0,400\n8,0,120,,\n");
+  write_text(dir + "/b.csv",
+             "id,x_mm,y_mm,parity\n1,0,10,\n3,10,60,\n4,60,40,\n5,-72,0,\n6,-74,0,\n7,0,-45,\n"
+             "8,24.8,120,R\n");
   std::string text;
   ASSERT_EQ(
       run_fibertwin(plan("s.csv", "b.csv") + " --skip-invalid --report " + dir + "/r.json", &text),
       0)
       << text;
-  EXPECT_NE(text.find("skipped (--skip-invalid): 6"), std::string::npos) << text;
+  EXPECT_NE(text.find("skipped (--skip-invalid): 7"), std::string::npos) << text;
   const auto report = nlohmann::json::parse(testing::read_text(dir + "/r.json"));
   std::map<int, std::string> reasons;
   for (const auto& k : report["skipped"])
@@ -194,6 +197,9 @@ TEST_F(BadInput, SkipInvalidPlansTheRestAndListsWhatItSkipped) {
       << reasons[6];
   EXPECT_NE(reasons[7].find("start pose outside the joint ranges"), std::string::npos)
       << reasons[7];
+  EXPECT_NE(reasons[8].find("unreachable within the joint ranges in every allowed parity"),
+            std::string::npos)
+      << reasons[8];
   EXPECT_EQ(reasons.count(3), 0u);
   EXPECT_EQ(reasons.count(5), 0u);
   const auto& converged = report["converged_ids"];

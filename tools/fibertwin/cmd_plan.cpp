@@ -8,6 +8,7 @@
 #include "planner/param_table.h"
 #include "planner/report.h"
 #include "scenes/atomic_file.h"
+#include "scenes/validate.h"
 #include "tools/fibertwin/commands.h"
 #include "tools/fibertwin/scene_options.h"
 
@@ -31,39 +32,10 @@ void progress_bar(double t, int converged, int targets) {
   std::fflush(stderr);
 }
 
-// A target inside the patrol annulus but beyond the hard stops in every allowed parity: an
-// invalid scene, or with --skip-invalid one more skipped target (the planner holds it).
-void list_unreachable(const Problem& problem, bool skip_invalid, Scene& scene) {
-  std::string ids;
-  size_t count = 0;
-  long first_line = 0;
-  for (size_t i = 0; i < problem.size(); ++i) {
-    if (problem.kind[i] != GoalKind::kUnreachable) continue;
-    const Target& t = scene.targets.targets[scene.target_of[i]];
-    if (skip_invalid) {
-      scene.skipped.push_back({t.id, "target",
-                               "unreachable within the joint ranges in every allowed parity",
-                               scene.targets.origin + ":" + std::to_string(t.line)});
-      continue;
-    }
-    if (count++ == 0) first_line = t.line;
-    if (count <= 10) ids += " " + std::to_string(t.id);
-  }
-  if (count > 0)
-    throw InputError(
-        scene.targets.origin, first_line,
-        std::to_string(count) +
-            " target(s) unreachable within the joint ranges in every allowed parity (ids" + ids +
-            (count > 10 ? " ..." : "") +
-            "): change their parity or position, or plan the rest with --skip-invalid",
-        ExitCode::kInvalidScene);
-}
-
 int run_plan(const PlanOptions& o) {
   Scene scene = load_scene(o.scene);
-  if (o.scene.skip_invalid) disable_colliding_starts(scene);
+  make_plannable(scene, o.scene.skip_invalid);
   const Problem problem = make_problem(scene, o.params);
-  list_unreachable(problem, o.scene.skip_invalid, scene);
   const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
   const PlanResult result = plan(problem, bar ? ProgressFn(progress_bar) : ProgressFn());
   if (bar) std::fprintf(stderr, "\n");

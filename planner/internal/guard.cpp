@@ -11,6 +11,20 @@
 
 namespace fibertwin {
 
+namespace {
+
+// Pair k's clearance on every layer, from the frames of its two members.
+void measure_pair(const Problem& problem, const std::vector<ArmFrame>& frames, size_t k,
+                  std::vector<double>& clearance) {
+  const std::vector<EnvelopeLayer>& layers = problem.scene->model.layers;
+  const auto [i, j] = problem.pairs[k];
+  for (size_t l = 0; l < layers.size(); ++l)
+    clearance[k * layers.size() + l] =
+        capsule_clearance(frame_capsule(frames[i], layers[l]), frame_capsule(frames[j], layers[l]));
+}
+
+}  // namespace
+
 bool pair_step_clear(const Problem& p, const Motion& a, const ArmFrame& fa, const Motion& b,
                      const ArmFrame& fb) {
   const double threshold = p.params.guard_clearance_mm;
@@ -34,14 +48,8 @@ void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses
   std::vector<ArmFrame> frames;
   arm_frames(s.arms, poses, problem.params.threads, frames);
   clearance.resize(problem.pairs.size() * layers);
-  parallel_for(problem.params.threads, pairs, 1024, [&](long k) {
-    const auto [i, j] = problem.pairs[k];
-    for (size_t l = 0; l < layers; ++l) {
-      const EnvelopeLayer& layer = s.model.layers[l];
-      clearance[k * layers + l] =
-          capsule_clearance(frame_capsule(frames[i], layer), frame_capsule(frames[j], layer));
-    }
-  });
+  parallel_for(problem.params.threads, pairs, 1024,
+               [&](long k) { measure_pair(problem, frames, static_cast<size_t>(k), clearance); });
 }
 
 void update_clearances(const Problem& problem, const std::vector<JointPose>& from,
@@ -69,12 +77,7 @@ void update_clearances(const Problem& problem, const std::vector<JointPose>& fro
   });
   parallel_for(problem.params.threads, static_cast<long>(dirty.size()), 1024, [&](long d) {
     const int k = dirty[d];
-    const auto [i, j] = problem.pairs[k];
-    for (size_t l = 0; l < layers; ++l) {
-      const EnvelopeLayer& layer = s.model.layers[l];
-      clearance[k * layers + l] =
-          capsule_clearance(frame_capsule(frames[i], layer), frame_capsule(frames[j], layer));
-    }
+    measure_pair(problem, frames, static_cast<size_t>(k), clearance);
   });
 }
 

@@ -24,22 +24,10 @@ LayoutEntry unit(int id, Vec2 base, std::optional<JointPose> start = std::nullop
   return testing::layout_entry(id, base, start, enabled);
 }
 
-Target target(int id, Vec2 p, std::optional<Parity> parity = std::nullopt) {
-  Target t;
-  t.id = id;
-  t.position = p;
-  t.parity = parity;
-  return t;
-}
+using testing::target;
 
 Scene scene_of(std::vector<LayoutEntry> units, std::vector<Target> targets) {
-  Layout l;
-  l.origin = "test layout";
-  l.positioners = std::move(units);
-  TargetSet t;
-  t.origin = "test targets";
-  t.targets = std::move(targets);
-  return make_scene(load_model("moons"), l, t, "test");
+  return testing::moons_scene(std::move(units), std::move(targets));
 }
 
 double fiber_error(const Scene& s, const Trajectory& tr, size_t sample, size_t i) {

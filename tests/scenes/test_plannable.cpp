@@ -13,31 +13,15 @@ namespace fibertwin {
 namespace {
 
 LayoutEntry unit(int id, double x, std::optional<JointPose> start = std::nullopt) {
-  LayoutEntry e;
-  e.id = id;
-  e.line = id + 1;
-  e.base = Vec2(x, 0);
-  e.start = start;
-  return e;
-}
-
-Scene scene_of(std::vector<LayoutEntry> units, std::vector<Target> targets) {
-  Layout layout;
-  layout.origin = "l.csv";
-  layout.positioners = std::move(units);
-  TargetSet set;
-  set.origin = "t.csv";
-  for (size_t k = 0; k < targets.size(); ++k) targets[k].line = static_cast<long>(k) + 2;
-  set.targets = std::move(targets);
-  return make_scene(load_model("moons"), layout, set, "test");
+  return testing::layout_entry(id, Vec2(x, 0), start, true, 0, id + 1);
 }
 
 Target target(int id, Vec2 at, std::optional<Parity> parity) {
-  Target t;
-  t.id = id;
-  t.position = at;
-  t.parity = parity;
-  return t;
+  return testing::target(id, at, parity, id + 1);
+}
+
+Scene scene_of(std::vector<LayoutEntry> units, std::vector<Target> targets) {
+  return testing::moons_scene(std::move(units), std::move(targets), "l.csv", "t.csv");
 }
 
 // MOONS's beta stops at 30 degrees from extended: a fiber 24.8 mm out needs beta 15.6 degrees

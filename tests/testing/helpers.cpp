@@ -93,6 +93,26 @@ LayoutEntry layout_entry(int id, Vec2 base, std::optional<JointPose> start, bool
   return e;
 }
 
+Target target(int id, Vec2 position, std::optional<Parity> parity, long line) {
+  Target t;
+  t.id = id;
+  t.position = position;
+  t.parity = parity;
+  t.line = line;
+  return t;
+}
+
+Scene moons_scene(std::vector<LayoutEntry> units, std::vector<Target> targets,
+                  const std::string& layout_file, const std::string& targets_file) {
+  Layout l;
+  l.origin = layout_file;
+  l.positioners = std::move(units);
+  TargetSet t;
+  t.origin = targets_file;
+  t.targets = std::move(targets);
+  return make_scene(load_model("moons"), l, t, "test");
+}
+
 Scene hex_scene(int n, uint64_t seed) {
   const Model model = load_model("moons");
   const Layout layout = hex_layout(n, model.pitch_mm);

@@ -34,6 +34,14 @@ int spawn_fibertwin(const std::vector<std::string>& args);
 LayoutEntry layout_entry(int id, Vec2 base, std::optional<JointPose> start = std::nullopt,
                          bool enabled = true, double orient = 0, long line = 0);
 
+/// A target (aggregate initialisation breaks whenever Target grows a field).
+Target target(int id, Vec2 position, std::optional<Parity> parity = std::nullopt, long line = 0);
+
+/// A MOONS scene of `units` and `targets`, read as if from files of those names.
+Scene moons_scene(std::vector<LayoutEntry> units, std::vector<Target> targets = {},
+                  const std::string& layout_file = "test layout",
+                  const std::string& targets_file = "test targets");
+
 /// A generated MOONS scene: `n` positioners on the hex grid, a random field of `seed`.
 Scene hex_scene(int n, uint64_t seed);
 

@@ -9,7 +9,16 @@
 
 namespace fibertwin {
 
-std::string read_input_bytes(const std::string& path, std::size_t max_bytes) {
+namespace {
+
+std::string size_text(std::uintmax_t bytes) {
+  return bytes >= (std::uintmax_t{1} << 20) ? std::to_string(bytes >> 20) + " MiB"
+                                            : std::to_string(bytes) + " bytes";
+}
+
+}  // namespace
+
+void check_input_file(const std::string& path, std::size_t max_bytes) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
@@ -21,9 +30,13 @@ std::string read_input_bytes(const std::string& path, std::size_t max_bytes) {
   if (ec) throw InputError(path, 0, "cannot read the file size");
   if (size > max_bytes)
     throw InputError(path, 0,
-                     "file too large: " + std::to_string(size >> 20) + " MiB, the limit is " +
-                         std::to_string(max_bytes >> 20) + " MiB (is this the right file?)",
+                     "file too large: " + size_text(size) + ", the limit is " +
+                         size_text(max_bytes) + " (is this the right file?)",
                      ExitCode::kTooLarge);
+}
+
+std::string read_input_bytes(const std::string& path, std::size_t max_bytes) {
+  check_input_file(path, max_bytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot open the file (permissions?)");
   std::ostringstream text;

@@ -19,6 +19,10 @@ inline constexpr std::size_t kMaxLineBytes = std::size_t{64} << 10;
 /// containing a NUL byte (binary). A leading UTF-8 byte-order mark is dropped.
 std::string read_input_file(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
 
+/// The checks of the gate that come before reading (it exists, is a regular file, is at most
+/// `max_bytes`), for a reader that must stream its file (the twin's journal); the same errors.
+void check_input_file(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
+
 /// As `read_input_file`, for binary formats (PNG, MP4): every check but the NUL byte.
 std::string read_input_bytes(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
 

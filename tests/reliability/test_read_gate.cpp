@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <regex>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -76,6 +78,7 @@ std::vector<Reader> readers() {
          render::html_report(scene, one, o);
        }},
       {"PNG", false, [](const std::string& p) { render::read_png(p); }},
+      {"twin journal", false, [](const std::string& p) { Journal(p, 7).resume(0); }},
   };
 }
 
@@ -172,6 +175,33 @@ TEST_F(ReadGate, ANulByteIsRefusedByEveryTextReader) {
     EXPECT_NE(refusal(r, binary, false).find("binary data (a NUL byte)"), std::string::npos)
         << r.name;
   }
+}
+
+// Where the library code opens a file to read it. Each place is the gate or has a reason to be
+// another; a reader written with its own ifstream, fopen or open fails here until it goes
+// through the gate (and into readers() above) or is added to this list with its reason.
+TEST_F(ReadGate, OnlyTheGateOpensFilesForReading) {
+  const std::map<std::string, int> allowed = {
+      {"models/input_file.cpp", 1},         // the gate
+      {"scenes/atomic_file.cpp", 1},        // opens the temporary file it wrote, to fsync it
+      {"planner/parallel.cpp", 1},          // /proc/loadavg for --threads 0
+      {"twin/internal/checkpoint.cpp", 2},  // the journal: written, or after check_input_file
+  };
+  const std::regex opener(
+      R"(std::ifstream|std::fstream|\bfopen\(|::open\(|\bopen\(\s*[a-z_.]+c_str)");
+  std::map<std::string, int> found;
+  const std::filesystem::path root = FIBERTWIN_SOURCE_DIR;
+  for (const char* library : {"models", "scenes", "planner", "twin", "render", "tools"}) {
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(root / library)) {
+      const std::string ext = entry.path().extension().string();
+      if (ext != ".cpp" && ext != ".h") continue;
+      const std::string text = testing::read_text(entry.path().string());
+      const int count = static_cast<int>(std::distance(
+          std::sregex_iterator(text.begin(), text.end(), opener), std::sregex_iterator()));
+      if (count > 0) found[std::filesystem::relative(entry.path(), root).string()] = count;
+    }
+  }
+  EXPECT_EQ(found, allowed) << "a file is opened outside models/input_file.h's gate";
 }
 
 }  // namespace

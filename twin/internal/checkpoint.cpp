@@ -205,6 +205,10 @@ void Journal::start() {
 }
 
 Trajectory Journal::resume(size_t samples) {
+  // Through the gate's checks first: a FIFO would block the read below, and a journal longer
+  // than its header and one sample more than the checkpoint counts is not this run's.
+  const size_t record_bytes = (1 + 2 * n_) * sizeof(double);
+  check_input_file(path_, sizeof kMagic + sizeof(uint64_t) + (samples + 1) * record_bytes);
   file_ = std::fopen(path_.c_str(), "r+b");
   if (!file_)
     throw InputError(path_, 0, std::string("cannot open the journal: ") + strerror(errno));

@@ -14,6 +14,12 @@ option(FIBERTWIN_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(FIBERTWIN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FIBERTWIN_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(FIBERTWIN_FUZZ "Build the libFuzzer targets in fuzz/ (clang; implies the sanitizers)" OFF)
+option(FIBERTWIN_PYTHON "Build the Python module (tools/python; pybind11-dev, python3-dev)" OFF)
+if(FIBERTWIN_PYTHON)
+  # The libraries go into a shared module: position-independent code, and no interposition of
+  # their own functions (else -fPIC stops GCC inlining across them: the same code, slower).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 set(FIBERTWIN_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder with the real data sets (read in place, never copied)")
 
@@ -27,7 +33,8 @@ find_package(PkgConfig REQUIRED)
 # builds (no fused multiply-adds where the source does not ask for them).
 add_library(fibertwin_flags INTERFACE)
 target_compile_options(fibertwin_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-  -Wconversion -Wno-sign-conversion -Werror -ffp-contract=off)
+  -Wconversion -Wno-sign-conversion -Werror -ffp-contract=off
+  $<$<BOOL:${FIBERTWIN_PYTHON}>:-fno-semantic-interposition>)
 target_include_directories(fibertwin_flags INTERFACE ${CMAKE_SOURCE_DIR})
 if(FIBERTWIN_FUZZ)
   # Every library is instrumented for coverage; the executables link libFuzzer's main.

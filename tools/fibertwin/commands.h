@@ -1,9 +1,14 @@
-// The subcommands of `fibertwin`; each registers itself on the app and stores its exit code.
+// The `fibertwin` command line, and its subcommands: each registers itself on the app and stores
+// its exit code.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
 namespace fibertwin::cli {
+
+/// The whole command line: parses `argv` (argv[0] names the program in the help), runs the
+/// subcommand and returns its exit code (README: exit codes). `python -m fibertwin` calls it too.
+int run_cli(int argc, const char* const* argv);
 
 void add_plan_command(CLI::App& app, int& exit_code);
 void add_check_command(CLI::App& app, int& exit_code);

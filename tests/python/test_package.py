@@ -1,0 +1,175 @@
+"""fibertwin from Python: the same plans as the command line, NumPy views, errors, the GIL."""
+import json
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import fibertwin
+
+FIELD = ["--model", "moons", "--hex", "91", "--random-targets", "2"]
+
+
+def field():
+    return fibertwin.load_scene(model="moons", hex=91, random_targets=2)
+
+
+def read(path):
+    with open(path, "rb") as f:
+        return f.read()
+
+
+def test_a_plan_is_the_command_lines_bit_for_bit(tmp_path, run_cli):
+    cli_traj, cli_report = tmp_path / "cli.csv", tmp_path / "cli.json"
+    run_cli("plan", *FIELD, "--out", str(cli_traj), "--report", str(cli_report), "--quiet")
+    plan = fibertwin.plan(field())
+    plan.write(str(tmp_path / "py.csv"))
+    assert read(tmp_path / "py.csv") == read(cli_traj)
+    ours, theirs = plan.report, json.loads(read(cli_report))
+    for report in (ours, theirs):
+        report.pop("plan_seconds", None)
+    assert ours == theirs
+    # Any thread count: the same plan.
+    two = fibertwin.plan(field(), threads=2)
+    assert np.array_equal(two.trajectory.alpha, plan.trajectory.alpha)
+    assert np.array_equal(two.trajectory.beta, plan.trajectory.beta)
+
+
+def test_parameters_by_their_report_names_match_the_flags(tmp_path, run_cli):
+    run_cli("plan", *FIELD, "--strategy", "forward", "--repulsion-gain", "0.05", "--out",
+            str(tmp_path / "cli.csv"), "--quiet")
+    plan = fibertwin.plan(field(), params={"reverse": 0, "repulsion_gain": 0.05})
+    plan.write(str(tmp_path / "py.csv"))
+    assert read(tmp_path / "py.csv") == read(tmp_path / "cli.csv")
+
+
+def test_the_arrays_are_views_of_the_plan_with_their_shape_and_dtype(tmp_path, run_cli):
+    scene = field()
+    plan = fibertwin.plan(scene)
+    traj = plan.trajectory
+    n, samples = scene.positioners, traj.samples
+    assert traj.alpha.shape == (samples, n) and traj.beta.shape == (samples, n)
+    assert traj.times.shape == (samples,)
+    for a in (traj.alpha, traj.beta, traj.times):
+        assert a.dtype == np.float64
+        assert not a.flags.owndata  # a view of the C++ storage, not a copy
+        with pytest.raises(ValueError):  # read-only: what was checked is what is written
+            a[0] = 1.0
+    # Two reads see the same memory, which outlives the Plan object.
+    assert np.shares_memory(plan.trajectory.alpha, traj.alpha)
+    alpha = traj.alpha
+    del plan, traj
+    assert np.all(np.isfinite(alpha))
+    # The values are the file's: read back from the CSV the command line wrote.
+    run_cli("plan", *FIELD, "--out", str(tmp_path / "cli.csv"), "--quiet")
+    back = fibertwin.read_trajectory(str(tmp_path / "cli.csv"), scene)
+    assert np.array_equal(back.alpha, alpha)
+    assert scene.ids.dtype.kind == "i" and len(scene.ids) == n
+
+
+def test_bad_input_raises_the_command_lines_message_and_exit_code(tmp_path):
+    with pytest.raises(fibertwin.InputError) as e:
+        fibertwin.load_scene(layout=str(tmp_path / "missing.csv"), random_targets=1)
+    assert "missing.csv: cannot open the file" in str(e.value) and e.value.exit_code == 3
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(fibertwin.InputError) as e:
+        fibertwin.plan(field(), params={"no_such_parameter": 1})
+    assert "no_such_parameter" in str(e.value) and e.value.exit_code == 2
+    layout = tmp_path / "l.csv"
+    layout.write_text("id,x_mm,y_mm\n1,0,0\n")
+    targets = tmp_path / "t.csv"
+    targets.write_text("id,x_mm,y_mm,parity\n1,24.8,0,R\n")  # beyond beta's stop in parity R
+    scene = fibertwin.load_scene(layout=str(layout), targets=str(targets))
+    with pytest.raises(fibertwin.InputError) as e:
+        fibertwin.plan(scene)
+    assert "unreachable within the joint ranges" in str(e.value) and e.value.exit_code == 4
+    skipped = fibertwin.load_scene(layout=str(layout), targets=str(targets), skip_invalid=True)
+    assert [k["id"] for k in skipped.skipped] == [1]
+    assert fibertwin.plan(skipped).stop_reason
+
+
+def test_check_validate_and_render_give_the_commands_reports(tmp_path):
+    scene = fibertwin.load_scene(model="moons", hex=19, random_targets=4)
+    plan = fibertwin.plan(scene)
+    check = fibertwin.check(scene, plan.trajectory)
+    assert check["collisions"] == [] and check["violations"] == []
+    twin = fibertwin.validate(scene, plan.trajectory)
+    assert twin["verdict"] == "clean" and twin["positioners"] == 19
+    still = tmp_path / "still.png"
+    fibertwin.render(scene, plan.trajectory, still=str(still), size=(320, 240))
+    assert read(still)[:8] == b"\x89PNG\r\n\x1a\n"
+    frames = tmp_path / "frames"
+    stats = fibertwin.render(scene, plan.trajectory, png_dir=str(frames), size=(160, 120), fps=1)
+    assert stats["frames"] >= 2 and len(list(frames.glob("frame_*.png"))) == stats["frames"]
+    with pytest.raises(fibertwin.InputError):
+        fibertwin.render(scene, plan.trajectory)  # nothing to write
+
+
+def test_a_recorded_field_replays_to_its_stored_digest():
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    out = fibertwin.regress(os.path.join(root, "scenes", "fields", "moons-hex-61-fill1.0.json"))
+    assert out["digest"] == out["stored_digest"]
+    assert out["check"] == "ok"
+
+
+def test_planning_releases_the_gil():
+    scene = fibertwin.load_scene(model="moons", hex=397, random_targets=5)
+    ticks = []
+    during = {}
+
+    def planner():
+        during["before"] = len(ticks)
+        fibertwin.plan(scene)
+        during["after"] = len(ticks)
+
+    worker = threading.Thread(target=planner)
+    worker.start()
+    while worker.is_alive():
+        ticks.append(1)
+        time.sleep(0.001)
+    worker.join()
+    # Held, the GIL would let this thread tick only between two bytecodes of the planner's
+    # thread; released, it ticks all through the plan (hundreds of times).
+    assert during["after"] - during["before"] > 20, during
+
+
+def test_python_m_fibertwin_is_the_command_line(tmp_path, run_cli):
+    run_cli("plan", *FIELD, "--out", str(tmp_path / "cli.csv"), "--quiet")
+    env = dict(os.environ)
+    module = subprocess.run([sys.executable, "-m", "fibertwin", "plan", *FIELD, "--out",
+                             str(tmp_path / "py.csv"), "--quiet"], capture_output=True, env=env)
+    assert module.returncode == 0, module.stderr
+    assert read(tmp_path / "py.csv") == read(tmp_path / "cli.csv")
+    usage = subprocess.run([sys.executable, "-m", "fibertwin", "plan", "--no-such-flag"],
+                           capture_output=True, text=True)
+    cli = run_cli("plan", "--no-such-flag", check=False)
+    assert usage.returncode == cli.returncode == 2
+    assert usage.stderr == cli.stderr
+
+
+def test_the_plan_report_and_the_html_report_are_the_commands(tmp_path, run_cli):
+    scene = fibertwin.load_scene(model="moons", hex=19, random_targets=4)
+    plan = fibertwin.plan(scene)
+    plan.write_report(str(tmp_path / "r.json"))
+    report = json.loads(read(tmp_path / "r.json"))
+    assert report["converged"] == plan.converged == report["targets"]
+    fibertwin.html_report(scene, plan.trajectory, plan_report=str(tmp_path / "r.json"),
+                          out=str(tmp_path / "r.html"), video_size=(160, 120), video_fps=1)
+    html = read(tmp_path / "r.html").decode()
+    assert html.startswith("<!DOCTYPE html>") and "<svg" in html
+
+
+def test_the_example_compares_two_parameter_sets(tmp_path):
+    example = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
+        os.path.abspath(__file__)))), "tools", "python", "examples", "compare_parameters.py")
+    out = subprocess.run([sys.executable, example, "--hex", "37", "--out", str(tmp_path),
+                          "--video-fps", "1"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "default" in out.stdout and "forward only" in out.stdout
+    for stem in ("default", "forward-only"):
+        for ext in (".csv", ".json", ".html"):
+            assert (tmp_path / (stem + ext)).stat().st_size > 0

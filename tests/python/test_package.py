@@ -69,6 +69,14 @@ def test_the_arrays_are_views_of_the_plan_with_their_shape_and_dtype(tmp_path, r
     back = fibertwin.read_trajectory(str(tmp_path / "cli.csv"), scene)
     assert np.array_equal(back.alpha, alpha)
     assert scene.ids.dtype.kind == "i" and len(scene.ids) == n
+    # The scene's geometry: bases on the 2016 pitch, start poses where the trajectory starts.
+    assert scene.bases_mm.shape == (n, 2) and np.allclose(scene.bases_mm[0], 0)
+    assert np.isclose(np.linalg.norm(scene.bases_mm[1]), 25.2587)
+    assert np.allclose(scene.start, np.stack([alpha[0], back.beta[0]], axis=1), atol=1e-8)
+    targeted = ~np.isnan(scene.targets_mm[:, 0])
+    assert targeted.sum() == scene.targets
+    errors = fibertwin.plan(scene).final_error_mm
+    assert errors.shape == (n,) and np.all(errors[~targeted] == 0)
 
 
 def test_bad_input_raises_the_command_lines_message_and_exit_code(tmp_path):

@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -100,6 +101,12 @@ py::array view(const std::vector<double>& values, size_t rows, size_t cols, py::
   return a;
 }
 
+// A new array holding a copy of `values`: `cols` columns, or 1-D when cols is 0.
+py::array rows_of(const std::vector<double>& values, size_t cols) {
+  if (cols == 0) return py::array_t<double>(static_cast<py::ssize_t>(values.size()), values.data());
+  return py::array_t<double>({values.size() / cols, cols}, values.data());
+}
+
 void bind_scene(py::module_& m) {
   py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene",
                                             "A focal plane with its model and targets, ready to "
@@ -115,6 +122,34 @@ void bind_scene(py::module_& m) {
                                return py::array_t<int>(static_cast<py::ssize_t>(ids.size()),
                                                        ids.data());
                              })
+      .def_property_readonly(
+          "bases_mm",
+          [](const Scene& s) {
+            std::vector<double> xy;
+            for (const Arm& a : s.arms) xy.insert(xy.end(), {a.base.x(), a.base.y()});
+            return rows_of(xy, 2);
+          },
+          "float64 [positioners, 2]: x, y of each base (mm, focal-plane frame)")
+      .def_property_readonly(
+          "start",
+          [](const Scene& s) {
+            std::vector<double> q;
+            for (const JointPose& p : s.start) q.insert(q.end(), {p.alpha, p.beta});
+            return rows_of(q, 2);
+          },
+          "float64 [positioners, 2]: alpha, beta of each start pose (rad)")
+      .def_property_readonly(
+          "targets_mm",
+          [](const Scene& s) {
+            std::vector<double> xy;
+            for (int t : s.target_of) {
+              const Vec2 p =
+                  t >= 0 ? s.targets.targets[t].position : Vec2(std::nan(""), std::nan(""));
+              xy.insert(xy.end(), {p.x(), p.y()});
+            }
+            return rows_of(xy, 2);
+          },
+          "float64 [positioners, 2]: x, y of each unit's target (mm), NaN for none")
       .def_property_readonly("targets",
                              [](const Scene& s) {
                                int n = 0;
@@ -200,6 +235,9 @@ void bind_plan(py::module_& m) {
                                for (Outcome o : r.result.outcome) out.push_back(outcome_name(o));
                                return out;
                              })
+      .def_property_readonly(
+          "final_error_mm", [](const PlanRun& r) { return rows_of(r.result.final_error_mm, 0); },
+          "float64 [positioners]: fiber to target at the end (mm), 0 without a target")
       .def_property_readonly("converged",
                              [](const PlanRun& r) {
                                int n = 0;

@@ -1,5 +1,8 @@
 #include "planner/param_table.h"
 
+#include <cmath>
+#include <string>
+
 namespace fibertwin {
 
 const std::vector<ParamEntry>& planner_param_table() {
@@ -73,6 +76,12 @@ std::optional<std::string> set_planner_param(PlannerParams& params, const std::s
                                              double value) {
   for (const ParamEntry& e : planner_param_table()) {
     if (name != e.name) continue;
+    if (!std::isfinite(value)) return "parameter " + name + ": expected a finite number";
+    // The flag's range holds however the parameter is set (--set, Python, a manifest).
+    if (e.min < e.max && !(value >= e.min && value <= e.max))
+      return "parameter " + name + ": " + std::to_string(value) + " is outside [" +
+             std::to_string(e.min) + ", " + std::to_string(e.max) + "]" +
+             (e.flag ? std::string(" (") + e.flag + ")" : std::string());
     if (auto d = std::get_if<double PlannerParams::*>(&e.member)) {
       params.*(*d) = value;
     } else if (auto i = std::get_if<int PlannerParams::*>(&e.member)) {

@@ -30,7 +30,8 @@ struct ParamEntry {
 const std::vector<ParamEntry>& planner_param_table();
 
 /// Sets parameter `name` to `value` (an integer for int members, 0 or 1 for booleans and
-/// `reverse`); the error, if any: an unknown name or a value of the wrong kind.
+/// `reverse`); the error, if any: an unknown name, a value of the wrong kind, not finite, or
+/// outside the range of the parameter's flag.
 std::optional<std::string> set_planner_param(PlannerParams& params, const std::string& name,
                                              double value);
 

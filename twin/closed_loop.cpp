@@ -4,14 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <numbers>
 #include <tuple>
 
 #include "models/error.h"
 #include "models/random.h"
 #include "models/units.h"
 #include "planner/param_table.h"
-#include "scenes/generate.h"
 #include "twin/internal/checkpoint.h"
 
 namespace fibertwin {
@@ -189,8 +187,7 @@ class ClosedLoop {
 
  private:
   void start_or_resume() {
-    const std::string digest = inputs_digest(p_, o_);
-    digest_ = digest;
+    digest_ = inputs_digest(p_, o_);
     if (!o_.checkpoint.empty())
       journal_ = std::make_unique<Journal>(o_.checkpoint + ".journal", n_);
     if (o_.resume) {

@@ -87,6 +87,12 @@ def test_bad_input_raises_the_command_lines_message_and_exit_code(tmp_path):
     with pytest.raises(fibertwin.InputError) as e:
         fibertwin.plan(field(), params={"no_such_parameter": 1})
     assert "no_such_parameter" in str(e.value) and e.value.exit_code == 2
+    for bad in ({"dt_s": -1.0}, {"dt_s": float("nan")}, {"max_escapes": 1.5}):
+        with pytest.raises(fibertwin.InputError) as e:
+            fibertwin.plan(field(), params=bad)
+        assert e.value.exit_code == 2, bad
+    with pytest.raises(fibertwin.InputError):
+        fibertwin.plan(field(), threads=-1)
     layout = tmp_path / "l.csv"
     layout.write_text("id,x_mm,y_mm\n1,0,0\n")
     targets = tmp_path / "t.csv"

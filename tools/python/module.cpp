@@ -48,6 +48,14 @@ struct PlanRun {
   PlanResult result;
 };
 
+// As --threads: 1 to 256, or 0 for the cores that are free now.
+int checked_threads(int threads) {
+  if (threads < 0 || threads > 256)
+    throw InputError("threads: " + std::to_string(threads) + " is outside [0, 256]",
+                     ExitCode::kUsage);
+  return resolve_threads(threads);
+}
+
 PlannerParams planner_params(const py::dict& values, int threads) {
   PlannerParams params;
   for (const auto& [key, value] : values) {
@@ -57,7 +65,7 @@ PlannerParams planner_params(const py::dict& values, int threads) {
     if (auto error = set_planner_param(params, name, value.cast<double>()))
       throw InputError("params['" + name + "']: " + *error, ExitCode::kUsage);
   }
-  params.threads = resolve_threads(threads);
+  params.threads = checked_threads(threads);
   return params;
 }
 
@@ -268,10 +276,11 @@ void bind_checks(py::module_& m) {
   m.def(
       "check",
       [](const Scene& scene, const Trajectory& t, int threads, bool any_timing) {
+        const int workers = checked_threads(threads);
         CheckResult r;
         {
           py::gil_scoped_release unlocked;
-          r = check_trajectory(scene, t, resolve_threads(threads), any_timing);
+          r = check_trajectory(scene, t, workers, any_timing);
         }
         return parse_json(check_report_json(scene, r));
       },
@@ -348,7 +357,7 @@ void bind_checks(py::module_& m) {
         const RecordedField field = read_recorded_field(manifest);
         cli::ReplayOptions o;
         o.shared_data = FIBERTWIN_SHARED_DATA;
-        o.threads = resolve_threads(threads);
+        o.threads = checked_threads(threads);
         o.twin = twin;
         RecordedOutcome r;
         {

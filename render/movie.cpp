@@ -44,6 +44,7 @@ MovieStats render_movie(const Scene& scene, const Trajectory& tr, const MovieOpt
       }
       if (video) video->add(image);
       ++stats.frames;
+      if (o.progress) o.progress(stats.frames, times.size());
     }
     if (video) video->finish();
   }

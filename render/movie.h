@@ -2,6 +2,7 @@
 // over the frame times. Reads the trajectory, never changes it.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,8 @@ struct MovieOptions {
   std::string png_dir;  ///< when set: frame_00000.png, ... (the directory is created)
   std::string mp4;      ///< when set: the video
   std::string still;    ///< when set: a PNG of the final state
+  /// Called after each frame with (frames done, frames); for display.
+  std::function<void(size_t, size_t)> progress;
 };
 
 struct MovieStats {

@@ -169,6 +169,7 @@ class ClosedLoop {
       record();
       detect_following(step);
       save();
+      if (o_.progress) o_.progress(step, last_step, on_target());
       if (everyone_done()) {
         r_.stop_reason = "converged";
         break;
@@ -357,6 +358,13 @@ class ClosedLoop {
     st_.step = step;
     if (moved) st_.last_motion = step;
     if (improved) st_.last_progress = step;
+  }
+
+  int on_target() const {
+    int count = 0;
+    for (size_t i = 0; i < n_; ++i)
+      count += p_.kind[i] == GoalKind::kTarget && fiber_on_target(s_, i, twin_->pose(i));
+    return count;
   }
 
   bool everyone_done() const {

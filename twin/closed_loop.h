@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,8 @@ struct ClosedLoopOptions {
   std::string checkpoint;
   bool resume = false;  ///< continue the run of `checkpoint` (same inputs) instead of starting
   long interrupt_after_steps = 0;  ///< drills: > 0 stops the run after this many of its steps
+  /// Called after each step with (step, the cap in steps, units on target); for display.
+  std::function<void(long, long, int)> progress;
 };
 
 /// What became of one injected fault.

@@ -87,6 +87,8 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
   std::vector<ContactEvent> events;
   auto collect = [&] { events.insert(events.end(), twin.events().begin(), twin.events().end()); };
   for (size_t k = 0; k + 1 < tr.samples(); ++k) {
+    if (options.progress)
+      options.progress(tr.times[k] - tr.times[0], tr.times.back() - tr.times[0]);
     const double span = tr.times[k + 1] - tr.times[k];
     if (!(span > 0)) continue;
     // Split the sample interval evenly so that every sample time is hit exactly.

@@ -5,6 +5,7 @@
 // events after the step, nothing global).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,6 +19,8 @@ struct TwinOptions {
   double near_margin_mm = 0.1;  ///< clearances in [0, margin) are near-contacts
   double motor_torque = 1e7;    ///< per motor, g·mm²/s² (nominal masses): full speed in ~1 ms
   int solver_iterations = 4;    ///< the motors are the only constraints: few iterations suffice
+  /// Called by replay after each sample interval with (simulated s, trajectory s); for display.
+  std::function<void(double, double)> progress;
 };
 
 /// One pair of positioners closer than zero (a contact) or than the margin (a near-contact) on

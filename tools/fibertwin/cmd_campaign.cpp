@@ -16,6 +16,7 @@
 #include "scenes/generate.h"
 #include "scenes/recorded.h"
 #include "tools/fibertwin/commands.h"
+#include "tools/fibertwin/progress.h"
 #include "tools/fibertwin/regress_runner.h"
 #include "tools/fibertwin/scene_options.h"
 
@@ -35,6 +36,7 @@ struct CampaignOptions {
   std::vector<std::string> set;
   std::string out;
   bool generated = true;
+  bool quiet = false;  ///< no progress line
 };
 
 struct Row {
@@ -97,16 +99,22 @@ int run_campaign(const CampaignOptions& o) {
         [path] { return load_recorded_scene(read_recorded_field(path), FIBERTWIN_SHARED_DATA); });
   std::vector<Row> rows(fields.size());
   const long count = static_cast<long>(fields.size());
-  parallel_for(o.threads, count, 1, [&](long k) {
-    try {
-      rows[k] = run_field(fields[k](), params);
-    } catch (const std::exception& e) {
-      rows[k].name = k < static_cast<long>(fields.size() - o.recorded.size())
-                         ? "field " + std::to_string(k)
-                         : o.recorded[k - (fields.size() - o.recorded.size())];
-      rows[k].error = e.what();
-    }
-  });
+  {
+    ProgressLine progress("fields", static_cast<double>(count), !o.quiet);
+    parallel_for(o.threads, count, 1, [&](long k) {
+      try {
+        rows[k] = run_field(fields[k](), params);
+        progress.advance(rows[k].name + ": " + std::to_string(rows[k].converged) + "/" +
+                         std::to_string(rows[k].targets));
+      } catch (const std::exception& e) {
+        progress.advance();
+        rows[k].name = k < static_cast<long>(fields.size() - o.recorded.size())
+                           ? "field " + std::to_string(k)
+                           : o.recorded[k - (fields.size() - o.recorded.size())];
+        rows[k].error = e.what();
+      }
+    });
+  }
   std::ostringstream csv;
   csv << "field,positioners,targets,feasible,converged,deadlocked,infeasible,complete,"
          "makespan_s,lower_bound_s,ratio,min_clearance_mm,collisions,violations,plan_s,error\n";
@@ -166,6 +174,7 @@ void add_campaign_command(CLI::App& app, int& exit_code) {
       ->expected(2)
       ->capture_default_str();
   cmd->add_flag("!--no-generated", o->generated, "only the recorded fields");
+  cmd->add_flag("--quiet", o->quiet, "no progress line on the terminal (the table is printed)");
   cmd->add_option("--fill", o->fill, "share of positioners with a target")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();

@@ -1,5 +1,3 @@
-#include <unistd.h>
-
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -10,6 +8,7 @@
 #include "scenes/atomic_file.h"
 #include "scenes/validate.h"
 #include "tools/fibertwin/commands.h"
+#include "tools/fibertwin/progress.h"
 #include "tools/fibertwin/scene_options.h"
 
 namespace fibertwin::cli {
@@ -24,21 +23,19 @@ struct PlanOptions {
   bool quiet = false;
 };
 
-void progress_bar(double t, int converged, int targets) {
-  const int width = 30;
-  const int filled = targets > 0 ? converged * width / targets : width;
-  std::fprintf(stderr, "\r  t = %6.2f s  [%-*s] %d/%d converged", t, width,
-               std::string(static_cast<size_t>(filled), '#').c_str(), converged, targets);
-  std::fflush(stderr);
-}
-
 int run_plan(const PlanOptions& o) {
   Scene scene = load_scene(o.scene);
   make_plannable(scene, o.scene.skip_invalid);
   const Problem problem = make_problem(scene, o.params);
-  const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
-  const PlanResult result = plan(problem, bar ? ProgressFn(progress_bar) : ProgressFn());
-  if (bar) std::fprintf(stderr, "\n");
+  PlanResult result;
+  {
+    ProgressLine line("s of move planned", 0, !o.quiet);
+    result = plan(
+        problem, line.shown() ? ProgressFn([&line](double t, int converged, int targets) {
+          line.update(t, std::to_string(converged) + "/" + std::to_string(targets) + " converged");
+        })
+                              : ProgressFn());
+  }
   write_trajectory(o.out, result.trajectory, scene.layout);
   if (!o.report.empty())
     write_file_atomically(o.report,

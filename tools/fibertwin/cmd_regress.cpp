@@ -10,6 +10,7 @@
 #include "models/error.h"
 #include "scenes/format.h"
 #include "tools/fibertwin/commands.h"
+#include "tools/fibertwin/progress.h"
 #include "tools/fibertwin/regress_runner.h"
 #include "tools/fibertwin/scene_options.h"
 
@@ -29,6 +30,7 @@ struct RegressOptions {
   std::vector<std::string> set;
   ReplayOptions replay;
   bool update = false, tolerant = false;
+  bool quiet = false;  ///< no progress line
 };
 
 double min_clearance(const RecordedOutcome& o) {
@@ -107,6 +109,8 @@ int run_regress(RegressOptions& o) {
   std::vector<std::string> failed, updated;
   int skipped = 0;
   const auto start = std::chrono::steady_clock::now();
+  ProgressLine line("fields", static_cast<double>(paths.size()), !o.quiet);
+  double done = 0;
   for (const std::string& path : paths) {
     RecordedField field = read_recorded_field(path);
     if (field.needs_shared_data() && !have_data) {
@@ -117,9 +121,12 @@ int run_regress(RegressOptions& o) {
     }
     double seconds = 0;
     RecordedOutcome after;
+    line.update(done++, field.name + " ...");  // cleared before the field's row is printed
     try {
       after = replay_recorded_field(field, o.replay, &seconds);
+      line.clear();
     } catch (const std::exception& e) {
+      line.clear();
       std::printf("%-28s ERROR: %s\n", field.name.c_str(), e.what());
       failed.push_back(field.name);
       continue;
@@ -189,6 +196,7 @@ void add_regress_command(CLI::App& app, int& exit_code) {
   add_threads_option(*cmd, o->replay.threads, "worker threads");
   cmd->add_option("--set", o->set,
                   "override a planner parameter for this run, NAME=VALUE (repeatable)");
+  cmd->add_flag("--quiet", o->quiet, "no progress line on the terminal (the table is printed)");
   cmd->add_flag("--update", o->update,
                 "rewrite the stored outcomes that changed and print the differences");
   cmd->add_flag("--tolerant", o->tolerant,

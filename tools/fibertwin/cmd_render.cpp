@@ -6,6 +6,7 @@
 #include "models/error.h"
 #include "render/movie.h"
 #include "tools/fibertwin/commands.h"
+#include "tools/fibertwin/progress.h"
 #include "tools/fibertwin/scene_options.h"
 
 namespace fibertwin::cli {
@@ -72,7 +73,12 @@ int run_render(const RenderCommandOptions& o) {
   m.png_dir = o.png_dir;
   m.mp4 = o.mp4;
   m.still = o.still;
-  const render::MovieStats s = render::render_movie(scene, tr, m);
+  render::MovieStats s;
+  {
+    ProgressLine line("frames", 0, !o.quiet);
+    if (line.shown()) m.progress = [&line](size_t done, size_t) { line.update(double(done)); };
+    s = render::render_movie(scene, tr, m);
+  }
   if (!o.quiet) {
     std::printf("rendered %zu frames of %dx%d (%s view) in %.2f s: %.1f frames/s\n", s.frames,
                 m.view.width, m.view.height, o.view.c_str(), s.render_seconds,

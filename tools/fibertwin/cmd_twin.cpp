@@ -9,6 +9,7 @@
 #include "planner/problem.h"
 #include "scenes/atomic_file.h"
 #include "tools/fibertwin/commands.h"
+#include "tools/fibertwin/progress.h"
 #include "tools/fibertwin/scene_options.h"
 #include "twin/closed_loop.h"
 #include "twin/report.h"
@@ -42,7 +43,16 @@ int run_twin(const TwinCommandOptions& o) {
   PlannerParams params = o.params;
   params.async_guard = !o.sync_guard;
   const Problem problem = make_problem(scene, params);
-  const ClosedLoopResult r = run_closed_loop(problem, loop);
+  ClosedLoopResult r;
+  {
+    ProgressLine line("steps", static_cast<double>(max_move_steps(problem)), !o.quiet);
+    if (line.shown())
+      loop.progress = [&line](long step, long, int on_target) {
+        line.update(static_cast<double>(step), std::to_string(on_target) + " on target");
+      };
+    r = run_closed_loop(problem, loop);
+    loop.progress = nullptr;
+  }
   if (r.interrupted) {
     std::printf("interrupted after step %d (drill): resume with --checkpoint %s --resume\n",
                 r.steps, loop.checkpoint.c_str());

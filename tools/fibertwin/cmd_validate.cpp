@@ -7,6 +7,7 @@
 #include "models/units.h"
 #include "scenes/atomic_file.h"
 #include "tools/fibertwin/commands.h"
+#include "tools/fibertwin/progress.h"
 #include "tools/fibertwin/scene_options.h"
 #include "twin/report.h"
 #include "twin/twin.h"
@@ -25,7 +26,13 @@ struct ValidateOptions {
 int run_validate(const ValidateOptions& o) {
   const Scene scene = load_scene(o.scene);
   const Trajectory tr = read_trajectory(o.traj, scene.layout);
-  const ReplayResult r = replay(scene, tr, o.twin);
+  ReplayResult r;
+  {
+    ProgressLine line("s of move replayed", tr.times.back() - tr.times.front(), !o.quiet);
+    TwinOptions twin = o.twin;
+    if (line.shown()) twin.progress = [&line](double t, double) { line.update(t); };
+    r = replay(scene, tr, twin);
+  }
   if (!o.report.empty())
     write_file_atomically(o.report,
                           [&](std::ostream& out) { out << replay_report_json(scene, r, o.twin); });

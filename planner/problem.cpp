@@ -37,9 +37,7 @@ namespace {
 void drop_accepted_contacts(const Scene& scene, std::vector<std::pair<int, int>>& pairs) {
   if (scene.accepted_start_contacts.empty()) return;
   std::erase_if(pairs, [&](const std::pair<int, int>& pr) {
-    const std::pair<int, int> key{std::min(pr.first, pr.second), std::max(pr.first, pr.second)};
-    return std::find(scene.accepted_start_contacts.begin(), scene.accepted_start_contacts.end(),
-                     key) != scene.accepted_start_contacts.end();
+    return accepted_start_contact(scene, pr.first, pr.second);
   });
 }
 

@@ -103,15 +103,18 @@ double pose_clearance(const Scene& s, size_t i, const JointPose& pi, size_t j,
   return c;
 }
 
+bool accepted_start_contact(const Scene& scene, int i, int j) {
+  const std::pair<int, int> key{std::min(i, j), std::max(i, j)};
+  return std::find(scene.accepted_start_contacts.begin(), scene.accepted_start_contacts.end(),
+                   key) != scene.accepted_start_contacts.end();
+}
+
 std::vector<std::pair<int, int>> start_collisions(const Scene& scene) {
   std::vector<std::pair<int, int>> out;
-  for (const auto& [i, j] : neighbour_pairs(scene.arms, scene.model)) {
-    const std::pair<int, int> key{std::min(i, j), std::max(i, j)};
-    if (std::find(scene.accepted_start_contacts.begin(), scene.accepted_start_contacts.end(),
-                  key) != scene.accepted_start_contacts.end())
-      continue;
-    if (pose_clearance(scene, i, scene.start[i], j, scene.start[j]) < 0) out.push_back(key);
-  }
+  for (const auto& [i, j] : neighbour_pairs(scene.arms, scene.model))
+    if (!accepted_start_contact(scene, i, j) &&
+        pose_clearance(scene, i, scene.start[i], j, scene.start[j]) < 0)
+      out.emplace_back(std::min(i, j), std::max(i, j));
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -37,6 +37,10 @@ std::string describe_close_targets(const TargetSet& targets, const std::vector<C
 double pose_clearance(const Scene& scene, size_t i, const JointPose& pose_i, size_t j,
                       const JointPose& pose_j);
 
+/// Whether units i and j (layout indices, either order) are a start contact --skip-invalid
+/// accepted (Scene::accepted_start_contacts).
+bool accepted_start_contact(const Scene& scene, int i, int j);
+
 /// The neighbour pairs (layout indices, first < second) whose start poses already touch, except
 /// those in Scene::accepted_start_contacts; sorted.
 std::vector<std::pair<int, int>> start_collisions(const Scene& scene);

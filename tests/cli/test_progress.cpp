@@ -94,7 +94,7 @@ TEST_F(Progress, PlanValidateTwinAndRenderShowTheirsOnATerminal) {
       with({"render"}, {"--traj", traj, "--png", dir + "/frames", "--fps", "1", "--size", "64x48"}),
       &code);
   ASSERT_EQ(code, 0) << out;
-  EXPECT_NE(out.find(" frames, "), std::string::npos) << out;
+  EXPECT_NE(out.find(" frames (100 %)"), std::string::npos) << out;
 }
 
 TEST_F(Progress, RegressShowsTheFieldItRunsAndErasesItBeforeItsRow) {

@@ -76,7 +76,10 @@ int run_render(const RenderCommandOptions& o) {
   render::MovieStats s;
   {
     ProgressLine line("frames", 0, !o.quiet);
-    if (line.shown()) m.progress = [&line](size_t done, size_t) { line.update(double(done)); };
+    if (line.shown())
+      m.progress = [&line](size_t done, size_t frames) {
+        line.update(double(done), "", double(frames));
+      };
     s = render::render_movie(scene, tr, m);
   }
   if (!o.quiet) {

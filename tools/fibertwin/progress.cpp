@@ -17,9 +17,10 @@ ProgressLine::~ProgressLine() {
   if (drawn_) std::fprintf(stderr, "\n");
 }
 
-void ProgressLine::update(double done, const std::string& note) {
+void ProgressLine::update(double done, const std::string& note, double total) {
   if (!shown_) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (total > 0) total_ = total;
   draw(done, note);
 }
 

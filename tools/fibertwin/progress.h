@@ -19,8 +19,9 @@ class ProgressLine {
   ProgressLine& operator=(const ProgressLine&) = delete;
 
   /// `done` of the total so far, with an optional note ("812/1051 converged"); redrawn at most
-  /// five times a second.
-  void update(double done, const std::string& note = "");
+  /// five times a second. A `total` > 0 replaces the one given at construction (the renderer
+  /// knows its frame count only once it starts).
+  void update(double done, const std::string& note = "", double total = 0);
   /// One more done (fields of a campaign, from any thread).
   void advance(const std::string& note = "");
   /// Erases the line, before the command prints a line of its own (regress's table).

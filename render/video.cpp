@@ -5,14 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 
-extern "C" {
-#include <libavcodec/avcodec.h>
-#include <libavformat/avformat.h>
-#include <libavutil/opt.h>
-#include <libswscale/swscale.h>
-}
-
 #include "models/error.h"
+#include "render/internal/ffmpeg_api.h"
 
 namespace fibertwin::render {
 
@@ -35,6 +29,9 @@ struct VideoWriter::Impl {
   SwsContext* sws = nullptr;
   int64_t next_pts = 0;
   bool finished = false;
+
+  // Before any member needs freeing: a missing library throws with nothing to free.
+  Impl() { internal::load_ffmpeg(); }
 
   void fail(const std::string& what, int code = 0) const {
     throw InputError(path, 0, what + (code ? ": " + av_message(code) : std::string()));

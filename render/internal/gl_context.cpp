@@ -1,10 +1,24 @@
 #include "render/internal/gl_context.h"
 
 #include "models/error.h"
+#include "render/internal/shared_library.h"
 
 namespace fibertwin::render::internal {
 
+void load_gl() {
+  // Thread-safe once: the first context of the process opens the library.
+  static const bool loaded = [] {
+    static const SharedLibrary osmesa(FIBERTWIN_SONAME_OSMESA, "libosmesa6");
+#define FIBERTWIN_GL_BIND(name) osmesa.bind(render::name, #name);
+    FIBERTWIN_GL_FUNCTIONS(FIBERTWIN_GL_BIND)
+#undef FIBERTWIN_GL_BIND
+    return true;
+  }();
+  (void)loaded;
+}
+
 GlContext::GlContext(int width, int height) : buffer_(static_cast<size_t>(width) * height * 4) {
+  load_gl();
   const int attribs[] = {OSMESA_FORMAT,
                          OSMESA_RGBA,
                          OSMESA_DEPTH_BITS,

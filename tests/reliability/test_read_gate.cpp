@@ -182,10 +182,11 @@ TEST_F(ReadGate, ANulByteIsRefusedByEveryTextReader) {
 // through the gate (and into readers() above) or is added to this list with its reason.
 TEST_F(ReadGate, OnlyTheGateOpensFilesForReading) {
   const std::map<std::string, int> allowed = {
-      {"models/input_file.cpp", 1},         // the gate
-      {"scenes/atomic_file.cpp", 1},        // opens the temporary file it wrote, to fsync it
-      {"planner/parallel.cpp", 1},          // /proc/loadavg for --threads 0
-      {"twin/internal/checkpoint.cpp", 2},  // the journal: written, or after check_input_file
+      {"models/input_file.cpp", 1},          // the gate
+      {"scenes/atomic_file.cpp", 1},         // opens the temporary file it wrote, to fsync it
+      {"planner/parallel.cpp", 1},           // /proc/loadavg for --threads 0
+      {"tools/fibertwin/cmd_bench.cpp", 1},  // /proc/self/status for the peak memory
+      {"twin/internal/checkpoint.cpp", 2},   // the journal: written, or after check_input_file
   };
   const std::regex opener(
       R"(std::ifstream|std::fstream|\bfopen\(|::open\(|\bopen\(\s*[a-z_.]+c_str)");

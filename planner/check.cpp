@@ -18,9 +18,10 @@ constexpr double kResolution = 1e-4;  // mm
 constexpr double kInterest = 1.0;     // mm: clearances above are not refined further
 }  // namespace
 
-CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threads,
-                             bool any_timing) {
+CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threads, bool any_timing,
+                             CheckGoal goal) {
   CheckResult r;
+  r.to_datum = goal == CheckGoal::kDatum;
   const size_t n = scene.arms.size(), layers = scene.model.layers.size();
   for (const EnvelopeLayer& l : scene.model.layers) r.layer_names.push_back(l.name);
   r.min_clearance_mm.assign(layers, kInterest);
@@ -31,10 +32,22 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
   for (size_t i = 0; i < n; ++i) {
     const Arm& arm = scene.arms[i];
     const int id = scene.layout.positioners[i].id;
-    const JointPose first = tr.pose(0, i);
-    if (std::abs(first.alpha - scene.start[i].alpha) > kAngleSlack ||
-        std::abs(first.beta - scene.start[i].beta) > kAngleSlack)
+    const JointPose first = tr.pose(0, i), last = tr.pose(tr.samples() - 1, i);
+    auto at_start = [&](const JointPose& q) {
+      return std::abs(q.alpha - scene.start[i].alpha) <= kAngleSlack &&
+             std::abs(q.beta - scene.start[i].beta) <= kAngleSlack;
+    };
+    if (r.to_datum) {
+      const bool alpha_off = std::abs(last.alpha - scene.start[i].alpha) > kAngleSlack;
+      if (at_start(last))
+        ++r.at_datum;
+      else if (alpha_off)
+        r.violations.push_back({id, "datum alpha", r.makespan_s, last.alpha, scene.start[i].alpha});
+      else
+        r.violations.push_back({id, "datum beta", r.makespan_s, last.beta, scene.start[i].beta});
+    } else if (!at_start(first)) {
       r.violations.push_back({id, "start pose", 0, first.alpha, scene.start[i].alpha});
+    }
     for (size_t k = 0; k < tr.samples(); ++k) {
       const JointPose q = tr.pose(k, i);
       if (q.alpha < arm.alpha.min - kAngleSlack || q.alpha > arm.alpha.max + kAngleSlack)
@@ -55,7 +68,7 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
         r.violations.push_back(
             {id, "beta speed", tr.times[k], std::abs(q.beta - p.beta) / dt, arm.beta.max_speed});
     }
-    if (scene.target_of[i] >= 0) {
+    if (scene.target_of[i] >= 0 && !r.to_datum) {
       ++r.targets;
       if (fiber_on_target(scene, i, tr.pose(tr.samples() - 1, i)))
         ++r.converged;

@@ -34,14 +34,23 @@ struct CheckResult {
   int targets = 0, converged = 0;
   std::vector<int> unconverged_ids;
   double makespan_s = 0;
+  bool to_datum = false;  ///< checked as a way back (CheckGoal::kDatum)
+  int at_datum = 0;       ///< then: the positioners that end at their datum
 
   bool ok() const { return collisions.empty() && violations.empty() && timing_collisions.empty(); }
+};
+
+/// Where a checked move must end.
+enum class CheckGoal {
+  kTargets,  ///< starts at the scene's start poses; converged counts the fibers on target
+  kDatum,    ///< a way back: starts where a move left the positioners (anywhere in range) and
+             ///< every positioner must end at its datum, the scene's start pose ("datum" else)
 };
 
 /// Verifies `trajectory` for `scene`. Deterministic for any `threads`. With `any_timing`, also
 /// that every step stays clear whatever the timing of each pair's two moves within it (what
 /// `plan --async-guard` promises, for electronics that may start, stop or lose one unit's step).
 CheckResult check_trajectory(const Scene& scene, const Trajectory& trajectory, int threads = 1,
-                             bool any_timing = false);
+                             bool any_timing = false, CheckGoal goal = CheckGoal::kTargets);
 
 }  // namespace fibertwin

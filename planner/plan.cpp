@@ -35,18 +35,11 @@ void append(Trajectory& head, const Trajectory& tail, double dt) {
   }
 }
 
-Trajectory played_backwards(const Trajectory& t, double dt) {
-  Trajectory out;
-  out.positioners = t.positioners;
-  const size_t n = t.positioners, m = t.samples();
-  out.times.resize(m);
-  out.alpha.resize(m * n);
-  out.beta.resize(m * n);
-  for (size_t k = 0; k < m; ++k) {
-    out.times[k] = static_cast<double>(k) * dt;
-    std::copy_n(t.alpha.begin() + (m - 1 - k) * n, n, out.alpha.begin() + k * n);
-    std::copy_n(t.beta.begin() + (m - 1 - k) * n, n, out.beta.begin() + k * n);
-  }
+// Played backwards on the planner's grid: every leg's sample k is at k·dt exactly, which the
+// difference of two times need not give (the legs are joined by their sample counts).
+Trajectory backwards_on_grid(const Trajectory& t, double dt) {
+  Trajectory out = played_backwards(t);
+  for (size_t k = 0; k < out.samples(); ++k) out.times[k] = static_cast<double>(k) * dt;
   return out;
 }
 
@@ -152,7 +145,7 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
           for (size_t i = 0; i < n; ++i)
             r.reverse_dropped += p.kind[i] == GoalKind::kTarget && !sent[i];
           Trajectory t = zero.trajectory;
-          append(t, played_backwards(back.trajectory, dt), dt);
+          append(t, backwards_on_grid(back.trajectory, dt), dt);
           return t;
         }
       }
@@ -200,7 +193,7 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
   }
   absorb(r, back);
   for (size_t i = 0; i < n; ++i) r.reverse_dropped += p.kind[i] == GoalKind::kTarget && !sent[i];
-  const Trajectory leg_b = played_backwards(back.trajectory, dt);
+  const Trajectory leg_b = backwards_on_grid(back.trajectory, dt);
   if (leg_a.samples() == 0) return leg_b;
   // Those of leg A may have made way in leg B: then B can only follow A.
   bool still = true;

@@ -127,6 +127,10 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
 std::string check_report_json(const Scene& s, const CheckResult& r) {
   ordered_json j;
   j["ok"] = r.ok();
+  if (r.to_datum) {
+    j["to_datum"] = true;
+    j["at_datum"] = r.at_datum;
+  }
   j["targets"] = r.targets;
   j["converged"] = r.converged;
   j["unconverged_ids"] = r.unconverged_ids;
@@ -152,7 +156,8 @@ std::string check_report_json(const Scene& s, const CheckResult& r) {
   ordered_json violations = ordered_json::array();
   for (const auto& v : r.violations) {
     const bool angle = v.what.find("speed") != std::string::npos ||
-                       v.what.find("range") != std::string::npos || v.what == "start pose";
+                       v.what.find("range") != std::string::npos || v.what == "start pose" ||
+                       v.what.rfind("datum", 0) == 0;
     violations.push_back({{"id", v.id},
                           {"what", v.what},
                           {"t_s", rounded(v.t_s)},

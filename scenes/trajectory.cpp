@@ -31,6 +31,21 @@ std::vector<long> move_ends(const Trajectory& tr) {
   return last;
 }
 
+Trajectory played_backwards(const Trajectory& t) {
+  Trajectory out;
+  out.positioners = t.positioners;
+  const size_t n = t.positioners, m = t.samples();
+  out.times.resize(m);
+  out.alpha.resize(m * n);
+  out.beta.resize(m * n);
+  for (size_t k = 0; k < m; ++k) {
+    out.times[k] = t.times[m - 1] - t.times[m - 1 - k];
+    std::copy_n(t.alpha.begin() + (m - 1 - k) * n, n, out.alpha.begin() + k * n);
+    std::copy_n(t.beta.begin() + (m - 1 - k) * n, n, out.beta.begin() + k * n);
+  }
+  return out;
+}
+
 void write_trajectory(const std::string& path, const Trajectory& tr, const Layout& layout) {
   std::vector<size_t> order(layout.positioners.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;

@@ -36,6 +36,12 @@ std::vector<long> move_starts(const Trajectory& trajectory);
 /// Per positioner, the sample at which its last move ends; 0 for one that never moves.
 std::vector<long> move_ends(const Trajectory& trajectory);
 
+/// The same move played backwards: sample k is sample m - 1 - k, at time T - t[m - 1 - k] (T the
+/// last time). The same poses pass by at the same speeds, so a move that is collision free and
+/// within the speed limits stays so: what brings the positioners from the datum to their
+/// targets brings them back (`plan --to-datum`).
+Trajectory played_backwards(const Trajectory& trajectory);
+
 /// Angles are written in degrees with 6 decimals, times with 6 decimals. Atomic.
 void write_trajectory(const std::string& path, const Trajectory& trajectory, const Layout& layout);
 

@@ -19,19 +19,24 @@ struct CheckOptions {
   std::string report;
   int threads = 1;
   bool any_timing = false;
+  bool to_datum = false;
   bool quiet = false;
 };
 
 int run_check(const CheckOptions& o) {
   const Scene scene = load_scene(o.scene);
   const Trajectory tr = read_trajectory(o.traj, scene.layout);
-  const CheckResult r = check_trajectory(scene, tr, o.threads, o.any_timing);
+  const CheckResult r = check_trajectory(scene, tr, o.threads, o.any_timing,
+                                         o.to_datum ? CheckGoal::kDatum : CheckGoal::kTargets);
   if (!o.report.empty())
     write_file_atomically(o.report, [&](std::ostream& out) { out << check_report_json(scene, r); });
   if (!o.quiet) {
     std::printf("%s: %zu positioners, %zu samples, makespan %.2f s\n", o.traj.c_str(),
                 scene.arms.size(), tr.samples(), r.makespan_s);
-    std::printf("converged %d / %d targets\n", r.converged, r.targets);
+    if (o.to_datum)
+      std::printf("at the datum %d / %zu positioners\n", r.at_datum, scene.arms.size());
+    else
+      std::printf("converged %d / %d targets\n", r.converged, r.targets);
     std::printf("min swept clearance:");
     for (size_t l = 0; l < r.layer_names.size(); ++l)
       std::printf(" %s %.4f mm", r.layer_names[l].c_str(), r.min_clearance_mm[l]);
@@ -76,6 +81,9 @@ void add_check_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--any-timing", o->any_timing,
                 "also prove every step clear for any timing of each pair's two moves "
                 "(what plan --async-guard promises)");
+  cmd->add_flag("--to-datum", o->to_datum,
+                "check a way back (plan --to-datum): it may start anywhere in range and every "
+                "positioner must end at its datum, the scene's start pose");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
   cmd->callback(guarded(exit_code, [o] { return run_check(*o); }));
 }

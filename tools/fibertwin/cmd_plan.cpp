@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 
@@ -20,10 +21,22 @@ struct PlanOptions {
   PlannerParams params;
   std::string out = "traj.csv";
   std::string report;
+  bool to_datum = false, round_trip = false;
+  std::string back;  // --round-trip's way back; empty: beside --out
   bool quiet = false;
 };
 
+// `traj.csv` -> `traj.back.csv`, in the same directory.
+std::string way_back_path(const std::string& out) {
+  const std::filesystem::path p(out);
+  return (p.parent_path() / (p.stem().string() + ".back" + p.extension().string())).string();
+}
+
 int run_plan(const PlanOptions& o) {
+  const std::string back = o.round_trip ? (o.back.empty() ? way_back_path(o.out) : o.back) : "";
+  if (o.round_trip && std::filesystem::path(back) == std::filesystem::path(o.out))
+    throw InputError("--back: the way back would overwrite the move (" + o.out + ")",
+                     ExitCode::kUsage);
   Scene scene = load_scene(o.scene);
   make_plannable(scene, o.scene.skip_invalid);
   const Problem problem = make_problem(scene, o.params);
@@ -36,7 +49,13 @@ int run_plan(const PlanOptions& o) {
         })
                               : ProgressFn());
   }
-  write_trajectory(o.out, result.trajectory, scene.layout);
+  // The way back is the move played backwards: it starts where the move ends (every converged
+  // fiber on its target) and ends at the datum, collision free by the same guard.
+  if (o.to_datum)
+    write_trajectory(o.out, played_backwards(result.trajectory), scene.layout);
+  else
+    write_trajectory(o.out, result.trajectory, scene.layout);
+  if (o.round_trip) write_trajectory(back, played_backwards(result.trajectory), scene.layout);
   if (!o.report.empty())
     write_file_atomically(o.report,
                           [&](std::ostream& out) { out << plan_report_json(problem, result); });
@@ -63,7 +82,13 @@ int run_plan(const PlanOptions& o) {
     std::printf("\n");
     if (!scene.skipped.empty())
       std::printf("skipped (--skip-invalid): %zu, listed in the report\n", scene.skipped.size());
-    std::printf("trajectory: %s\n", o.out.c_str());
+    if (o.to_datum)
+      std::printf("way back to the datum (the move above played backwards, %.2f s): %s\n",
+                  result.makespan_s, o.out.c_str());
+    else
+      std::printf("trajectory: %s\n", o.out.c_str());
+    if (o.round_trip)
+      std::printf("way back to the datum (%.2f s): %s\n", result.makespan_s, back.c_str());
     if (!o.report.empty()) std::printf("report: %s\n", o.report.c_str());
   }
   return 0;
@@ -84,6 +109,17 @@ void add_plan_command(CLI::App& app, int& exit_code) {
       "--skip-invalid", o->scene.skip_invalid,
       "plan what can be planned: drop invalid targets, disable units whose start is invalid; "
       "the report lists them under 'skipped'");
+  auto* to_datum = cmd->add_flag(
+      "--to-datum", o->to_datum,
+      "write the way back instead: from where the move ends (each converged fiber on its "
+      "target) to the datum; check it with check --to-datum");
+  auto* round_trip =
+      cmd->add_flag("--round-trip", o->round_trip,
+                    "write the move to --out and its way back to the datum to --back");
+  cmd->add_option("--back", o->back,
+                  "the way back of --round-trip (default: beside --out, NAME.back.csv)")
+      ->needs(round_trip);
+  to_datum->excludes(round_trip);
   add_planner_options(*cmd, o->params, kPlanFlag);
   cmd->add_option("--strategy", o->params.reverse,
                   "reverse: plan from the targets back to the start and play it backwards, then "

@@ -43,6 +43,10 @@ TEST(WayBack, RoundTripWritesTheMoveAndItsWayBackWhichEndsAtTheDatum) {
       1)
       << out;
   EXPECT_NE(out.find("datum"), std::string::npos) << out;
+  // The twin follows it (it replays from the trajectory's first sample) without a contact.
+  EXPECT_EQ(
+      run_fibertwin(std::string("validate") + kField + " --traj " + dir + "/m.back.csv", &out), 0)
+      << out;
 
   // The way back starts where the move ends and ends where it started, sample for sample.
   const Layout layout = hex_layout(37, load_model("moons").pitch_mm);

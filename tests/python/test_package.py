@@ -123,6 +123,17 @@ def test_check_validate_and_render_give_the_commands_reports(tmp_path):
         fibertwin.render(scene, plan.trajectory)  # nothing to write
 
 
+def test_the_way_back_is_the_command_lines_and_ends_at_the_datum(tmp_path, run_cli):
+    run_cli("plan", *FIELD, "--to-datum", "--out", str(tmp_path / "cli.csv"), "--quiet")
+    scene = field()
+    back = fibertwin.plan(scene).trajectory.played_backwards()
+    back.write(str(tmp_path / "py.csv"), scene)
+    assert read(tmp_path / "py.csv") == read(tmp_path / "cli.csv")
+    check = fibertwin.check(scene, back, to_datum=True)
+    assert check["ok"] and check["at_datum"] == 91
+    assert not fibertwin.check(scene, back)["ok"]  # it does not start at the datum
+
+
 def test_a_recorded_field_replays_to_its_stored_digest():
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     out = fibertwin.regress(os.path.join(root, "scenes", "fields", "moons-hex-61-fill1.0.json"))

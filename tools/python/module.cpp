@@ -211,7 +211,11 @@ void bind_trajectory(py::module_& m) {
           [](const Trajectory& t, const std::string& path, const Scene& scene) {
             write_trajectory(path, t, scene.layout);
           },
-          py::arg("path"), py::arg("scene"), "writes the trajectory CSV, as plan --out does");
+          py::arg("path"), py::arg("scene"), "writes the trajectory CSV, as plan --out does")
+      .def(
+          "played_backwards",
+          [](const Trajectory& t) { return std::make_shared<Trajectory>(played_backwards(t)); },
+          "the way back: the same move played backwards, as plan --to-datum writes it");
   m.def(
       "read_trajectory",
       [](const std::string& path, const Scene& scene) {
@@ -275,17 +279,19 @@ void bind_plan(py::module_& m) {
 void bind_checks(py::module_& m) {
   m.def(
       "check",
-      [](const Scene& scene, const Trajectory& t, int threads, bool any_timing) {
+      [](const Scene& scene, const Trajectory& t, int threads, bool any_timing, bool to_datum) {
         const int workers = checked_threads(threads);
         CheckResult r;
         {
           py::gil_scoped_release unlocked;
-          r = check_trajectory(scene, t, workers, any_timing);
+          r = check_trajectory(scene, t, workers, any_timing,
+                               to_datum ? CheckGoal::kDatum : CheckGoal::kTargets);
         }
         return parse_json(check_report_json(scene, r));
       },
       py::arg("scene"), py::arg("trajectory"), py::arg("threads") = 1,
-      py::arg("any_timing") = false, "fibertwin check: its report as a dict");
+      py::arg("any_timing") = false, py::arg("to_datum") = false,
+      "fibertwin check: its report as a dict (to_datum: check a way back, as --to-datum)");
   m.def(
       "validate",
       [](const Scene& scene, const Trajectory& t, double substep_s, double near_margin_mm) {

@@ -6,6 +6,7 @@
 
 #include "models/envelope.h"
 #include "models/units.h"
+#include "planner/decollide.h"
 #include "planner/parallel.h"
 #include "planner/planner.h"
 #include "scenes/neighbours.h"
@@ -19,7 +20,7 @@ constexpr double kInterest = 1.0;     // mm: clearances above are not refined fu
 }  // namespace
 
 CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threads, bool any_timing,
-                             CheckGoal goal) {
+                             CheckGoal goal, bool separating) {
   CheckResult r;
   r.to_datum = goal == CheckGoal::kDatum;
   const size_t n = scene.arms.size(), layers = scene.model.layers.size();
@@ -86,6 +87,8 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
     double uncertified_t = 0;
     bool apart = true;
     double skew_t = 0, skew_clearance = 0;
+    bool deeper = false, still_touching = false;  // with `separating`
+    double deeper_t = 0, deeper_clearance = 0, end_clearance = 0;
   };
   std::vector<PairResult> result(pairs.size() * layers);
   const long count = static_cast<long>(pairs.size());
@@ -94,6 +97,15 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
     for (size_t l = 0; l < layers; ++l) {
       const EnvelopeLayer& layer = scene.model.layers[l];
       PairResult& out = result[k * layers + l];
+      auto clearance_at = [&](size_t sample) {
+        return capsule_clearance(layer_capsule(scene.arms[i], layer, tr.pose(sample, i)),
+                                 layer_capsule(scene.arms[j], layer, tr.pose(sample, j)));
+      };
+      // A pair touching at the start of a separating move (decollide) may only come apart:
+      // never deeper than at the start until a sample finds it apart, then as any pair.
+      const double start = clearance_at(0);
+      bool coming_apart = separating && start < 0;
+      const double floor = start - kSeparatingSlackMm - kResolution;
       for (size_t s = 0; s + 1 < std::max<size_t>(tr.samples(), 2); ++s) {
         const size_t e = std::min(s + 1, tr.samples() - 1);
         const Motion mi{&scene.arms[i], tr.pose(s, i), tr.pose(e, i)};
@@ -102,6 +114,18 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
         const double c0 = capsule_clearance(layer_capsule(*mi.arm, layer, mi.from),
                                             layer_capsule(*mj.arm, layer, mj.from));
         const double reach = pair_sweep_bound(mi, mj, layer);
+        coming_apart = coming_apart && c0 < 0;
+        if (coming_apart) {
+          if (c0 - reach >= floor) continue;
+          const SweptClearance c = swept_min_clearance(mi, mj, layer, kResolution);
+          const double least = c.complete ? c.value : c.lower;
+          if (least < floor && !out.deeper) {
+            out.deeper = true;
+            out.deeper_t = tr.times[s] + c.at * (tr.times[e] - tr.times[s]);
+            out.deeper_clearance = least;
+          }
+          continue;
+        }
         if (any_timing && out.apart && c0 - reach < 0 && !swept_apart(mi, mj, layer, 0.0)) {
           out.apart = false;
           out.skew_t = tr.times[s];
@@ -125,6 +149,8 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
           out.t = tr.times[s] + c.at * (tr.times[e] - tr.times[s]);
         }
       }
+      if (coming_apart && (out.end_clearance = clearance_at(tr.samples() - 1)) < 0)
+        out.still_touching = true;
     }
   });
   for (size_t k = 0; k < pairs.size(); ++k)
@@ -135,6 +161,16 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
         r.collisions.push_back({scene.layout.positioners[pairs[k].first].id,
                                 scene.layout.positioners[pairs[k].second].id, r.layer_names[l],
                                 pr.t, pr.min});
+      if (pr.deeper)
+        r.collisions.push_back({scene.layout.positioners[pairs[k].first].id,
+                                scene.layout.positioners[pairs[k].second].id, r.layer_names[l],
+                                pr.deeper_t, pr.deeper_clearance});
+      if (pr.still_touching)
+        r.violations.push_back({scene.layout.positioners[pairs[k].first].id,
+                                "still touching " +
+                                    std::to_string(scene.layout.positioners[pairs[k].second].id) +
+                                    " on " + r.layer_names[l] + " at the end",
+                                r.makespan_s, pr.end_clearance, 0});
       if (!pr.apart)
         r.timing_collisions.push_back({scene.layout.positioners[pairs[k].first].id,
                                        scene.layout.positioners[pairs[k].second].id,

@@ -50,7 +50,12 @@ enum class CheckGoal {
 /// Verifies `trajectory` for `scene`. Deterministic for any `threads`. With `any_timing`, also
 /// that every step stays clear whatever the timing of each pair's two moves within it (what
 /// `plan --async-guard` promises, for electronics that may start, stop or lose one unit's step).
+/// With `separating` (a move of `fibertwin decollide`), a pair whose envelopes overlap at the
+/// start is no collision while it comes apart: it may not get deeper (by more than
+/// kSeparatingSlackMm), and once a sample finds it apart it is checked as any pair; one still
+/// touching at the end is a violation.
 CheckResult check_trajectory(const Scene& scene, const Trajectory& trajectory, int threads = 1,
-                             bool any_timing = false, CheckGoal goal = CheckGoal::kTargets);
+                             bool any_timing = false, CheckGoal goal = CheckGoal::kTargets,
+                             bool separating = false);
 
 }  // namespace fibertwin

@@ -8,7 +8,8 @@ namespace fibertwin {
 const std::vector<ParamEntry>& planner_param_table() {
   using P = PlannerParams;
   static const std::vector<ParamEntry> table = {
-      {"dt_s", &P::dt_s, "--dt", "planner step and sample interval (s)", 1e-4, 10.0, kBothFlags},
+      {"dt_s", &P::dt_s, "--dt", "planner step and sample interval (s)", 1e-4, 10.0,
+       kBothFlags | kDecollideFlag},
       {"repulsion_gain", &P::repulsion_gain, "--repulsion-gain", "lambda2/lambda1 of eq. (7)", 0,
        1e6, kBothFlags},
       {"zone_margin_mm", &P::zone_margin_mm, "--zone-margin",
@@ -19,7 +20,7 @@ const std::vector<ParamEntry>& planner_param_table() {
       {"avoid_max", &P::avoid_max, "--avoid-max", "largest avoidance zone (weighted distance)", 0,
        100, kBothFlags},
       {"guard_clearance_mm", &P::guard_clearance_mm, "--guard-clearance",
-       "hard clearance the guard keeps (mm)", 0, 10, kBothFlags},
+       "hard clearance the guard keeps (mm)", 0, 10, kBothFlags | kDecollideFlag},
       {"stall_time_s", &P::stall_time_s, "--stall-time",
        "stop after this long without progress (s)", 0.01, 1000, kBothFlags},
       {"max_time_s", &P::max_time_s, "--max-time",

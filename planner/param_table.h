@@ -13,7 +13,13 @@
 namespace fibertwin {
 
 /// Which commands offer a parameter as a flag.
-enum ParamCommands : unsigned { kNoFlag = 0, kPlanFlag = 1, kTwinFlag = 2, kBothFlags = 3 };
+enum ParamCommands : unsigned {
+  kNoFlag = 0,
+  kPlanFlag = 1,
+  kTwinFlag = 2,
+  kBothFlags = 3,
+  kDecollideFlag = 4,  ///< `fibertwin decollide` (the step and the clearance it keeps)
+};
 
 struct ParamEntry {
   const char* name;

@@ -169,4 +169,28 @@ std::string check_report_json(const Scene& s, const CheckResult& r) {
   return j.dump(2) + "\n";
 }
 
+std::string decollide_report_json(const Scene& s, const DecollideResult& r) {
+  ordered_json j;
+  j["separated"] = r.separated();
+  j["positioners"] = s.arms.size();
+  j["makespan_s"] = rounded(r.trajectory.times.back());
+  auto pairs = [](const std::vector<DecollideResult::Pair>& list) {
+    ordered_json out = ordered_json::array();
+    for (const auto& p : list)
+      out.push_back({{"ids", {p.id_a, p.id_b}},
+                     {"start_clearance_mm", rounded(p.start_clearance_mm)},
+                     {"final_clearance_mm", rounded(p.final_clearance_mm)}});
+    return out;
+  };
+  j["touching"] = pairs(r.touching);
+  j["remaining"] = pairs(r.remaining);
+  ordered_json moved = ordered_json::array();
+  for (const auto& m : r.moved)
+    moved.push_back(
+        {{"id", m.id}, {"alpha_deg", rounded(m.alpha_deg)}, {"beta_deg", rounded(m.beta_deg)}});
+  j["moved"] = moved;
+  j["model"] = s.model.name;
+  return j.dump(2) + "\n";
+}
+
 }  // namespace fibertwin

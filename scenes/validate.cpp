@@ -137,11 +137,12 @@ void make_plannable(Scene& scene, bool skip_invalid) {
   };
   for (const auto& [i, j] : start_collisions(scene)) {
     if (!skip_invalid)
-      throw InputError(scene.layout.origin, scene.layout.positioners[i].line,
-                       "positioners " + std::to_string(scene.layout.positioners[i].id) + " and " +
-                           std::to_string(scene.layout.positioners[j].id) +
-                           " already collide in their start poses",
-                       ExitCode::kInvalidScene);
+      throw InputError(
+          scene.layout.origin, scene.layout.positioners[i].line,
+          "positioners " + std::to_string(scene.layout.positioners[i].id) + " and " +
+              std::to_string(scene.layout.positioners[j].id) +
+              " already collide in their start poses (fibertwin decollide separates them)",
+          ExitCode::kInvalidScene);
     for (const auto& [self, other] : {std::pair{i, j}, std::pair{j, i}}) {
       LayoutEntry& e = scene.layout.positioners[self];
       scene.skipped.push_back({e.id, "positioner",

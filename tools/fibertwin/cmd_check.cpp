@@ -20,14 +20,16 @@ struct CheckOptions {
   int threads = 1;
   bool any_timing = false;
   bool to_datum = false;
+  bool separating = false;
   bool quiet = false;
 };
 
 int run_check(const CheckOptions& o) {
   const Scene scene = load_scene(o.scene);
   const Trajectory tr = read_trajectory(o.traj, scene.layout);
-  const CheckResult r = check_trajectory(scene, tr, o.threads, o.any_timing,
-                                         o.to_datum ? CheckGoal::kDatum : CheckGoal::kTargets);
+  const CheckResult r =
+      check_trajectory(scene, tr, o.threads, o.any_timing,
+                       o.to_datum ? CheckGoal::kDatum : CheckGoal::kTargets, o.separating);
   if (!o.report.empty())
     write_file_atomically(o.report, [&](std::ostream& out) { out << check_report_json(scene, r); });
   if (!o.quiet) {
@@ -84,6 +86,9 @@ void add_check_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--to-datum", o->to_datum,
                 "check a way back (plan --to-datum): it may start anywhere in range and every "
                 "positioner must end at its datum, the scene's start pose");
+  cmd->add_flag("--separating", o->separating,
+                "check a separating move (fibertwin decollide): a pair touching at the start may "
+                "only come apart, and must be apart at the end");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
   cmd->callback(guarded(exit_code, [o] { return run_check(*o); }));
 }

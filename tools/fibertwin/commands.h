@@ -20,5 +20,6 @@ void add_validate_command(CLI::App& app, int& exit_code);
 void add_twin_command(CLI::App& app, int& exit_code);
 void add_regress_command(CLI::App& app, int& exit_code);
 void add_campaign_command(CLI::App& app, int& exit_code);
+void add_decollide_command(CLI::App& app, int& exit_code);
 
 }  // namespace fibertwin::cli

@@ -11,6 +11,7 @@ int run_cli(int argc, const char* const* argv) {
   int exit_code = 0;
   add_plan_command(app, exit_code);
   add_check_command(app, exit_code);
+  add_decollide_command(app, exit_code);
   add_scene_command(app, exit_code);
   add_bench_command(app, exit_code);
   add_render_command(app, exit_code);

@@ -134,6 +134,23 @@ def test_the_way_back_is_the_command_lines_and_ends_at_the_datum(tmp_path, run_c
     assert not fibertwin.check(scene, back)["ok"]  # it does not start at the datum
 
 
+def test_decollide_separates_a_tangled_start_as_the_command_line_does(tmp_path, run_cli):
+    layout, targets = tmp_path / "l.csv", tmp_path / "t.csv"
+    layout.write_text("id,x_mm,y_mm,alpha_deg,beta_deg\n1,0,0,5,360\n2,25.2587,0,180,360\n")
+    targets.write_text("id,x_mm,y_mm\n")
+    run_cli("decollide", "--layout", str(layout), "--targets", str(targets), "--out",
+            str(tmp_path / "cli.csv"), "--quiet")
+    scene = fibertwin.load_scene(layout=str(layout), targets=str(targets))
+    move, report = fibertwin.decollide(scene)
+    assert report["separated"] and [p["ids"] for p in report["touching"]] == [[1, 2]]
+    move.write(str(tmp_path / "py.csv"), scene)
+    assert read(tmp_path / "py.csv") == read(tmp_path / "cli.csv")
+    assert fibertwin.check(scene, move, separating=True)["ok"]
+    assert fibertwin.check(scene, move)["collisions"]
+    with pytest.raises(fibertwin.InputError):
+        fibertwin.decollide(scene, guard_clearance_mm=-1)
+
+
 def test_a_recorded_field_replays_to_its_stored_digest():
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     out = fibertwin.regress(os.path.join(root, "scenes", "fields", "moons-hex-61-fill1.0.json"))

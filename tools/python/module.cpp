@@ -14,6 +14,7 @@
 #include "models/error.h"
 #include "models/model.h"
 #include "planner/check.h"
+#include "planner/decollide.h"
 #include "planner/parallel.h"
 #include "planner/param_table.h"
 #include "planner/planner.h"
@@ -279,19 +280,40 @@ void bind_plan(py::module_& m) {
 void bind_checks(py::module_& m) {
   m.def(
       "check",
-      [](const Scene& scene, const Trajectory& t, int threads, bool any_timing, bool to_datum) {
+      [](const Scene& scene, const Trajectory& t, int threads, bool any_timing, bool to_datum,
+         bool separating) {
         const int workers = checked_threads(threads);
         CheckResult r;
         {
           py::gil_scoped_release unlocked;
           r = check_trajectory(scene, t, workers, any_timing,
-                               to_datum ? CheckGoal::kDatum : CheckGoal::kTargets);
+                               to_datum ? CheckGoal::kDatum : CheckGoal::kTargets, separating);
         }
         return parse_json(check_report_json(scene, r));
       },
       py::arg("scene"), py::arg("trajectory"), py::arg("threads") = 1,
-      py::arg("any_timing") = false, py::arg("to_datum") = false,
-      "fibertwin check: its report as a dict (to_datum: check a way back, as --to-datum)");
+      py::arg("any_timing") = false, py::arg("to_datum") = false, py::arg("separating") = false,
+      "fibertwin check: its report as a dict (to_datum: a way back, as --to-datum; separating: "
+      "a decollision, as --separating)");
+  m.def(
+      "decollide",
+      [](const Scene& scene, double guard_clearance_mm, double dt_s) {
+        PlannerParams params;
+        for (const auto& [name, value] :
+             {std::pair{"guard_clearance_mm", guard_clearance_mm}, std::pair{"dt_s", dt_s}})
+          if (const auto error = set_planner_param(params, name, value))
+            throw InputError(*error, ExitCode::kUsage);
+        DecollideResult r;
+        {
+          py::gil_scoped_release unlocked;
+          r = decollide(scene, params);
+        }
+        return py::make_tuple(std::make_shared<Trajectory>(std::move(r.trajectory)),
+                              parse_json(decollide_report_json(scene, r)));
+      },
+      py::arg("scene"), py::arg("guard_clearance_mm") = PlannerParams{}.guard_clearance_mm,
+      py::arg("dt_s") = PlannerParams{}.dt_s,
+      "fibertwin decollide: (the separating move, its report as a dict)");
   m.def(
       "validate",
       [](const Scene& scene, const Trajectory& t, double substep_s, double near_margin_mm) {

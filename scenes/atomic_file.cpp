@@ -31,6 +31,14 @@ void remove_stale_temporaries(const std::string& path) {
   }
 }
 
+void check_writable(const std::string& path) {
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  const std::string where = dir.empty() ? "." : dir.string();
+  std::error_code error;
+  if (!std::filesystem::is_directory(where, error) || ::access(where.c_str(), W_OK) != 0)
+    throw InputError(path, 0, "cannot write (is the directory there and writable?)");
+}
+
 void write_file_atomically(const std::string& path,
                            const std::function<void(std::ostream&)>& write) {
   remove_stale_temporaries(path);

@@ -14,6 +14,11 @@ namespace fibertwin {
 void write_file_atomically(const std::string& path,
                            const std::function<void(std::ostream&)>& write);
 
+/// Throws the InputError write_file_atomically would (naming `path`) when the directory of `path`
+/// is missing or not writable. A command that writes several files calls it for each before it
+/// writes any (or plans anything), so that a bad last path leaves no first file behind.
+void check_writable(const std::string& path);
+
 /// Removes the `path.tmp<pid>` files whose process no longer exists.
 void remove_stale_temporaries(const std::string& path);
 

@@ -1,4 +1,6 @@
 // fibertwin decollide as a user runs it after a power cut: separate, check, then plan from there.
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include "tests/testing/helpers.h"
@@ -66,6 +68,18 @@ TEST(DecollideCommand, WhatCannotBeSeparatedIsReportedWithExitOne) {
   EXPECT_NE(out.find("NOT SEPARATED"), std::string::npos) << out;
   EXPECT_NE(out.find("positioners 1 and 2"), std::string::npos) << out;
   EXPECT_NE(testing::read_text(dir + "/d2.json").find("\"separated\": false"), std::string::npos);
+  // Outputs that would overwrite each other, or cannot be written: refused, nothing written.
+  EXPECT_EQ(run_fibertwin("decollide --layout " + dir + "/l.csv --targets " + dir +
+                              "/t.csv --out " + dir + "/x.csv --layout-out " + dir + "/x.csv",
+                          &out),
+            2)
+      << out;
+  EXPECT_EQ(run_fibertwin("decollide --layout " + dir + "/l.csv --targets " + dir +
+                              "/t.csv --out " + dir + "/x.csv --report " + dir + "/none/r.json",
+                          &out),
+            3)
+      << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));
 }
 
 }  // namespace

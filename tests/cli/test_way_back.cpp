@@ -88,6 +88,14 @@ TEST(WayBack, OptionsThatContradictAreUsageErrors) {
       << out;
   EXPECT_NE(out.find("would overwrite the move"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/m.csv"));
+  // A way back that cannot be written: refused before planning, and the move not written either.
+  EXPECT_EQ(run_fibertwin(std::string("plan") + kField + " --round-trip --out " + dir +
+                              "/m.csv --back " + dir + "/no/such/dir/b.csv",
+                          &out),
+            3)
+      << out;
+  EXPECT_NE(out.find("no/such/dir/b.csv: cannot write"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/m.csv"));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // `fibertwin decollide`: separate positioners whose start poses overlap, with the least motion.
 #include <cstdio>
+#include <filesystem>
 #include <ostream>
 
 #include "models/error.h"
@@ -25,6 +26,11 @@ struct DecollideOptions {
 };
 
 int run_decollide(const DecollideOptions& o) {
+  if (!o.layout_out.empty() && std::filesystem::path(o.layout_out) == std::filesystem::path(o.out))
+    throw InputError("--layout-out: the layout would overwrite the move (" + o.out + ")",
+                     ExitCode::kUsage);
+  for (const std::string& path : {o.out, o.layout_out, o.report})
+    if (!path.empty()) check_writable(path);
   const Scene scene = load_scene(o.scene);
   const DecollideResult r = decollide(scene, o.params);
   write_trajectory(o.out, r.trajectory, scene.layout);

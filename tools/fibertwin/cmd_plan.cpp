@@ -37,6 +37,8 @@ int run_plan(const PlanOptions& o) {
   if (o.round_trip && std::filesystem::path(back) == std::filesystem::path(o.out))
     throw InputError("--back: the way back would overwrite the move (" + o.out + ")",
                      ExitCode::kUsage);
+  for (const std::string& path : {o.out, o.report, back})
+    if (!path.empty()) check_writable(path);
   Scene scene = load_scene(o.scene);
   make_plannable(scene, o.scene.skip_invalid);
   const Problem problem = make_problem(scene, o.params);

@@ -97,9 +97,10 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
     for (size_t l = 0; l < layers; ++l) {
       const EnvelopeLayer& layer = scene.model.layers[l];
       PairResult& out = result[k * layers + l];
+      const size_t a = i, b = j;  // a lambda cannot capture structured bindings in clang 14
       auto clearance_at = [&](size_t sample) {
-        return capsule_clearance(layer_capsule(scene.arms[i], layer, tr.pose(sample, i)),
-                                 layer_capsule(scene.arms[j], layer, tr.pose(sample, j)));
+        return capsule_clearance(layer_capsule(scene.arms[a], layer, tr.pose(sample, a)),
+                                 layer_capsule(scene.arms[b], layer, tr.pose(sample, b)));
       };
       // A pair touching at the start of a separating move (decollide) may only come apart:
       // never deeper than at the start until a sample finds it apart, then as any pair.

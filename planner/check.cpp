@@ -104,8 +104,8 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
       };
       // A pair touching at the start of a separating move (decollide) may only come apart:
       // never deeper than at the start until a sample finds it apart, then as any pair.
-      const double start = clearance_at(0);
-      bool coming_apart = separating && start < 0;
+      const double start = separating ? clearance_at(0) : 0;
+      bool coming_apart = start < 0;
       const double floor = start - kSeparatingSlackMm - kResolution;
       for (size_t s = 0; s + 1 < std::max<size_t>(tr.samples(), 2); ++s) {
         const size_t e = std::min(s + 1, tr.samples() - 1);

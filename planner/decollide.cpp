@@ -70,7 +70,8 @@ class Separation {
   std::optional<Path> quickest_way_clear(size_t i);
   Path straight(size_t i, const JointPose& to) const;
   bool passes(size_t i, const Path& path) const;
-  std::vector<DecollideResult::Pair> touching_pairs() const;
+  std::vector<std::pair<size_t, size_t>> touching_pairs() const;  // by index, i < j
+  DecollideResult::Pair named(size_t i, size_t j, double start_mm) const;
 
   const Scene& s_;
   double dt_, guard_;
@@ -101,24 +102,25 @@ Separation::Path Separation::straight(size_t i, const JointPose& to) const {
 // not touch, and one clear by the guard's clearance stays so.
 bool Separation::passes(size_t i, const Path& path) const {
   const Arm& arm = s_.arms[i];
-  // The mover's frame at every sample, once (not per neighbour and layer).
-  std::vector<ArmFrame> frames{arm_frame(arm, pose_[i])};
-  for (const JointPose& q : path) frames.push_back(arm_frame(arm, q));
+  // The mover's poses and frames at every sample, once (not per neighbour and layer).
+  std::vector<JointPose> poses{pose_[i]};
+  poses.insert(poses.end(), path.begin(), path.end());
+  std::vector<ArmFrame> frames;
+  for (const JointPose& q : poses) frames.push_back(arm_frame(arm, q));
+  std::vector<double> c(poses.size());
   for (int j : near_[i]) {
+    const Motion hold{&s_.arms[j], pose_[j], pose_[j]};
     for (const EnvelopeLayer& layer : s_.model.layers) {
       const Capsule theirs = layer_capsule(s_.arms[j], layer, pose_[j]);
-      auto at = [&](size_t k) {
-        return capsule_clearance(frame_capsule(frames[k], layer), theirs);
-      };
-      const double c0 = at(0);
-      double floor = c0 < 0 ? c0 - kSeparatingSlackMm : c0 < guard_ ? 0.0 : guard_;
-      for (size_t k = 1; k < frames.size(); ++k) {
-        const JointPose& from = k == 1 ? pose_[i] : path[k - 2];
-        const Motion mine{&arm, from, path[k - 1]}, hold{&s_.arms[j], pose_[j], pose_[j]};
-        if (at(k - 1) - pair_sweep_bound(mine, hold, layer) < floor &&
+      for (size_t k = 0; k < poses.size(); ++k)
+        c[k] = capsule_clearance(frame_capsule(frames[k], layer), theirs);
+      double floor = c[0] < 0 ? c[0] - kSeparatingSlackMm : c[0] < guard_ ? 0.0 : guard_;
+      for (size_t k = 1; k < poses.size(); ++k) {
+        const Motion mine{&arm, poses[k - 1], poses[k]};
+        if (c[k - 1] - pair_sweep_bound(mine, hold, layer) < floor &&
             !swept_clear(mine, hold, layer, floor))
           return false;
-        if (floor < 0 && at(k) >= 0) floor = 0;
+        if (floor < 0 && c[k] >= 0) floor = 0;
       }
     }
   }
@@ -173,26 +175,26 @@ std::optional<Separation::Path> Separation::quickest_way_clear(size_t i) {
   return std::nullopt;
 }
 
-std::vector<DecollideResult::Pair> Separation::touching_pairs() const {
-  std::vector<DecollideResult::Pair> out;
+std::vector<std::pair<size_t, size_t>> Separation::touching_pairs() const {
+  std::vector<std::pair<size_t, size_t>> out;
   for (size_t i = 0; i < near_.size(); ++i)
-    for (int j : near_[i]) {
-      if (static_cast<size_t>(j) < i) continue;
-      const double c = clearance(i, pose_[i], j);
-      if (c >= 0) continue;
-      const int a = s_.layout.positioners[i].id, b = s_.layout.positioners[j].id;
-      out.push_back({std::min(a, b), std::max(a, b), c, c});
-    }
-  std::sort(out.begin(), out.end(), [](const auto& x, const auto& y) {
-    return std::pair{x.id_a, x.id_b} < std::pair{y.id_a, y.id_b};
-  });
+    for (int j : near_[i])
+      if (static_cast<size_t>(j) > i && clearance(i, pose_[i], j) < 0) out.emplace_back(i, j);
   return out;
+}
+
+// Pair (i, j) as the report names it, by ids, the smaller first; its clearance now is the final.
+DecollideResult::Pair Separation::named(size_t i, size_t j, double start_mm) const {
+  const int a = s_.layout.positioners[i].id, b = s_.layout.positioners[j].id;
+  return {std::min(a, b), std::max(a, b), start_mm, clearance(i, pose_[i], j)};
 }
 
 DecollideResult Separation::run() {
   const size_t n = pose_.size();
   DecollideResult r;
-  r.touching = touching_pairs();
+  const std::vector<std::pair<size_t, size_t>> touching_at_start = touching_pairs();
+  std::vector<double> start_mm;
+  for (const auto& [i, j] : touching_at_start) start_mm.push_back(clearance(i, pose_[i], j));
   Trajectory& t = r.trajectory;
   t.positioners = n;
   auto sample = [&] {
@@ -240,11 +242,15 @@ DecollideResult Separation::run() {
     }
   }
   r.end = pose_;
-  r.remaining = touching_pairs();
-  std::map<int, size_t> index;
-  for (size_t i = 0; i < n; ++i) index[s_.layout.positioners[i].id] = i;
-  for (auto& p : r.touching)
-    p.final_clearance_mm = clearance(index[p.id_a], pose_[index[p.id_a]], index[p.id_b]);
+  for (size_t k = 0; k < touching_at_start.size(); ++k)
+    r.touching.push_back(
+        named(touching_at_start[k].first, touching_at_start[k].second, start_mm[k]));
+  for (const auto& [i, j] : touching_pairs())
+    r.remaining.push_back(named(i, j, clearance(i, pose_[i], j)));
+  for (auto* list : {&r.touching, &r.remaining})
+    std::sort(list->begin(), list->end(), [](const auto& x, const auto& y) {
+      return std::pair{x.id_a, x.id_b} < std::pair{y.id_a, y.id_b};
+    });
   for (size_t i = 0; i < n; ++i)
     if (!(pose_[i] == start[i]))
       r.moved.push_back({s_.layout.positioners[i].id,

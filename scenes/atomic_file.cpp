@@ -31,12 +31,19 @@ void remove_stale_temporaries(const std::string& path) {
   }
 }
 
+namespace {
+// One message for a file that cannot be written, whether found before or while writing.
+InputError cannot_write(const std::string& path) {
+  return InputError(path, 0, "cannot write (is the directory there and writable?)");
+}
+}  // namespace
+
 void check_writable(const std::string& path) {
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   const std::string where = dir.empty() ? "." : dir.string();
   std::error_code error;
   if (!std::filesystem::is_directory(where, error) || ::access(where.c_str(), W_OK) != 0)
-    throw InputError(path, 0, "cannot write (is the directory there and writable?)");
+    throw cannot_write(path);
 }
 
 void write_file_atomically(const std::string& path,
@@ -45,7 +52,7 @@ void write_file_atomically(const std::string& path,
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, 0, "cannot write (is the directory there and writable?)");
+    if (!out) throw cannot_write(path);
     try {
       write(out);
     } catch (...) {

@@ -117,6 +117,50 @@ JointLimits read_joint(const StrictReader& r, const char* name) {
   return limits;
 }
 
+// The driver's rule set; whole numbers where the driver counts (segments, steps).
+DriveRules read_drive(const StrictReader& r, const Model& m) {
+  const json& d = r.root()["drive"];
+  if (!d.is_object()) r.fail("drive", "expected an object");
+  r.only_keys(d, "drive",
+              {"name", "segment_s", "max_segments", "min_steps", "max_steps", "max_step_change",
+               "alpha_steps_per_rev", "beta_steps_per_rev"});
+  const auto whole = [&](const char* key, double low) {
+    const double v = r.number(d, "drive", key);
+    if (v != std::floor(v) || v < low || v > 1e6)
+      r.fail(std::string("drive.") + key,
+             "must be a whole number in [" + std::to_string(static_cast<int>(low)) + ", 1e6]");
+    return static_cast<int>(v);
+  };
+  DriveRules rules;
+  rules.name = r.text(d, "drive", "name");
+  rules.segment_s = r.number(d, "drive", "segment_s");
+  if (!(rules.segment_s >= 1e-3 && rules.segment_s <= 10))
+    r.fail("drive.segment_s", "must lie in [0.001, 10] s");
+  rules.max_segments = whole("max_segments", 1);
+  rules.min_steps = whole("min_steps", 1);
+  rules.max_steps = whole("max_steps", 1);
+  rules.max_step_change = whole("max_step_change", 1);
+  rules.alpha_steps_per_rev = r.number(d, "drive", "alpha_steps_per_rev");
+  rules.beta_steps_per_rev = r.number(d, "drive", "beta_steps_per_rev");
+  for (auto [key, value] : {std::pair{"alpha_steps_per_rev", rules.alpha_steps_per_rev},
+                            std::pair{"beta_steps_per_rev", rules.beta_steps_per_rev}})
+    if (!(value >= 1 && value <= 1e9)) r.fail(std::string("drive.") + key, "must lie in [1, 1e9]");
+  if (rules.min_steps > rules.max_steps) r.fail("drive.min_steps", "must not exceed max_steps");
+  // A joint must be able to start from rest and stop again: some speed at or above its least
+  // one, and within one change of rest.
+  Model with = m;
+  with.drive = rules;
+  for (int joint = 0; joint < 2; ++joint) {
+    const JointDrive j = joint_drive(with, joint);
+    if (j.lo > std::min(j.hi, j.change))
+      r.fail("drive", std::string(joint == 0 ? "alpha" : "beta") +
+                          ": no speed both starts from rest and keeps the limits (least " +
+                          std::to_string(j.lo) + " steps per segment, most " +
+                          std::to_string(j.hi) + ", change " + std::to_string(j.change) + ")");
+  }
+  return rules;
+}
+
 }  // namespace
 
 double Model::reach_mm() const {
@@ -147,11 +191,12 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
     throw InputError(origin, 0, std::string("not valid JSON: ") + e.what());
   }
   StrictReader r(root, origin);
-  r.only_keys(root, "",
-              {"format", "name", "description", "sources", "alpha_length_mm", "beta_length_mm",
-               "alpha", "beta", "instrument_alpha_offset_deg", "instrument_beta_offset_deg",
-               "instrument_alpha_sign", "instrument_beta_sign", "max_relative_speed_change",
-               "positioning_tolerance_mm", "min_fiber_separation_mm", "pitch_mm", "envelope"});
+  r.only_keys(
+      root, "",
+      {"format", "name", "description", "sources", "alpha_length_mm", "beta_length_mm", "alpha",
+       "beta", "instrument_alpha_offset_deg", "instrument_beta_offset_deg", "instrument_alpha_sign",
+       "instrument_beta_sign", "max_relative_speed_change", "positioning_tolerance_mm",
+       "min_fiber_separation_mm", "pitch_mm", "envelope", "drive"});
   if (r.text(root, "", "format") != "fibertwin-model/1")
     r.fail("format", "expected \"fibertwin-model/1\"");
 
@@ -205,6 +250,7 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
     if (!(layer.z_min_mm < layer.z_max_mm)) r.fail(path + ".z_max_mm", "must be above z_min_mm");
     m.layers.push_back(layer);
   }
+  if (root.contains("drive")) m.drive = read_drive(r, m);
   return m;
 }
 

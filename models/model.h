@@ -2,8 +2,11 @@
 // shared by every positioner of one instrument. Immutable once loaded.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "models/drive.h"
 
 namespace fibertwin {
 
@@ -43,6 +46,8 @@ struct Model {
   double min_fiber_separation_mm = 0;
   double pitch_mm = 0;                ///< nominal hex pitch, for the layout generator
   std::vector<EnvelopeLayer> layers;  ///< the reference envelope, one capsule per layer
+  /// The driver's waveform rules (`plan --drive`, `fibertwin export`); empty when not known.
+  std::optional<DriveRules> drive;
 
   /// Largest distance from the base that any envelope capsule can reach.
   double reach_mm() const;

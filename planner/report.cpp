@@ -22,7 +22,7 @@ double rounded(double v, double scale = 1e6) {
 }
 }  // namespace
 
-std::string plan_report_json(const Problem& p, const PlanResult& r) {
+std::string plan_report_json(const Problem& p, const PlanResult& r, const DriveResult* drive) {
   const Scene& s = *p.scene;
   const size_t n = s.arms.size();
   ordered_json j;
@@ -105,6 +105,17 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
       parameters[e.name] = v;
   }
   j["parameters"] = parameters;
+  if (drive)
+    j["drive"] = {{"rules", s.model.drive->name},
+                  {"segment_s", s.model.drive->segment_s},
+                  {"segments", drive->trajectory.samples() - 1},
+                  {"landed", drive->landed},
+                  {"legs", drive->legs},
+                  {"short_ids", drive->short_ids},
+                  {"planned_makespan_s", rounded(drive->planned_makespan_s)},
+                  {"max_deviation_mm", rounded(drive->max_deviation_mm)},
+                  {"mean_deviation_mm", rounded(drive->mean_deviation_mm)},
+                  {"guard_stops", drive->guard_stops}};
   ordered_json zones = ordered_json::array();
   for (size_t l = 0; l < p.zones.size(); ++l)
     zones.push_back({{"layer", s.model.layers[l].name},
@@ -124,9 +135,10 @@ std::string plan_report_json(const Problem& p, const PlanResult& r) {
   return j.dump(2) + "\n";
 }
 
-std::string check_report_json(const Scene& s, const CheckResult& r) {
+std::string check_report_json(const Scene& s, const CheckResult& r,
+                              const std::vector<WaveformViolation>* motor) {
   ordered_json j;
-  j["ok"] = r.ok();
+  j["ok"] = r.ok() && (!motor || motor->empty());
   if (r.to_datum) {
     j["to_datum"] = true;
     j["at_datum"] = r.at_datum;
@@ -165,6 +177,19 @@ std::string check_report_json(const Scene& s, const CheckResult& r) {
                           {"limit", rounded(angle ? v.limit * kDegPerRad : v.limit)}});
   }
   j["violations"] = violations;
+  if (motor) {
+    ordered_json m = ordered_json::array();
+    for (const WaveformViolation& v : *motor)
+      m.push_back({{"id", v.id},
+                   {"joint", v.joint == 0 ? "alpha" : "beta"},
+                   {"segment", v.segment},
+                   {"t_s", rounded(v.t_s)},
+                   {"rule", v.rule},
+                   {"value", rounded(v.value)},
+                   {"limit", rounded(v.limit)}});
+    j["motor_rules"] = s.model.drive ? s.model.drive->name : "";
+    j["motor_violations"] = m;
+  }
   j["model"] = s.model.name;
   return j.dump(2) + "\n";
 }

@@ -1,2 +1,2 @@
-fibertwin_test(test_cli test_commands.cpp test_progress.cpp test_way_back.cpp test_decollide.cpp)
+fibertwin_test(test_cli test_commands.cpp test_progress.cpp test_way_back.cpp test_decollide.cpp test_export.cpp)
 target_link_libraries(test_cli PRIVATE util)  # forkpty: the progress line on a pseudo-terminal

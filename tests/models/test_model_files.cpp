@@ -121,5 +121,30 @@ TEST(ModelFiles, ModelsLoadByNameOrPath) {
                                   "built-in models are: moons");
 }
 
+TEST(ModelFiles, TheDriveRulesAreReadAndChecked) {
+  const Model m = load_model("moons");
+  ASSERT_TRUE(m.drive.has_value());
+  EXPECT_EQ(m.drive->name, "moons-waveform");
+  EXPECT_EQ(m.drive->max_segments, 256);
+  const JointDrive beta = joint_drive(m, 1);  // 32000 steps per turn: 250 steps is 22.5 deg/s
+  EXPECT_EQ(beta.lo, 66);
+  EXPECT_EQ(beta.hi, 250);
+  EXPECT_EQ(beta.change, 100);
+  const auto edited = [](const char* key, json value) {
+    json j = moons_json();
+    j["drive"][key] = value;
+    return j.dump();
+  };
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(edited("min_steps", 300), "m.json"), InputError,
+                                  "drive.min_steps");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(edited("max_segments", 2.5), "m.json"), InputError,
+                                  "drive.max_segments");
+  // Rules under which no speed both starts from rest and keeps the least speed.
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(edited("max_step_change", 20), "m.json"), InputError,
+                                  "no speed both starts from rest");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(edited("cadence", 1), "m.json"), InputError,
+                                  "drive.cadence");
+}
+
 }  // namespace
 }  // namespace fibertwin

@@ -6,6 +6,7 @@
 #include "models/units.h"
 #include "planner/report.h"
 #include "scenes/atomic_file.h"
+#include "scenes/waveform.h"
 #include "tools/fibertwin/commands.h"
 #include "tools/fibertwin/scene_options.h"
 
@@ -21,6 +22,7 @@ struct CheckOptions {
   bool any_timing = false;
   bool to_datum = false;
   bool separating = false;
+  bool motor = false;
   bool quiet = false;
 };
 
@@ -30,8 +32,21 @@ int run_check(const CheckOptions& o) {
   const CheckResult r =
       check_trajectory(scene, tr, o.threads, o.any_timing,
                        o.to_datum ? CheckGoal::kDatum : CheckGoal::kTargets, o.separating);
+  // The motor rules: the trajectory read as the driver's waveform, every segment checked.
+  std::vector<WaveformViolation> motor;
+  if (o.motor) {
+    if (!scene.model.drive)
+      throw InputError("check --motor: the model '" + scene.model.name +
+                           "' has no drive rule set (docs/formats.md)",
+                       ExitCode::kUsage);
+    const WaveformConversion c = waveform_from_trajectory(scene, tr);
+    motor = c.violations.empty() ? waveform_violations(scene.model, c.waveform) : c.violations;
+  }
+  const bool ok = r.ok() && motor.empty();
   if (!o.report.empty())
-    write_file_atomically(o.report, [&](std::ostream& out) { out << check_report_json(scene, r); });
+    write_file_atomically(o.report, [&](std::ostream& out) {
+      out << check_report_json(scene, r, o.motor ? &motor : nullptr);
+    });
   if (!o.quiet) {
     std::printf("%s: %zu positioners, %zu samples, makespan %.2f s\n", o.traj.c_str(),
                 scene.arms.size(), tr.samples(), r.makespan_s);
@@ -63,9 +78,16 @@ int run_check(const CheckOptions& o) {
       std::printf("  positioner %d: %s at t = %.3f s (%.6f, limit %.6f deg or deg/s)\n", v.id,
                   v.what.c_str(), v.t_s, v.value * kDegPerRad, v.limit * kDegPerRad);
     }
-    std::printf("%s\n", r.ok() ? "OK: no collision, no violation" : "FAILED");
+    if (o.motor) {
+      std::printf("motor rules (%s): %zu violations\n", scene.model.drive->name.c_str(),
+                  motor.size());
+      for (size_t k = 0; k < motor.size() && k < 50; ++k)
+        std::printf("  %s\n", motor[k].message().c_str());
+      if (motor.size() > 50) std::printf("  ... %zu more\n", motor.size() - 50);
+    }
+    std::printf("%s\n", ok ? "OK: no collision, no violation" : "FAILED");
   }
-  return r.ok() ? 0 : static_cast<int>(ExitCode::kCollision);
+  return ok ? 0 : static_cast<int>(ExitCode::kCollision);
 }
 
 }  // namespace
@@ -89,6 +111,9 @@ void add_check_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--separating", o->separating,
                 "check a separating move (fibertwin decollide): a pair touching at the start may "
                 "only come apart, and must be apart at the end");
+  cmd->add_flag("--motor", o->motor,
+                "also check the model's motor rules (its \"drive\" rule set: whole steps per "
+                "segment, least speed, speed change, a stop before reversing; plan --drive)");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
   cmd->callback(guarded(exit_code, [o] { return run_check(*o); }));
 }

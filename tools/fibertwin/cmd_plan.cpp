@@ -2,8 +2,11 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 
 #include "models/error.h"
+#include "planner/check.h"
+#include "planner/drive.h"
 #include "planner/param_table.h"
 #include "planner/report.h"
 #include "scenes/atomic_file.h"
@@ -22,7 +25,8 @@ struct PlanOptions {
   std::string out = "traj.csv";
   std::string report;
   bool to_datum = false, round_trip = false;
-  std::string back;  // --round-trip's way back; empty: beside --out
+  std::string back;    // --round-trip's way back; empty: beside --out
+  bool drive = false;  // --drive: the move under the model's drive rule set
   bool quiet = false;
 };
 
@@ -51,6 +55,24 @@ int run_plan(const PlanOptions& o) {
         })
                               : ProgressFn());
   }
+  std::optional<DriveResult> driven;
+  if (o.drive) {
+    // The driver's move replaces the plan's, and is verified before it is written: it may not
+    // follow the plan exactly, so it is checked as any trajectory (collisions, ranges, speeds).
+    driven = drive_plan(scene, result.trajectory, o.params);
+    const CheckResult c = check_trajectory(scene, driven->trajectory, o.params.threads);
+    if (!c.collisions.empty() || !c.violations.empty())
+      throw InternalError("plan --drive: the driver's move fails check (" +
+                          std::to_string(c.collisions.size()) + " collisions, " +
+                          std::to_string(c.violations.size()) + " violations); nothing written");
+    result.trajectory = driven->trajectory;
+    result.min_clearance_mm = c.min_clearance_mm;
+    result.makespan_s = driven->makespan_s;
+    for (size_t i = 0; i < scene.arms.size(); ++i)
+      if (result.outcome[i] == Outcome::kConverged &&
+          !fiber_on_target(scene, i, result.trajectory.pose(result.trajectory.samples() - 1, i)))
+        result.outcome[i] = Outcome::kDeadlocked;
+  }
   // The way back is the move played backwards: it starts where the move ends (every converged
   // fiber on its target) and ends at the datum, collision free by the same guard.
   if (o.to_datum)
@@ -59,8 +81,9 @@ int run_plan(const PlanOptions& o) {
     write_trajectory(o.out, result.trajectory, scene.layout);
   if (o.round_trip) write_trajectory(back, played_backwards(result.trajectory), scene.layout);
   if (!o.report.empty())
-    write_file_atomically(o.report,
-                          [&](std::ostream& out) { out << plan_report_json(problem, result); });
+    write_file_atomically(o.report, [&](std::ostream& out) {
+      out << plan_report_json(problem, result, driven ? &*driven : nullptr);
+    });
   if (!o.quiet) {
     int targets = 0, converged = 0, deadlocked = 0, infeasible = 0;
     for (size_t i = 0; i < scene.arms.size(); ++i) {
@@ -82,6 +105,14 @@ int run_plan(const PlanOptions& o) {
     for (size_t l = 0; l < scene.model.layers.size(); ++l)
       std::printf(" %s %.3f mm", scene.model.layers[l].name.c_str(), result.min_clearance_mm[l]);
     std::printf("\n");
+    if (driven)
+      std::printf(
+          "drive %s: %d / %zu at their planned final poses in %.2f s (%zu segments), "
+          "fiber within %.3f mm of the plan (mean of each unit's largest %.3f mm), "
+          "%ld guard stops, %d leg(s)\n",
+          scene.model.drive->name.c_str(), driven->landed, scene.arms.size(), driven->makespan_s,
+          driven->trajectory.samples() - 1, driven->max_deviation_mm, driven->mean_deviation_mm,
+          driven->guard_stops, driven->legs);
     if (!scene.skipped.empty())
       std::printf("skipped (--skip-invalid): %zu, listed in the report\n", scene.skipped.size());
     if (o.to_datum)
@@ -122,6 +153,10 @@ void add_plan_command(CLI::App& app, int& exit_code) {
                   "the way back of --round-trip (default: beside --out, NAME.back.csv)")
       ->needs(round_trip);
   to_datum->excludes(round_trip);
+  cmd->add_flag("--drive", o->drive,
+                "write the move as the model's driver runs it (its \"drive\" rule set: whole "
+                "motor steps per segment, least speed, speed change, stops before reversing), "
+                "verified by check; fibertwin export writes the waveform");
   add_planner_options(*cmd, o->params, kPlanFlag);
   cmd->add_option("--strategy", o->params.reverse,
                   "reverse: plan from the targets back to the start and play it backwards, then "

@@ -1,0 +1,448 @@
+#include "planner/drive.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+
+#include "models/drive.h"
+#include "models/envelope.h"
+#include "models/error.h"
+#include "planner/internal/guard.h"
+#include "planner/internal/landing.h"
+#include "planner/parallel.h"
+#include "planner/planner.h"
+#include "scenes/neighbours.h"
+
+namespace fibertwin {
+
+namespace {
+
+// One joint of one positioner: where it is in steps from its start, its last segment, and the
+// steps it must end at.
+struct JointState {
+  double q0 = 0;
+  long at = 0;
+  int v = 0;
+  long goal = 0;
+  long low = 0, high = 0;  // the hard stops, in steps from the start
+  double end_s = 0;        // the plan has this joint at its goal from then on
+  double monotone_s = 0;   // ... and moving only towards it from then on
+};
+
+// A unit's next segment and the stop that could follow it, as poses (at most 1 + 250 / 62 + 1).
+using Tail = std::array<JointPose, 8>;
+
+// The plan as the drive follows it: each joint's angle averaged over the last `window` seconds.
+// A joint cannot take the plan's steps of speed (full speed from rest in one sample); the
+// average turns each into a ramp of the rule set's speed change, half a window late, which a
+// drive following it can keep within a step or two — every positioner delayed alike, so the
+// plan's spacing in time is kept.
+class Smoothed {
+ public:
+  Smoothed(const Trajectory& plan, double window) : plan_(plan), window_(window) {
+    const size_t n = plan.positioners;
+    integral_[0].assign(plan.samples() * n, 0);
+    integral_[1].assign(plan.samples() * n, 0);
+    for (size_t k = 1; k < plan.samples(); ++k) {
+      const double dt = plan.times[k] - plan.times[k - 1];
+      for (size_t i = 0; i < n; ++i) {
+        const JointPose a = plan.pose(k - 1, i), b = plan.pose(k, i);
+        integral_[0][k * n + i] = integral_[0][(k - 1) * n + i] + 0.5 * dt * (a.alpha + b.alpha);
+        integral_[1][k * n + i] = integral_[1][(k - 1) * n + i] + 0.5 * dt * (a.beta + b.beta);
+      }
+    }
+  }
+  /// Positioner i's smoothed pose at plan time t.
+  JointPose pose(size_t i, double t) const {
+    const Where hi = locate(t);
+    if (window_ <= 0) return point(hi, i);
+    const Where lo = locate(t - window_);
+    return {(integral(hi, i, 0) - integral(lo, i, 0)) / window_,
+            (integral(hi, i, 1) - integral(lo, i, 1)) / window_};
+  }
+
+ private:
+  struct Where {
+    double t = 0;  // the query time, may be before 0 or after the end
+    size_t k = 0;  // the sample at or before t
+    double f = 0;
+  };
+  Where locate(double t) const {
+    const std::vector<double>& ts = plan_.times;
+    Where w{t, 0, 0};
+    if (t <= ts.front() || ts.size() < 2) return w;
+    if (t >= ts.back()) {
+      w.k = ts.size() - 1;
+      return w;
+    }
+    w.k = static_cast<size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin()) - 1;
+    w.f = (t - ts[w.k]) / (ts[w.k + 1] - ts[w.k]);
+    return w;
+  }
+  JointPose point(const Where& w, size_t i) const {
+    const JointPose a = plan_.pose(w.k, i);
+    if (w.f == 0) return a;
+    const JointPose b = plan_.pose(w.k + 1, i);
+    return {a.alpha + w.f * (b.alpha - a.alpha), a.beta + w.f * (b.beta - a.beta)};
+  }
+  // The integral of the joint's angle from time 0 to w.t (the first pose before 0, the last
+  // after the end).
+  double integral(const Where& w, size_t i, int joint) const {
+    const size_t n = plan_.positioners;
+    const std::vector<double>& ts = plan_.times;
+    const auto value = [&](const JointPose& p) { return joint == 0 ? p.alpha : p.beta; };
+    if (w.t <= ts.front()) return (w.t - ts.front()) * value(plan_.pose(0, i));
+    const double base = integral_[joint][w.k * n + i];
+    const double t0 = ts[w.k];
+    const JointPose here = point(w, i);
+    if (w.k + 1 >= ts.size()) return base + (w.t - t0) * value(here);
+    return base + 0.5 * (w.t - t0) * (value(plan_.pose(w.k, i)) + value(here));
+  }
+
+  const Trajectory& plan_;
+  double window_;
+  std::vector<double> integral_[2];
+};
+
+double angle(const JointPose& p, int joint) {
+  return joint == 0 ? p.alpha : p.beta;
+}
+
+// The allowed next steps from speed v, as at most three intervals [lo, hi].
+int intervals(const NextSteps& n, std::array<std::array<int, 2>, 3>& out) {
+  int count = 0;
+  if (n.rest) out[count++] = {0, 0};
+  if (n.lo <= n.hi) out[count++] = {n.lo, n.hi};
+  if (n.back_lo < n.back_hi || (n.back_lo == n.back_hi && n.back_lo != 0))
+    out[count++] = {n.back_lo, n.back_hi};
+  return count;
+}
+
+// How close the joint can come to `aim` in the segment after one of `s` steps.
+double next_miss(const JointDrive& d, long at, int s, double aim) {
+  std::array<std::array<int, 2>, 3> in{};
+  const int count = intervals(next_steps(d, s), in);
+  double best = 1e300;
+  for (int c = 0; c < count; ++c) {
+    const double want = aim - static_cast<double>(at);
+    const double x = std::clamp(want, static_cast<double>(in[c][0]), static_cast<double>(in[c][1]));
+    best = std::min(best, std::abs(want - x));
+  }
+  return best;
+}
+
+// The next segment of one joint: following the plan (`aim1` at the segment's end, `aim2` one
+// later); once the plan only comes closer to the goal, so that it can still stop exactly there
+// (`approach`); once the plan is at its goal, landing there.
+int choose(const JointDrive& d, const LandingTable& table, const JointState& j, double aim1,
+           double aim2, bool approach, bool landing) {
+  const long remaining = j.goal - j.at;
+  const int sign = remaining < 0 ? -1 : 1;
+  const long left = std::abs(remaining);
+  if (landing) aim1 = aim2 = static_cast<double>(j.goal);
+  if (landing && remaining == 0 && j.v == 0) return 0;
+  const auto in_range = [&](int s) {
+    const long to = j.at + s, stop = to + brake_distance(d, s);
+    return to >= j.low && to <= j.high && stop >= j.low && stop <= j.high;
+  };
+  const auto lands = [&](int s) {
+    if (s == 0) return remaining == 0 || table.can_land(0, left);
+    if ((s < 0 ? -1 : 1) != sign || std::abs(s) > left) return false;
+    return table.can_land(std::abs(s), left - std::abs(s));
+  };
+  std::array<std::array<int, 2>, 3> in{};
+  const int count = intervals(next_steps(d, j.v), in);
+  bool found = false;
+  int best = 0;
+  double best_cost = 0;
+  for (int c = 0; c < count; ++c)
+    for (int s = in[c][0]; s <= in[c][1]; ++s) {
+      if (!in_range(s) || ((approach || landing) && !lands(s))) continue;
+      const double cost =
+          std::abs(static_cast<double>(j.at + s) - aim1) + next_miss(d, j.at + s, s, aim2);
+      if (!found || cost < best_cost || (cost == best_cost && std::abs(s) < std::abs(best))) {
+        found = true;
+        best = s;
+        best_cost = cost;
+      }
+    }
+  if (found) return best;
+  if (j.v != 0) return brake_step(d, j.v);
+  // At rest too close to land straight: step back once, then come in.
+  if (landing)
+    for (int k = d.lo; k <= std::min(d.hi, d.change); ++k)
+      if (in_range(-sign * k) && table.can_land(0, left + k)) return -sign * k;
+  return 0;
+}
+
+// One leg: follows `plan` for at most `segments` segments; stops early once every unit has been
+// at rest for a second with some not at their goals (they hold each other: the next leg plans
+// again from there).
+// Steps count from `origin` (the first leg's start), so that every leg's poses are the ones the
+// waveform replays, bit for bit.
+DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerParams& params,
+                      long segments, const Trajectory& origin) {
+  FIBERTWIN_DEMAND(plan.positioners == scene.arms.size() && plan.samples() > 0,
+                   "drive_plan: a trajectory of another scene");
+  const DriveRules& rules = *scene.model.drive;
+  const JointDrive drive[2] = {joint_drive(scene.model, 0), joint_drive(scene.model, 1)};
+  const LandingTable table[2] = {LandingTable(drive[0]), LandingTable(drive[1])};
+  const size_t n = scene.arms.size();
+  const double T = rules.segment_s;
+
+  Problem guard;
+  guard.scene = &scene;
+  guard.params = params;
+  guard.pairs = neighbour_pairs(scene.arms, scene.model);
+  guard.pairs_of.assign(n, {});
+  for (size_t k = 0; k < guard.pairs.size(); ++k) {
+    guard.pairs_of[static_cast<size_t>(guard.pairs[k].first)].push_back(static_cast<int>(k));
+    guard.pairs_of[static_cast<size_t>(guard.pairs[k].second)].push_back(static_cast<int>(k));
+  }
+
+  std::vector<std::array<JointState, 2>> state(n);
+  const size_t last = plan.samples() - 1;
+  for (size_t i = 0; i < n; ++i)
+    for (int joint = 0; joint < 2; ++joint) {
+      JointState& j = state[i][joint];
+      const double step = drive[joint].rad_per_step;
+      const JointLimits& limits = joint == 0 ? scene.arms[i].alpha : scene.arms[i].beta;
+      j.q0 = angle(origin.pose(0, i), joint);
+      j.at = std::lround((angle(plan.pose(0, i), joint) - j.q0) / step);
+      j.goal = std::lround((angle(plan.pose(last, i), joint) - j.q0) / step);
+      j.low = static_cast<long>(std::ceil((limits.min - j.q0) / step - 1e-9));
+      j.high = static_cast<long>(std::floor((limits.max - j.q0) / step + 1e-9));
+      for (size_t k = last; k > 0; --k)
+        if (std::abs(angle(plan.pose(k - 1, i), joint) - angle(plan.pose(last, i), joint)) >
+            step / 2) {
+          j.end_s = plan.times[k];
+          break;
+        }
+      // The last sample interval that moves away from the goal ends the plan's last reversal.
+      const double goal_angle = angle(plan.pose(last, i), joint);
+      for (size_t k = last; k > 0; --k) {
+        const double before = angle(plan.pose(k - 1, i), joint),
+                     after = angle(plan.pose(k, i), joint);
+        if (std::abs(goal_angle - after) > std::abs(goal_angle - before) + 1e-12) {
+          j.monotone_s = plan.times[k];
+          break;
+        }
+      }
+    }
+  const auto pose_of = [&](size_t i, long alpha, long beta) {
+    return JointPose{
+        quantize_angle(state[i][0].q0 + static_cast<double>(alpha) * drive[0].rad_per_step),
+        quantize_angle(state[i][1].q0 + static_cast<double>(beta) * drive[1].rad_per_step)};
+  };
+  const auto tail_of = [&](size_t i, std::array<int, 2> s, Tail& tail) {
+    long at[2] = {state[i][0].at, state[i][1].at};
+    int size = 0;
+    tail[size++] = pose_of(i, at[0], at[1]);
+    while (s[0] != 0 || s[1] != 0) {
+      for (int joint = 0; joint < 2; ++joint) {
+        at[joint] += s[joint];
+        s[joint] = brake_step(drive[joint], s[joint]);
+      }
+      tail[size++] = pose_of(i, at[0], at[1]);
+    }
+    for (int m = size; m < static_cast<int>(tail.size()); ++m) tail[m] = tail[size - 1];
+    return size;
+  };
+
+  DriveResult result;
+  Trajectory& out = result.trajectory;
+  out.positioners = n;
+  const auto record = [&](double t) {
+    out.times.push_back(t);
+    for (size_t i = 0; i < n; ++i) {
+      const JointPose p = pose_of(i, state[i][0].at, state[i][1].at);
+      out.alpha.push_back(p.alpha);
+      out.beta.push_back(p.beta);
+    }
+  };
+  record(0);
+
+  std::vector<double> worst(n, 0);
+  std::vector<std::array<int, 2>> next(n);
+  std::vector<uint8_t> braking(n, 0), moving(n, 0);
+  std::vector<Tail> tails(n);
+  std::vector<int> tail_size(n, 1);
+  std::vector<double> behind(n, 0);
+  // The window of a ramp from rest to full speed, the slower joint's.
+  const double window = T * std::max(static_cast<double>(drive[0].hi) / drive[0].change,
+                                     static_cast<double>(drive[1].hi) / drive[1].change);
+  Smoothed s1(plan, window), sp(plan, 0);
+  const long stop_by = segments;
+  const long stall = static_cast<long>(std::ceil(1.0 / T));
+  long resting = 0;
+  for (long k = 0;; ++k) {
+    bool done = true, rest = true;
+    for (size_t i = 0; i < n; ++i)
+      for (int joint = 0; joint < 2; ++joint) {
+        rest = rest && state[i][joint].v == 0;
+        done = done && state[i][joint].v == 0 && state[i][joint].at == state[i][joint].goal;
+      }
+    resting = rest ? resting + 1 : 0;
+    // Held still for a second past the plan's end, with some still short: no one will move.
+    if (!done && resting >= stall && static_cast<double>(k) * T > plan.times.back() + window) break;
+    // Past the leg's last segment every joint brakes (and then holds).
+    const bool out_of_time = k + 4 >= stop_by;
+    if (done || (out_of_time && std::all_of(state.begin(), state.end(), [](const auto& s) {
+                   return s[0].v == 0 && s[1].v == 0;
+                 })))
+      break;
+    const double t1 = static_cast<double>(k + 1) * T;
+    parallel_for(params.threads, static_cast<long>(n), 256, [&](long li) {
+      const size_t i = static_cast<size_t>(li);
+      const double tau = t1;
+      const JointPose a1 = s1.pose(i, tau), a2 = s1.pose(i, tau + T);
+      for (int joint = 0; joint < 2; ++joint) {
+        const JointState& j = state[i][joint];
+        const double step = drive[joint].rad_per_step;
+        if (!scene.layout.positioners[i].enabled) {
+          next[i][joint] = 0;
+        } else if (out_of_time) {
+          next[i][joint] = brake_step(drive[joint], j.v);
+        } else {
+          next[i][joint] = choose(drive[joint], table[joint], j, (angle(a1, joint) - j.q0) / step,
+                                  (angle(a2, joint) - j.q0) / step, tau >= j.monotone_s + window,
+                                  tau >= j.end_s + window);
+        }
+      }
+      braking[i] = 0;
+      behind[i] = 0;
+      for (int joint = 0; joint < 2; ++joint)
+        behind[i] += std::abs((angle(a1, joint) - state[i][joint].q0) / drive[joint].rad_per_step -
+                              static_cast<double>(state[i][joint].at));
+      tail_size[i] = tail_of(i, next[i], tails[i]);
+    });
+    // The guard: a pair is safe when its two next segments and the stops after them stay clear.
+    // Those of a pair that is not brake as hard as they may (whose stop was proved safe with the
+    // segment before); repeat until every pair is proved or both its units brake.
+    std::vector<int> pending;
+    for (size_t p = 0; p < guard.pairs.size(); ++p) {
+      const auto [i, j] = guard.pairs[p];
+      if (tail_size[static_cast<size_t>(i)] > 1 || tail_size[static_cast<size_t>(j)] > 1)
+        pending.push_back(static_cast<int>(p));
+    }
+    std::vector<uint8_t> fails;
+    while (!pending.empty()) {
+      fails.assign(pending.size(), 0);
+      parallel_for(params.threads, static_cast<long>(pending.size()), 64, [&](long q) {
+        const auto [pi, pj] = guard.pairs[static_cast<size_t>(pending[static_cast<size_t>(q)])];
+        const size_t a = static_cast<size_t>(pi), b = static_cast<size_t>(pj);
+        const int len = std::max(tail_size[a], tail_size[b]);
+        for (int m = 0; m + 1 < len; ++m) {
+          const Motion ma{&scene.arms[a], tails[a][m], tails[a][m + 1]};
+          const Motion mb{&scene.arms[b], tails[b][m], tails[b][m + 1]};
+          if (!pair_step_clear(guard, ma, arm_frame(scene.arms[a], ma.from), mb,
+                               arm_frame(scene.arms[b], mb.from))) {
+            fails[static_cast<size_t>(q)] = 1;
+            return;
+          }
+        }
+      });
+      std::vector<int> braked;
+      for (size_t q = 0; q < pending.size(); ++q) {
+        if (!fails[q]) continue;
+        const auto [pi, pj] = guard.pairs[static_cast<size_t>(pending[q])];
+        // One of the two brakes, the one less behind the plan (the other may then pass; if not,
+        // the pair fails again and it brakes too): braking both would hold two units that wait
+        // for each other forever.
+        const size_t a = static_cast<size_t>(pi), b = static_cast<size_t>(pj);
+        int first = pi;
+        if (!braking[a] && !braking[b] &&
+            (behind[b] < behind[a] || (behind[b] == behind[a] && b > a)))
+          first = pj;
+        for (int u : {first}) {
+          const size_t i =
+              static_cast<size_t>(braking[static_cast<size_t>(u)] ? (u == pi ? pj : pi) : u);
+          if (braking[i]) continue;
+          braking[i] = 1;
+          ++result.guard_stops;
+          for (int joint = 0; joint < 2; ++joint)
+            next[i][joint] = brake_step(drive[joint], state[i][joint].v);
+          tail_size[i] = tail_of(i, next[i], tails[i]);
+          braked.push_back(static_cast<int>(i));
+        }
+      }
+      pending.clear();
+      for (int u : braked)
+        for (int p : guard.pairs_of[static_cast<size_t>(u)]) pending.push_back(p);
+      std::sort(pending.begin(), pending.end());
+      pending.erase(std::unique(pending.begin(), pending.end()), pending.end());
+    }
+    for (size_t i = 0; i < n; ++i)
+      for (int joint = 0; joint < 2; ++joint) {
+        state[i][joint].at += next[i][joint];
+        state[i][joint].v = next[i][joint];
+      }
+    record(t1);
+    for (size_t i = 0; i < n; ++i) {
+      const JointPose p = pose_of(i, state[i][0].at, state[i][1].at);
+      worst[i] = std::max(worst[i], (fiber_position(scene.arms[i], p) -
+                                     fiber_position(scene.arms[i], sp.pose(i, t1 - window / 2)))
+                                        .norm());
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const bool there = state[i][0].at == state[i][0].goal && state[i][1].at == state[i][1].goal;
+    if (there)
+      ++result.landed;
+    else
+      result.short_ids.push_back(scene.layout.positioners[i].id);
+    result.max_deviation_mm = std::max(result.max_deviation_mm, worst[i]);
+    result.mean_deviation_mm += worst[i] / static_cast<double>(std::max<size_t>(n, 1));
+  }
+  result.makespan_s = out.times.back();
+  result.planned_makespan_s = plan.times.back();
+  return result;
+}
+
+}  // namespace
+
+DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const PlannerParams& params) {
+  if (!scene.model.drive)
+    throw InputError("the model '" + scene.model.name +
+                     "' has no drive rule set (a \"drive\" object, docs/formats.md)");
+  const long segments = scene.model.drive->max_segments;
+  DriveResult result = drive_leg(scene, plan, params, segments, plan);
+  // Units that the drive left holding each other (it could not follow a quick turn of the plan
+  // that let them pass) get a plan of their own from where they stand, the others holding at
+  // their goals, and that plan is driven in turn: a few legs at most, within the segments left.
+  for (int leg = 1; leg < 3 && !result.short_ids.empty(); ++leg) {
+    const long used = static_cast<long>(result.trajectory.samples()) - 1;
+    if (used + 16 > segments) break;
+    Scene from = scene;
+    const size_t last = result.trajectory.samples() - 1;
+    for (size_t i = 0; i < from.arms.size(); ++i) {
+      from.start[i] = result.trajectory.pose(last, i);
+      from.layout.positioners[i].start = from.start[i];
+    }
+    const PlanResult again = fibertwin::plan(make_problem(from, params));
+    DriveResult next = drive_leg(from, again.trajectory, params, segments - used, plan);
+    if (next.landed <= result.landed) break;
+    Trajectory& tr = result.trajectory;
+    const double t0 = tr.times.back();
+    const size_t n = from.arms.size();
+    for (size_t k = 1; k < next.trajectory.samples(); ++k) {
+      tr.times.push_back(t0 + next.trajectory.times[k]);
+      tr.alpha.insert(tr.alpha.end(), next.trajectory.alpha.begin() + static_cast<long>(k * n),
+                      next.trajectory.alpha.begin() + static_cast<long>((k + 1) * n));
+      tr.beta.insert(tr.beta.end(), next.trajectory.beta.begin() + static_cast<long>(k * n),
+                     next.trajectory.beta.begin() + static_cast<long>((k + 1) * n));
+    }
+    result.landed = next.landed;
+    result.short_ids = next.short_ids;
+    result.guard_stops += next.guard_stops;
+    result.max_deviation_mm = std::max(result.max_deviation_mm, next.max_deviation_mm);
+    result.makespan_s = tr.times.back();
+    ++result.legs;
+  }
+  return result;
+}
+
+}  // namespace fibertwin

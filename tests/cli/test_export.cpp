@@ -1,0 +1,96 @@
+// The driver's waveform from the command line (issue 12 items 1-2): plan --drive, export,
+// export --check and --replay, check --motor, and the twin on the replayed waveform.
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/testing/helpers.h"
+
+namespace fibertwin {
+namespace {
+
+using testing::run_fibertwin;
+
+const std::string kField = " --hex 19 --random-targets 2";
+
+TEST(Export, ADrivenPlanBecomesAWaveformThatKeepsEveryRuleAndReplaysCleanly) {
+  const std::string dir = testing::temp_dir();
+  std::string out;
+  ASSERT_EQ(
+      run_fibertwin(
+          "plan" + kField + " --drive --out " + dir + "/d.csv --report " + dir + "/d.json", &out),
+      0)
+      << out;
+  EXPECT_NE(out.find("drive moons-waveform: 19 / 19"), std::string::npos) << out;
+  EXPECT_NE(testing::read_text(dir + "/d.json").find("\"legs\""), std::string::npos);
+  ASSERT_EQ(run_fibertwin("check" + kField + " --motor --traj " + dir + "/d.csv", &out), 0) << out;
+  EXPECT_NE(out.find("motor rules (moons-waveform): 0 violations"), std::string::npos) << out;
+  ASSERT_EQ(
+      run_fibertwin("export" + kField + " --traj " + dir + "/d.csv --out " + dir + "/w.json", &out),
+      0)
+      << out;
+  ASSERT_EQ(run_fibertwin("export" + kField + " --check " + dir + "/w.json", &out), 0) << out;
+  EXPECT_NE(out.find("OK: every segment keeps the rules"), std::string::npos) << out;
+  // Replayed, the waveform is the driven trajectory, which check and the twin pass.
+  ASSERT_EQ(run_fibertwin(
+                "export" + kField + " --replay " + dir + "/w.json --out " + dir + "/r.csv", &out),
+            0)
+      << out;
+  EXPECT_EQ(testing::read_text(dir + "/r.csv"), testing::read_text(dir + "/d.csv"));
+  EXPECT_EQ(run_fibertwin("validate" + kField + " --traj " + dir + "/r.csv", &out), 0) << out;
+  ASSERT_EQ(run_fibertwin("export" + kField + " --traj " + dir +
+                              "/d.csv --format steps-table "
+                              "--out " +
+                              dir + "/s.csv",
+                          &out),
+            0)
+      << out;
+  EXPECT_EQ(testing::read_text(dir + "/s.csv").rfind("id,motor,t_s,steps\n", 0), 0u);
+}
+
+TEST(Export, ABrokenWaveformFailsNamingTheSegmentAndTheRule) {
+  const std::string dir = testing::temp_dir();
+  std::string out;
+  ASSERT_EQ(run_fibertwin("plan" + kField + " --drive --quiet --out " + dir + "/d.csv"), 0);
+  ASSERT_EQ(run_fibertwin("export" + kField + " --quiet --traj " + dir + "/d.csv --out " + dir +
+                          "/w.json"),
+            0);
+  // Positioner 1's first moving alpha segment made 30 steps: below the driver's 62.
+  std::string text = testing::read_text(dir + "/w.json");
+  const size_t line = text.find("{\"id\": 1,");
+  const size_t alpha = text.find("\"alpha\": [", line) + 10;
+  size_t first = alpha;
+  long segment = 0;
+  while (text.compare(first, 2, "0,") == 0) first += 2, ++segment;
+  const size_t end = text.find_first_of(",]", first);
+  text.replace(first, end - first, "30");
+  testing::write_text(dir + "/broken.json", text);
+  EXPECT_EQ(run_fibertwin("export" + kField + " --check " + dir + "/broken.json", &out), 1) << out;
+  EXPECT_NE(out.find("positioner 1 alpha segment " + std::to_string(segment)), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("min steps (30, limit 66)"), std::string::npos) << out;
+  EXPECT_NE(out.find("FAILED"), std::string::npos) << out;
+}
+
+TEST(Export, APlanThatBreaksTheRulesIsNotExported) {
+  const std::string dir = testing::temp_dir();
+  std::string out;
+  ASSERT_EQ(run_fibertwin("plan" + kField + " --quiet --out " + dir + "/p.csv"), 0);
+  EXPECT_EQ(
+      run_fibertwin("export" + kField + " --traj " + dir + "/p.csv --out " + dir + "/w.json", &out),
+      1)
+      << out;
+  EXPECT_NE(out.find("segment grid"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/w.json"));
+  EXPECT_EQ(run_fibertwin("check" + kField + " --motor --traj " + dir + "/p.csv", &out), 1) << out;
+  EXPECT_EQ(run_fibertwin("export --model desi --hex 7 --random-targets 1 --traj " + dir +
+                              "/p.csv --out " + dir + "/w.json",
+                          &out),
+            2)
+      << out;
+  EXPECT_NE(out.find("has no drive rule set"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace fibertwin

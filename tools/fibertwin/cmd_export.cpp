@@ -1,0 +1,127 @@
+// `fibertwin export`: a trajectory as the positioner driver's waveform, a waveform checked
+// against its rule set, and a waveform replayed as a trajectory (to check and validate it).
+#include <cstdio>
+#include <map>
+
+#include "models/error.h"
+#include "planner/check.h"
+#include "scenes/atomic_file.h"
+#include "scenes/waveform.h"
+#include "tools/fibertwin/commands.h"
+#include "tools/fibertwin/scene_options.h"
+
+namespace fibertwin::cli {
+
+namespace {
+
+struct ExportOptions {
+  SceneOptions scene;
+  std::string traj;    // convert this trajectory ...
+  std::string check;   // ... or check this waveform ...
+  std::string replay;  // ... or replay this one
+  WaveformFormat format = WaveformFormat::kMoons;
+  std::string out;
+  bool quiet = false;
+};
+
+// Prints the violations (the first 50) and returns the exit code they make.
+int report(const std::vector<WaveformViolation>& violations, bool quiet) {
+  if (quiet) return violations.empty() ? 0 : static_cast<int>(ExitCode::kCollision);
+  std::printf("violations: %zu\n", violations.size());
+  for (size_t k = 0; k < violations.size() && k < 50; ++k)
+    std::printf("  %s\n", violations[k].message().c_str());
+  if (violations.size() > 50) std::printf("  ... %zu more\n", violations.size() - 50);
+  return violations.empty() ? 0 : static_cast<int>(ExitCode::kCollision);
+}
+
+void require_rules(const Scene& scene) {
+  if (!scene.model.drive)
+    throw InputError("the model '" + scene.model.name +
+                         "' has no drive rule set (a \"drive\" object, docs/formats.md)",
+                     ExitCode::kUsage);
+}
+
+int run_export(const ExportOptions& o) {
+  const int modes = !o.traj.empty() + !o.check.empty() + !o.replay.empty();
+  if (modes != 1)
+    throw InputError("export: give one of --traj (convert), --check or --replay", ExitCode::kUsage);
+  if (o.check.empty() && o.out.empty())
+    throw InputError("export: --out is required with --traj and --replay", ExitCode::kUsage);
+  if (!o.out.empty()) check_writable(o.out);
+  const Scene scene = load_scene(o.scene);
+  require_rules(scene);
+  const DriveRules& rules = *scene.model.drive;
+  if (!o.check.empty()) {
+    const Waveform w = read_waveform(o.check);
+    if (!o.quiet)
+      std::printf("%s: %zu positioners, %zu segments of %.3f s, rule set %s\n", o.check.c_str(),
+                  w.units.size(), w.segments(), w.segment_s, rules.name.c_str());
+    const std::vector<WaveformViolation> v = waveform_violations(scene.model, w);
+    const int code = report(v, o.quiet);
+    if (!o.quiet) std::printf("%s\n", code == 0 ? "OK: every segment keeps the rules" : "FAILED");
+    return code;
+  }
+  if (!o.replay.empty()) {
+    const Waveform w = read_waveform(o.replay);
+    const Trajectory tr = waveform_trajectory(w, scene.layout, o.replay);
+    write_trajectory(o.out, tr, scene.layout);
+    if (!o.quiet)
+      std::printf("%s: %zu segments replayed, %.2f s: %s (check and validate it)\n",
+                  o.replay.c_str(), w.segments(), tr.times.back(), o.out.c_str());
+    return 0;
+  }
+  // A waveform is written only when every segment keeps the rules and the move it replays is
+  // collision free: what reaches the electronics is what was checked.
+  const Trajectory tr = read_trajectory(o.traj, scene.layout);
+  const WaveformConversion c = waveform_from_trajectory(scene, tr);
+  std::vector<WaveformViolation> v = c.violations;
+  if (v.empty()) v = waveform_violations(scene.model, c.waveform);
+  if (!v.empty()) {
+    if (!o.quiet)
+      std::printf(
+          "%s does not keep the rule set %s (plan it with plan --drive); nothing "
+          "written\n",
+          o.traj.c_str(), rules.name.c_str());
+    return report(v, o.quiet);
+  }
+  const CheckResult check =
+      check_trajectory(scene, waveform_trajectory(c.waveform, scene.layout, o.traj), 1);
+  if (!check.collisions.empty())
+    throw InputError(o.traj, 0,
+                     "the waveform's move collides (" + std::to_string(check.collisions.size()) +
+                         " pairs, fibertwin check --traj lists them); nothing written",
+                     ExitCode::kCollision);
+  write_waveform(o.out, c.waveform, o.format);
+  if (!o.quiet)
+    std::printf("%s: %zu positioners, %zu segments of %.3f s, every rule of %s kept: %s\n",
+                o.traj.c_str(), c.waveform.units.size(), c.waveform.segments(),
+                c.waveform.segment_s, rules.name.c_str(), o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void add_export_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<ExportOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "export",
+      "write a trajectory (plan --drive) as the driver's waveform (--traj), check a waveform "
+      "against the model's rule set (--check), or replay one as a trajectory (--replay)");
+  add_scene_options(*cmd, o->scene);
+  cmd->add_option("--traj", o->traj, "trajectory CSV to convert");
+  cmd->add_option("--check", o->check, "waveform to check: every violating segment and rule");
+  cmd->add_option("--replay", o->replay, "waveform to write back as a trajectory (--out)");
+  cmd->add_option("--format", o->format,
+                  "moons-waveform (JSON, the driver's segments) or steps-table (CSV id,motor,t_s,"
+                  "steps); --check and --replay read moons-waveform")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, WaveformFormat>{{"moons-waveform", WaveformFormat::kMoons},
+                                                {"steps-table", WaveformFormat::kStepsTable}},
+          CLI::ignore_case))
+      ->default_str("moons-waveform");
+  cmd->add_option("--out", o->out, "the file to write");
+  cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
+  cmd->callback(guarded(exit_code, [o] { return run_export(*o); }));
+}
+
+}  // namespace fibertwin::cli

@@ -24,6 +24,7 @@
 #include "scenes/sdssv.h"
 #include "scenes/trajectory.h"
 #include "scenes/validate.h"
+#include "scenes/waveform.h"
 #include "twin/closed_loop.h"
 
 namespace fibertwin::fuzz {
@@ -226,6 +227,19 @@ void checkpoint_target(const uint8_t* data, size_t size) {
 }  // namespace
 
 std::vector<std::string> generated_seeds(const std::string& target) {
+  if (target == "waveform") {
+    // The seven units of small_layout(), each with a short legal move.
+    std::string w =
+        "{\"format\": \"fibertwin-waveform/1\", \"rules\": \"moons-waveform\", \"model\": "
+        "\"moons\", \"segment_s\": 0.125, \"alpha_steps_per_rev\": 43200, "
+        "\"beta_steps_per_rev\": 32000, \"segments\": 4,\n\"positioners\": [\n";
+    for (int id = 1; id <= 7; ++id)
+      w += "{\"id\": " + std::to_string(id) +
+           ", \"alpha_start_deg\": 90, \"beta_start_deg\": 180, \"alpha\": [0, 0, 0, 0], "
+           "\"beta\": [" +
+           (id % 2 ? "-70, -100, -70, 0" : "0, 0, 0, 0") + "]}" + (id < 7 ? ",\n" : "\n");
+    return {w + "]}\n"};
+  }
   if (target != "checkpoint") return {};
   std::ifstream in(loop_run().options.checkpoint, std::ios::binary);
   return {std::string(std::istreambuf_iterator<char>(in), {})};
@@ -233,8 +247,8 @@ std::vector<std::string> generated_seeds(const std::string& target) {
 
 const std::vector<std::string>& target_names() {
   static const std::vector<std::string> names = {
-      "layout",  "targets", "trajectory", "model",  "moons_paf", "moons_targets",
-      "planner", "yanny",   "recorded",   "faults", "desi",      "checkpoint"};
+      "layout", "targets",  "trajectory", "model", "moons_paf",  "moons_targets", "planner",
+      "yanny",  "recorded", "faults",     "desi",  "checkpoint", "waveform"};
   return names;
 }
 
@@ -246,6 +260,12 @@ void run_one(const std::string& target, const uint8_t* data, size_t size) {
     } else if (target == "targets") {
       TargetSet t = read_targets(as_file(data, size, ".csv"));
       (void)make_scene(moons(), small_layout(), std::move(t), "", true);
+    } else if (target == "waveform") {
+      // A waveform read, checked against the MOONS rules and replayed on the small layout.
+      const Waveform w = read_waveform(as_file(data, size, ".json"));
+      (void)waveform_violations(moons(), w);
+      const Scene scene = make_scene(moons(), small_layout(), TargetSet{});
+      (void)check_trajectory(scene, waveform_trajectory(w, small_layout(), "fuzz waveform"));
     } else if (target == "trajectory") {
       const Trajectory tr = read_trajectory(as_file(data, size, ".csv"), small_layout());
       const Scene scene = make_scene(moons(), small_layout(), TargetSet{});

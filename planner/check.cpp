@@ -139,9 +139,11 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
         if (c0 - reach >= out.min) continue;
         const SweptClearance c = swept_min_clearance(mi, mj, layer, kResolution);
         // A move too large to resolve (turns within one interval) counts at its lower bound:
-        // what cannot be proved clear is not clear.
+        // what cannot be proved clear is not clear. One whose lower bound is above zero is
+        // proved clear, only its minimum is not resolved (a long near-tangent pass in a long
+        // sample interval): it counts at that bound.
         const double least = c.complete ? c.value : c.lower;
-        if (!c.complete && out.certified) {
+        if (!c.complete && least <= 0 && out.certified) {
           out.certified = false;
           out.uncertified_t = tr.times[s];
         }

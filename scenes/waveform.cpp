@@ -291,10 +291,13 @@ Waveform read_waveform(const std::string& path) {
                  std::to_string(static_cast<long>(segments)));
       for (size_t s = 0; s < p[key].size(); ++s) {
         const nlohmann::json& x = p[key][s];
-        if (!x.is_number_integer() || std::abs(x.get<long long>()) > 1000000)
+        // Compared as they are: std::abs of the most negative integer overflows.
+        const long long steps = x.is_number_integer() ? x.get<long long>() : 0;
+        if (!x.is_number_integer() || steps < -1000000 || steps > 1000000 ||
+            (x.is_number_unsigned() && x.get<unsigned long long>() > 1000000))
           fail(line, field + key + "[" + std::to_string(s) + "]",
                "a segment's steps are a whole number within +-1e6");
-        u.steps[joint].push_back(static_cast<int>(x.get<long long>()));
+        u.steps[joint].push_back(static_cast<int>(steps));
       }
     }
     w.units.push_back(std::move(u));

@@ -271,6 +271,14 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
   std::vector<Tail> tails(n);
   std::vector<int> tail_size(n, 1);
   std::vector<double> behind(n, 0);
+  // Each unit's plan clock runs with the segments but no more than `slack` ahead of a
+  // neighbour's, and one the guard holds back stops its clock: who passes whom first in the plan
+  // is kept through short holds. No clock falls more than `lag` behind the segments, so one
+  // unit held for good does not stop the plane (the next leg sees to it).
+  // Measured (docs/performance.md, "The driver's move"): 1 s and two segments did best of
+  // 0.5-2 s and one to four segments.
+  const double slack = 2 * T, lag = 1.0;
+  std::vector<double> clock(n, 0), next_clock(n, 0);
   // The window of a ramp from rest to full speed, the slower joint's.
   const double window = T * std::max(static_cast<double>(drive[0].hi) / drive[0].change,
                                      static_cast<double>(drive[1].hi) / drive[1].change);
@@ -295,9 +303,14 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
                  })))
       break;
     const double t1 = static_cast<double>(k + 1) * T;
+    for (size_t i = 0; i < n; ++i) {
+      double limit = clock[i] + T;
+      for (int p : guard.pairs_of[i]) limit = std::min(limit, clock[guard.other(p, i)] + slack);
+      next_clock[i] = std::max({clock[i], limit, t1 - lag});
+    }
     parallel_for(params.threads, static_cast<long>(n), 256, [&](long li) {
       const size_t i = static_cast<size_t>(li);
-      const double tau = t1;
+      const double tau = next_clock[i];
       const JointPose a1 = s1.pose(i, tau), a2 = s1.pose(i, tau + T);
       for (int joint = 0; joint < 2; ++joint) {
         const JointState& j = state[i][joint];
@@ -381,11 +394,17 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
         state[i][joint].v = next[i][joint];
       }
     record(t1);
+    {
+      const double far = std::max(drive[0].hi, drive[1].hi);
+      for (size_t i = 0; i < n; ++i)
+        clock[i] = braking[i] && behind[i] > far ? std::max(clock[i], t1 - lag) : next_clock[i];
+    }
     for (size_t i = 0; i < n; ++i) {
       const JointPose p = pose_of(i, state[i][0].at, state[i][1].at);
-      worst[i] = std::max(worst[i], (fiber_position(scene.arms[i], p) -
-                                     fiber_position(scene.arms[i], sp.pose(i, t1 - window / 2)))
-                                        .norm());
+      worst[i] =
+          std::max(worst[i], (fiber_position(scene.arms[i], p) -
+                              fiber_position(scene.arms[i], sp.pose(i, clock[i] - window / 2)))
+                                 .norm());
     }
   }
   for (size_t i = 0; i < n; ++i) {

@@ -13,10 +13,12 @@
 namespace fibertwin {
 
 struct DriveResult {
-  Trajectory trajectory;        ///< one sample per segment; on the motor step grid from the start
-  int landed = 0;               ///< positioners at rest at their planned final pose (within a step)
-  std::vector<int> short_ids;   ///< those the rule set's segments ran out on
-  double max_deviation_mm = 0;  ///< largest fiber distance from the plan at the same time
+  Trajectory trajectory;       ///< one sample per segment; on the motor step grid from the start
+  int landed = 0;              ///< positioners at rest at their planned final pose (within a step)
+  std::vector<int> short_ids;  ///< those the rule set's segments ran out on
+  /// Largest fiber distance from the plan, at each unit's own plan time less half the smoothing
+  /// window (the drive follows the plan that late, and later where its neighbours are held).
+  double max_deviation_mm = 0;
   double mean_deviation_mm = 0;  ///< over positioners, each one's largest
   long guard_stops = 0;          ///< segments in which the guard made a unit brake
   double makespan_s = 0;

@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
 
 #include "models/drive.h"
@@ -32,8 +31,9 @@ struct JointState {
   double monotone_s = 0;   // ... and moving only towards it from then on
 };
 
-// A unit's next segment and the stop that could follow it, as poses (at most 1 + 250 / 62 + 1).
-using Tail = std::array<JointPose, 8>;
+// A unit's next segment and the stop that could follow it, as poses: at most 2 + hi / change
+// (MOONS: 5, 250 -> 150 -> 66 -> 0 after the start).
+using Tail = std::vector<JointPose>;
 
 // The plan as the drive follows it: each joint's angle averaged over the last `window` seconds.
 // A joint cannot take the plan's steps of speed (full speed from rest in one sample); the
@@ -246,9 +246,11 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
         at[joint] += s[joint];
         s[joint] = brake_step(drive[joint], s[joint]);
       }
+      FIBERTWIN_DEMAND(static_cast<size_t>(size) < tail.size(),
+                       "drive: a stop longer than its tail");
       tail[size++] = pose_of(i, at[0], at[1]);
     }
-    for (int m = size; m < static_cast<int>(tail.size()); ++m) tail[m] = tail[size - 1];
+    for (size_t m = static_cast<size_t>(size); m < tail.size(); ++m) tail[m] = tail[size - 1];
     return size;
   };
 
@@ -268,7 +270,14 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
   std::vector<double> worst(n, 0);
   std::vector<std::array<int, 2>> next(n);
   std::vector<uint8_t> braking(n, 0), moving(n, 0);
-  std::vector<Tail> tails(n);
+  size_t tail_length = 2;
+  for (const JointDrive& d : drive)
+    tail_length = std::max(tail_length, static_cast<size_t>(3 + (d.hi + d.change - 1) / d.change));
+  if (tail_length > 64)
+    throw InputError("the drive rule set '" + rules.name + "' takes " +
+                     std::to_string(tail_length - 2) +
+                     " segments to stop from full speed; plan --drive takes at most 62");
+  std::vector<Tail> tails(n, Tail(tail_length));
   std::vector<int> tail_size(n, 1);
   std::vector<double> behind(n, 0);
   // Each unit's plan clock runs with the segments but no more than `slack` ahead of a

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "scenes/recorded.h"
 #include "tests/testing/helpers.h"
 
 namespace fibertwin {
@@ -90,6 +91,52 @@ TEST(Export, APlanThatBreaksTheRulesIsNotExported) {
             2)
       << out;
   EXPECT_NE(out.find("has no drive rule set"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace fibertwin
+
+namespace fibertwin {
+namespace {
+
+// Every recorded MOONS field small enough for a test (the software test cases, the 20- and
+// 60-unit subsets of 2016): driven, every rule kept, the waveform exported and checked, and as
+// many targets reached as the recorded plan (the full fields are measured in
+// docs/performance.md). Left out of the sanitizer run (tools/test): a minute there.
+TEST(Export, RecordedFieldsDriveWithinTheRules) {
+  const std::string shared = testing::shared_dir();
+  if (shared.empty()) GTEST_SKIP() << "../shared/data is absent";
+  const std::string dir = testing::temp_dir();
+  int fields = 0;
+  for (const std::string& path : list_recorded_fields(FIBERTWIN_SOURCE_DIR "/scenes/fields")) {
+    const RecordedField f = read_recorded_field(path);
+    const bool small = f.name.rfind("moons-case-", 0) == 0 || f.name == "moons-2016-20pos-2" ||
+                       f.name == "moons-2016-60pos-2";
+    if (!small || !f.outcome) continue;
+    SCOPED_TRACE(f.name);
+    const std::string scene = " --layout '" + resolve_field_path(f, f.layout, shared + "/data") +
+                              "' --targets '" + resolve_field_path(f, f.targets, shared + "/data") +
+                              "'";
+    std::string out;
+    ASSERT_EQ(run_fibertwin("plan" + scene + " --skip-invalid --drive --out " + dir +
+                                "/d.csv --report " + dir + "/d.json",
+                            &out),
+              0)
+        << out;
+    // Built in steps: GCC 12 warns (-Wrestrict, falsely) on " " + to_string(n) + "...".
+    std::string converged = std::to_string(f.outcome->converged);
+    converged.insert(0, 1, ' ');
+    converged += " converged";
+    EXPECT_NE(out.find(converged), std::string::npos) << out;
+    EXPECT_EQ(run_fibertwin("check" + scene + " --motor --traj " + dir + "/d.csv", &out), 0) << out;
+    EXPECT_EQ(run_fibertwin("export" + scene + " --traj " + dir + "/d.csv --out " + dir + "/w.json",
+                            &out),
+              0)
+        << out;
+    EXPECT_EQ(run_fibertwin("export" + scene + " --check " + dir + "/w.json", &out), 0) << out;
+    ++fields;
+  }
+  EXPECT_GE(fields, 28);
 }
 
 }  // namespace

@@ -67,12 +67,12 @@ int run_plan(const PlanOptions& o) {
               ? "positioners " + std::to_string(c.collisions[0].id_a) + " and " +
                     std::to_string(c.collisions[0].id_b) + " collide"
               : "positioner " + std::to_string(c.violations[0].id) + ": " + c.violations[0].what;
-      throw InternalError("plan --drive: the driver's move fails check (" +
-                          std::to_string(c.collisions.size()) + " collisions, " +
-                          std::to_string(c.violations.size()) + " violations; first: " + first +
-                          " at t = " + std::to_string(!c.collisions.empty() ? c.collisions[0].t_s
-                                                                             : c.violations[0].t_s) +
-                          " s); nothing written");
+      throw InternalError(
+          "plan --drive: the driver's move fails check (" + std::to_string(c.collisions.size()) +
+          " collisions, " + std::to_string(c.violations.size()) + " violations; first: " + first +
+          " at t = " +
+          std::to_string(!c.collisions.empty() ? c.collisions[0].t_s : c.violations[0].t_s) +
+          " s); nothing written");
     }
     result.trajectory = driven->trajectory;
     result.min_clearance_mm = c.min_clearance_mm;

@@ -269,7 +269,7 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
 
   std::vector<double> worst(n, 0);
   std::vector<std::array<int, 2>> next(n);
-  std::vector<uint8_t> braking(n, 0), moving(n, 0);
+  std::vector<uint8_t> braking(n, 0);
   size_t tail_length = 2;
   for (const JointDrive& d : drive)
     tail_length = std::max(tail_length, static_cast<size_t>(3 + (d.hi + d.change - 1) / d.change));
@@ -375,21 +375,17 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
         // the pair fails again and it brakes too): braking both would hold two units that wait
         // for each other forever.
         const size_t a = static_cast<size_t>(pi), b = static_cast<size_t>(pj);
-        int first = pi;
-        if (!braking[a] && !braking[b] &&
-            (behind[b] < behind[a] || (behind[b] == behind[a] && b > a)))
-          first = pj;
-        for (int u : {first}) {
-          const size_t i =
-              static_cast<size_t>(braking[static_cast<size_t>(u)] ? (u == pi ? pj : pi) : u);
-          if (braking[i]) continue;
-          braking[i] = 1;
-          ++result.guard_stops;
-          for (int joint = 0; joint < 2; ++joint)
-            next[i][joint] = brake_step(drive[joint], state[i][joint].v);
-          tail_size[i] = tail_of(i, next[i], tails[i]);
-          braked.push_back(static_cast<int>(i));
-        }
+        size_t i = a;
+        if (braking[a] ||
+            (!braking[b] && (behind[b] < behind[a] || (behind[b] == behind[a] && b > a))))
+          i = b;
+        if (braking[i]) continue;
+        braking[i] = 1;
+        ++result.guard_stops;
+        for (int joint = 0; joint < 2; ++joint)
+          next[i][joint] = brake_step(drive[joint], state[i][joint].v);
+        tail_size[i] = tail_of(i, next[i], tails[i]);
+        braked.push_back(static_cast<int>(i));
       }
       pending.clear();
       for (int u : braked)

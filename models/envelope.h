@@ -17,9 +17,10 @@ struct Capsule {
 /// A positioner's trigonometry at one pose: computed once per step by the planner and shared
 /// by every pair (measured: sin/cos was 42 % of planning time when each pair recomputed it).
 struct ArmFrame {
-  Vec2 alpha_dir;  ///< unit vector of the alpha arm
-  Vec2 beta_dir;   ///< unit vector of the beta arm
-  Vec2 elbow;      ///< the beta joint
+  Vec2 alpha_dir;            ///< unit vector of the alpha arm
+  Vec2 beta_dir;             ///< unit vector of the beta arm
+  Vec2 elbow;                ///< the beta joint
+  double fixed_radius = -1;  ///< Arm::fixed_radius: >= 0 for a fixed round obstacle
 };
 
 inline ArmFrame arm_frame(const Arm& arm, const JointPose& pose) {
@@ -28,11 +29,14 @@ inline ArmFrame arm_frame(const Arm& arm, const JointPose& pose) {
   f.alpha_dir = Vec2(std::cos(a), std::sin(a));
   f.beta_dir = Vec2(std::cos(phi), std::sin(phi));
   f.elbow = arm.base + arm.l1 * f.alpha_dir;
+  f.fixed_radius = arm.fixed_radius;
   return f;
 }
 
-/// The capsule of `layer` for an arm in frame `f`: the one construction of a capsule.
+/// The capsule of `layer` for an arm in frame `f`: the one construction of a capsule. A fixed
+/// obstacle is the same disc on every layer.
 inline Capsule frame_capsule(const ArmFrame& f, const EnvelopeLayer& layer) {
+  if (f.fixed_radius >= 0) return {f.elbow, f.elbow, f.fixed_radius};
   return {f.elbow + layer.s0_mm * f.beta_dir, f.elbow + layer.s1_mm * f.beta_dir, layer.radius_mm};
 }
 

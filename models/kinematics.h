@@ -17,6 +17,11 @@ struct Arm {
   double orient = 0;         ///< mounting rotation added to alpha, rad
   double l1 = 0, l2 = 0;     ///< alpha and beta arm lengths, mm
   JointLimits alpha, beta;   ///< hard stops and speeds, rad and rad/s
+  /// >= 0: not a positioner but a fixed round obstacle (a fiducial, a camera's edge) of this
+  /// radius in mm at `base`, through every envelope layer; l1 = l2 = 0 and it never moves.
+  double fixed_radius = -1;
+
+  bool fixed() const { return fixed_radius >= 0; }
 };
 
 /// The model's arm mounted at `base` with rotation `orient` (rad).

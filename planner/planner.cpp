@@ -66,8 +66,12 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
     if (!mi && !mj) return;
     PairGradient g;
     const double apart = (s.arms[i].base - s.arms[j].base).norm() - p.params.reach_margin_mm;
+    const double fixed_radius = std::max(s.arms[i].fixed_radius, s.arms[j].fixed_radius);
     for (size_t l = 0; l < layers; ++l) {
       const Zone& zone = p.zones[l];
+      const double singular = fixed_radius >= 0
+                                  ? obstacle_singular(zone, s.model.layers[l], fixed_radius)
+                                  : zone.singular;
       // With their betas as they are, the two capsules cannot meet whatever the alphas (two
       // folded arms): no repulsion, which would only slow their turns.
       if (p.params.reach_margin_mm >= 0 &&
@@ -85,12 +89,12 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
           weighted_distance_with_gradient(s.arms[i], frames[i], s.arms[j], frames[j], zone);
       double value = 0, slope = 0;
       if (mi) {
-        repulsion(w.x2, di, zone.singular, &value, &slope);
+        repulsion(w.x2, di, singular, &value, &slope);
         g.gi[0] += slope * w.grad[0];
         g.gi[1] += slope * w.grad[1];
       }
       if (mj) {
-        repulsion(w.x2, dj, zone.singular, &value, &slope);
+        repulsion(w.x2, dj, singular, &value, &slope);
         g.gj[0] += slope * w.grad[2];
         g.gj[1] += slope * w.grad[3];
       }

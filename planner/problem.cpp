@@ -147,10 +147,14 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
     if (p.kind[i] == GoalKind::kUnreachable || p.kind[j] == GoalKind::kUnreachable) continue;
     if (pose_clearance(scene, i, p.goal[i], j, p.goal[j]) >= final_threshold) continue;
     size_t loser = j, winner = i;
-    if (p.kind[i] != GoalKind::kTarget ||
-        (p.kind[j] == GoalKind::kTarget && priority[i] < priority[j]))
+    // A disabled neighbour (or fixed obstacle) never gives way: the target is infeasible. A
+    // hold may be pushed aside, so a target in its way is still tried.
+    if (p.kind[j] == GoalKind::kDisabled ||
+        (p.kind[i] != GoalKind::kTarget && p.kind[i] != GoalKind::kDisabled) ||
+        (p.kind[i] == GoalKind::kTarget && p.kind[j] == GoalKind::kTarget &&
+         priority[i] < priority[j]))
       std::swap(loser, winner);
-    if (p.kind[loser] != GoalKind::kTarget) continue;  // a hold or disabled neighbour is in the way
+    if (p.kind[loser] != GoalKind::kTarget) continue;  // a hold is in the way
     p.kind[loser] = GoalKind::kInfeasible;
     p.blocked_by[loser] = scene.layout.positioners[winner].id;
     p.goal[loser] = scene.start[loser];

@@ -130,6 +130,9 @@ Rgb target_colour() {
 Rgb highlight_colour() {
   return rgb(40, 230, 255);
 }
+Rgb obstacle_colour() {
+  return rgb(205, 190, 170);
+}
 Rgb background_colour() {
   return rgb(18, 20, 28);
 }
@@ -369,6 +372,11 @@ struct Renderer::Impl {
       if (highlighted[i])
         add(kHighlight, arm.base, arm.base, base_radius + std::max(1.5, 3 * px), -0.3, -0.1,
             highlight_colour(), false);
+      if (arm.fixed()) {  // a post through every layer, drawn as what it is
+        add(kUpperLayer, arm.base, arm.base, arm.fixed_radius, -0.2, z_top, obstacle_colour(),
+            false);
+        continue;
+      }
       add(kBase, arm.base, arm.base, base_radius, -0.2, 0.0, base_c, false);
       if (const int t = scene.target_of[i]; t >= 0) {
         const Vec2 p = scene.targets.targets[static_cast<size_t>(t)].position;

@@ -33,6 +33,7 @@ Rgb status_colour(Status s);
 Rgb fiber_colour();
 Rgb target_colour();
 Rgb highlight_colour();
+Rgb obstacle_colour();  ///< a fixed obstacle (fiducial), flat from the top
 Rgb background_colour();
 
 /// Parses "top" or "perspective"; throws InputError (usage) otherwise.

@@ -53,6 +53,10 @@ TargetSet random_field(const Model& model, const Layout& layout, const FieldOpti
   std::vector<JointPose> start;
   for (const LayoutEntry& e : layout.positioners) {
     arms.push_back(make_arm(model, e.base, e.orient));
+    if (e.obstacle_radius) {  // a fixed obstacle, as make_scene builds it
+      arms.back().l1 = arms.back().l2 = 0;
+      arms.back().fixed_radius = *e.obstacle_radius;
+    }
     start.push_back(e.start.value_or(JointPose{model.alpha.datum, model.beta.datum}));
   }
   std::vector<std::vector<int>> neighbours(arms.size());
@@ -79,10 +83,49 @@ TargetSet random_field(const Model& model, const Layout& layout, const FieldOpti
 
   TargetSet set;
   set.origin = "random(seed " + std::to_string(options.seed) + ")";
+  // Places target `p` for unit i if a parity's final pose clears what is placed (of those, the
+  // faster from the start).
+  auto place = [&](size_t i, const Vec2& p, double priority) {
+    std::optional<JointPose> best;
+    double best_time = 0;
+    for (Parity parity : {Parity::kR, Parity::kL}) {
+      auto pose = inverse_kinematics(arms[i], p, parity, start[i].alpha);
+      if (!pose || !clears(i, *pose)) continue;
+      const double t = move_time(arms[i], start[i], *pose);
+      if (!best || t < best_time) best = pose, best_time = t;
+    }
+    if (!best) return false;
+    placed[i] = true;
+    fiber[i] = p;
+    final_pose[i] = *best;
+    Target t;
+    t.id = layout.positioners[i].id;
+    t.position = p;
+    t.priority = priority;
+    if (!options.open_parities) t.parity = parity_of(best->beta);
+    set.targets.push_back(t);
+    return true;
+  };
+  // With parking spots, who wants a target is drawn first and the others are parked before any
+  // target is drawn, so that the targets keep their separation and clearance from the parked.
+  std::vector<uint8_t> wants(arms.size(), 0);
+  if (!options.parking.empty()) {
+    for (size_t i = 0; i < arms.size(); ++i) wants[i] = unit_uniform(state) < options.fill_fraction;
+    std::unordered_map<int, size_t> index;
+    for (size_t i = 0; i < layout.positioners.size(); ++i) index[layout.positioners[i].id] = i;
+    for (const auto& [id, spot] : options.parking) {
+      auto it = index.find(id);
+      if (it == index.end() || wants[it->second] || placed[it->second] ||
+          !layout.positioners[it->second].enabled)
+        continue;
+      place(it->second, spot, -1);
+    }
+  }
   const double lo = model.patrol_inner_mm(), hi = model.patrol_outer_mm();
   for (size_t i = 0; i < arms.size(); ++i) {
-    const bool wants = unit_uniform(state) < options.fill_fraction;
-    if (!wants || !layout.positioners[i].enabled) continue;
+    const bool wanted =
+        options.parking.empty() ? unit_uniform(state) < options.fill_fraction : wants[i] != 0;
+    if (!wanted || !layout.positioners[i].enabled) continue;
     for (int attempt = 0; attempt < options.attempts; ++attempt) {
       // Uniform in the annulus by area.
       const double r = std::sqrt(lo * lo + (hi * hi - lo * lo) * unit_uniform(state));
@@ -91,26 +134,7 @@ TargetSet random_field(const Model& model, const Layout& layout, const FieldOpti
       bool far = true;
       for (int j : neighbours[i])
         if (placed[j] && (fiber[j] - p).norm() < sep) far = false;
-      if (!far) continue;
-      // Of the parities whose final pose clears what is placed, the faster from the start.
-      std::optional<JointPose> best;
-      double best_time = 0;
-      for (Parity parity : {Parity::kR, Parity::kL}) {
-        auto pose = inverse_kinematics(arms[i], p, parity, start[i].alpha);
-        if (!pose || !clears(i, *pose)) continue;
-        const double t = move_time(arms[i], start[i], *pose);
-        if (!best || t < best_time) best = pose, best_time = t;
-      }
-      if (!best) continue;
-      placed[i] = true;
-      fiber[i] = p;
-      final_pose[i] = *best;
-      Target t;
-      t.id = layout.positioners[i].id;
-      t.position = p;
-      if (!options.open_parities) t.parity = parity_of(best->beta);
-      set.targets.push_back(t);
-      break;
+      if (far && place(i, p, 0)) break;
     }
   }
   return set;

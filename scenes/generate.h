@@ -19,11 +19,15 @@ struct FieldOptions {
   double min_separation_mm = -1;  ///< < 0: the model's minimum fiber separation
   bool open_parities = false;     ///< leave parities open instead of writing the clearing one
   int attempts = 50;              ///< draws per positioner before it is left without a target
+  /// (id, spot): where unit id parks its fiber when it is not drawn for a target (the PFS black
+  /// dots); it gets that spot as its target (priority -1), placed before every drawn target.
+  std::vector<std::pair<int, Vec2>> parking;
 };
 
-/// A random field (paper §2): at most one target per enabled positioner, uniform in its patrol
-/// annulus, at least the minimum separation from every other target, and (design.md §2) only
-/// with a parity whose final pose clears the final poses already placed, which it writes.
+/// A random field (paper §2): at most one target per enabled positioner (or its parking spot),
+/// uniform in its patrol annulus, at least the minimum separation from every other target, and
+/// (design.md §2) only with a parity whose final pose clears the final poses already placed, which
+/// it writes.
 TargetSet random_field(const Model& model, const Layout& layout, const FieldOptions& options);
 
 }  // namespace fibertwin

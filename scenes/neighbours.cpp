@@ -10,7 +10,8 @@ std::vector<std::pair<int, int>> neighbour_pairs(const std::vector<Arm>& arms, c
   std::vector<double> reach(arms.size());
   double cell = 0;
   for (size_t i = 0; i < arms.size(); ++i)
-    cell = std::max(cell, 2 * (reach[i] = model.reach_mm(arms[i].l1)));
+    cell = std::max(
+        cell, 2 * (reach[i] = arms[i].fixed() ? arms[i].fixed_radius : model.reach_mm(arms[i].l1)));
   if (arms.empty() || cell <= 0) return {};
   auto key = [&](long cx, long cy) {
     return (static_cast<long long>(cx) << 32) ^ (cy & 0xffffffffLL);
@@ -29,7 +30,8 @@ std::vector<std::pair<int, int>> neighbour_pairs(const std::vector<Arm>& arms, c
         auto it = grid.find(key(cx[i] + dx, cy[i] + dy));
         if (it == grid.end()) continue;
         for (int j : it->second)
-          if (static_cast<size_t>(j) > i &&
+          // Two fixed obstacles never move: nothing to plan or check between them.
+          if (static_cast<size_t>(j) > i && !(arms[i].fixed() && arms[j].fixed()) &&
               (arms[i].base - arms[j].base).norm() < reach[i] + reach[j])
             pairs.emplace_back(static_cast<int>(i), j);
       }

@@ -9,7 +9,8 @@
 namespace fibertwin {
 
 /// All pairs (i < j) with |base_i - base_j| < reach_i + reach_j (Model::reach_mm of each arm's
-/// alpha length), sorted; O(N) with a grid.
+/// alpha length; a fixed obstacle's reach is its radius), sorted, without pairs of two fixed
+/// obstacles; O(N) with a grid.
 std::vector<std::pair<int, int>> neighbour_pairs(const std::vector<Arm>& arms, const Model& model);
 
 }  // namespace fibertwin

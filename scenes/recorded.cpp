@@ -83,7 +83,7 @@ RecordedOutcome parse_outcome(const std::string& path, const Json& o) {
 }  // namespace
 
 bool RecordedField::needs_shared_data() const {
-  return is_shared(layout) || is_shared(calibration) || is_shared(targets);
+  return is_shared(layout) || is_shared(calibration) || is_shared(targets) || is_shared(black_dots);
 }
 
 RecordedField read_recorded_field(const std::string& path) {
@@ -113,7 +113,8 @@ RecordedField read_recorded_field(const std::string& path) {
     f.calibration = get<std::string>(path, layout, "calibration", "layout");
   if (f.hex < 0) throw InputError(path, 0, "layout.hex: expected a positive count");
   const Json& targets = member(path, j, "targets");
-  only_keys(path, targets, "targets", {"random_seed", "fill", "open_parities", "path"});
+  only_keys(path, targets, "targets",
+            {"random_seed", "fill", "open_parities", "path", "black_dots"});
   if (targets.contains("random_seed") == targets.contains("path"))
     throw InputError(path, 0, "targets: give exactly one of \"random_seed\" and \"path\"");
   if (targets.contains("random_seed"))
@@ -122,6 +123,8 @@ RecordedField read_recorded_field(const std::string& path) {
   if (targets.contains("open_parities"))
     f.open_parities = get<bool>(path, targets, "open_parities", "targets");
   if (targets.contains("path")) f.targets = get<std::string>(path, targets, "path", "targets");
+  if (targets.contains("black_dots"))
+    f.black_dots = get<std::string>(path, targets, "black_dots", "targets");
   if (!(f.fill >= 0 && f.fill <= 1))
     throw InputError(path, 0, "targets.fill: expected a share in [0, 1]");
   if (j.contains("params"))
@@ -152,6 +155,7 @@ void write_recorded_field(const RecordedField& f) {
   } else {
     targets["path"] = f.targets;
   }
+  if (!f.black_dots.empty()) targets["black_dots"] = f.black_dots;
   j["targets"] = targets;
   j["params"] = Json(f.params);
   j["twin"] = f.twin;

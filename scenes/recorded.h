@@ -36,7 +36,8 @@ struct RecordedField {
   std::optional<uint64_t> random_seed;  ///< a generated random field with this seed
   double fill = 1.0;
   bool open_parities = false;
-  std::string targets;                   ///< else a target path
+  std::string targets;     ///< else a target path
+  std::string black_dots;  ///< optional (PFS): the cobras left without a target park behind them
   std::map<std::string, double> params;  ///< planner parameter overrides (PlannerParams names)
   bool twin = false;  ///< replay in the Bullet twin (small fields only: it is slow)
   std::optional<RecordedOutcome> outcome;  ///< empty until the first --update

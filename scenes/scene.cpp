@@ -11,6 +11,7 @@
 #include "scenes/format.h"
 #include "scenes/internal/csv.h"
 #include "scenes/moons.h"
+#include "scenes/pfs.h"
 #include "scenes/sdssv.h"
 #include "scenes/validate.h"
 
@@ -76,6 +77,7 @@ Layout read_layout(const std::string& path) {
   const int c_id = t.column("id", true), c_x = t.column("x_mm", true), c_y = t.column("y_mm", true);
   const int c_a = t.column("alpha_deg", false), c_b = t.column("beta_deg", false);
   const int c_o = t.column("orient_deg", false), c_e = t.column("enabled", false);
+  const int c_r = t.column("obstacle_radius_mm", false);
   // Per-unit arm overrides: a column may be absent, a cell empty (the model's value).
   struct OverrideColumn {
     const char* name;
@@ -114,6 +116,18 @@ Layout read_layout(const std::string& path) {
     }
     for (const auto& [k, c] : overrides)
       if (!t.text(row, k).empty()) e.arm.*(c->field) = t.number(row, k) * c->scale;
+    if (c_r >= 0 && !t.text(row, c_r).empty()) {
+      e.obstacle_radius = t.number(row, c_r);
+      if (!(*e.obstacle_radius > 0 && *e.obstacle_radius < 1000))
+        throw InputError(path, row.line,
+                         "column 'obstacle_radius_mm': " + fixed(*e.obstacle_radius, 4) +
+                             " mm: expected a radius in (0, 1000)");
+      if (c_e >= 0 && e.enabled)
+        throw InputError(path, row.line,
+                         "column 'enabled': a fixed obstacle (obstacle_radius_mm given) never "
+                         "moves: expected 0");
+      e.enabled = false;
+    }
     layout.positioners.push_back(e);
   }
   if (layout.positioners.empty()) throw InputError(path, 0, "the layout has no positioners");
@@ -153,6 +167,8 @@ void write_layout(const std::string& path, const Layout& layout) {
   for (const LayoutEntry& e : layout.positioners)
     any_override = any_override || e.arm.alpha_length || e.arm.beta_length || e.arm.alpha_min ||
                    e.arm.alpha_max || e.arm.beta_min || e.arm.beta_max;
+  bool any_obstacle = false;
+  for (const LayoutEntry& e : layout.positioners) any_obstacle = any_obstacle || e.obstacle_radius;
   auto cell = [](const std::optional<double>& v, double scale) {
     std::string c(1, ',');
     if (v) c.append(fixed(*v / scale, 6));
@@ -163,6 +179,7 @@ void write_layout(const std::string& path, const Layout& layout) {
     if (any_override)
       out << ",alpha_length_mm,beta_length_mm,alpha_min_deg,alpha_max_deg,beta_min_deg,beta_max_"
              "deg";
+    if (any_obstacle) out << ",obstacle_radius_mm";
     out << '\n';
     for (const LayoutEntry& e : layout.positioners) {
       out << e.id << ',' << fixed(e.base.x(), 6) << ',' << fixed(e.base.y(), 6) << ',';
@@ -175,6 +192,7 @@ void write_layout(const std::string& path, const Layout& layout) {
         out << cell(e.arm.alpha_length, 1) << cell(e.arm.beta_length, 1)
             << cell(e.arm.alpha_min, kRadPerDeg) << cell(e.arm.alpha_max, kRadPerDeg)
             << cell(e.arm.beta_min, kRadPerDeg) << cell(e.arm.beta_max, kRadPerDeg);
+      if (any_obstacle) out << cell(e.obstacle_radius, 1);
       out << '\n';
     }
   });
@@ -204,6 +222,12 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
       throw InputError(layout.origin, e.line, "duplicate id " + std::to_string(e.id));
     Arm arm = make_arm(model, e.base, e.orient);
     apply_overrides(layout.origin, e, model, arm);
+    if (e.obstacle_radius) {
+      e.enabled = false;
+      e.start.reset();  // it has no joints to pose: it rests at the model's datum
+      arm.l1 = arm.l2 = 0;
+      arm.fixed_radius = *e.obstacle_radius;
+    }
     JointPose start = e.start.value_or(JointPose{model.alpha.datum, model.beta.datum});
     const double tol = 1e-9;
     if (start.alpha < arm.alpha.min - tol || start.alpha > arm.alpha.max + tol ||
@@ -240,6 +264,13 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
     if (s.target_of[it->second] >= 0)
       throw InputError(targets.origin, t.line, "a second target for id " + std::to_string(t.id));
     const Arm& arm = s.arms[it->second];
+    if (arm.fixed()) {
+      reject(t, "its id is a fixed obstacle",
+             "target for id " + std::to_string(t.id) +
+                 ": a fixed obstacle of the layout, not a positioner",
+             ExitCode::kInvalidScene);
+      continue;
+    }
     const double r = (t.position - arm.base).norm();
     const double lo = std::abs(arm.l2 - arm.l1), hi = arm.l1 + arm.l2;
     // A target within the positioning tolerance of the annulus is reachable (its nearest pose
@@ -302,8 +333,12 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
 
 Layout read_any_layout(const std::string& path, const Model& model) {
   if (ends_with(path, ".cfg")) return read_moons_configuration(path, model);
-  if (const size_t plus = path.find('+'); plus != std::string::npos)
+  if (const size_t plus = path.find('+'); plus != std::string::npos) {
+    if (is_pfs_fibermap(path.substr(0, plus)))
+      return read_pfs_layout(path.substr(0, plus), path.substr(plus + 1));
     return read_desi_layout(path.substr(0, plus), path.substr(plus + 1));
+  }
+  if (is_pfs_fibermap(path)) return read_pfs_layout(path, "");
   if (ends_with(path, "positionerTable.csv")) return read_sdssv_layout(path);
   if (ends_with(path, "fp-metrology.csv")) return read_desi_layout(path, "");
   return read_layout(path);

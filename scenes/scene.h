@@ -26,7 +26,10 @@ struct LayoutEntry {
   double orient = 0;               ///< rad, added to alpha
   bool enabled = true;             ///< a disabled positioner never moves and is an obstacle
   ArmOverrides arm;                ///< measured per-unit geometry, applied by make_scene
-  long line = 0;                   ///< source line, for messages
+  /// mm: not a positioner but a fixed round obstacle of this radius (a fiducial, a camera), on
+  /// every layer; it is never enabled and has no arm (Arm::fixed_radius).
+  std::optional<double> obstacle_radius;
+  long line = 0;  ///< source line, for messages
 };
 
 struct Layout {
@@ -70,8 +73,8 @@ struct Scene {
   std::vector<std::pair<int, int>> accepted_start_contacts;
 };
 
-/// Reads a layout CSV (`id,x_mm,y_mm` and optional `alpha_deg,beta_deg,orient_deg,enabled` and
-/// the ArmOverrides columns).
+/// Reads a layout CSV (`id,x_mm,y_mm` and optional `alpha_deg,beta_deg,orient_deg,enabled`, the
+/// ArmOverrides columns and `obstacle_radius_mm`).
 Layout read_layout(const std::string& path);
 /// Reads a target CSV (`id,x_mm,y_mm` and optional `parity,priority`).
 TargetSet read_targets(const std::string& path);

@@ -1,6 +1,7 @@
 // Replaying a trajectory file in the twin.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <tuple>
@@ -81,6 +82,10 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
   const double tolerance = scene.model.positioning_tolerance_mm;
   std::vector<double> lag_limit(2 * n);
   for (size_t i = 0; i < n; ++i) {
+    if (scene.arms[i].fixed()) {  // no fiber to move
+      lag_limit[2 * i] = lag_limit[2 * i + 1] = std::numeric_limits<double>::infinity();
+      continue;
+    }
     lag_limit[2 * i] = tolerance / (scene.arms[i].l1 + scene.arms[i].l2);
     lag_limit[2 * i + 1] = tolerance / scene.arms[i].l2;
   }

@@ -82,7 +82,7 @@ struct Twin::World {
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
   btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
-  std::vector<std::unique_ptr<NearCapsule>> shapes;  ///< one per layer, shared by all positioners
+  std::vector<std::unique_ptr<NearCapsule>> shapes;  ///< per layer (shared), then per obstacle
   std::vector<std::unique_ptr<btMultiBody>> bodies;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<std::unique_ptr<PositionerMotor>> motors;  ///< [index * 2 + joint]
@@ -126,17 +126,21 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     // alpha, and a few solver iterations make both motors converge (measured: with equal masses
     // four iterations left 1.5 degrees of tracking error).
     const double m = 1.0;
+    // A fixed obstacle is built like a positioner that never moves (its motors hold it at rest),
+    // so every index of the scene has a body; its arms have no length, so a nominal lever keeps
+    // the joints' inertia positive.
+    const double lever = arm.fixed() ? 1.0 : arm.l2;
     auto mb = std::make_unique<btMultiBody>(static_cast<int>(kFirstLayerLink + layers), 0.0,
                                             btVector3(0, 0, 0), true, false);
     mb->setBaseWorldTransform(
         btTransform(btQuaternion(z, arm.orient), btVector3(arm.base.x(), arm.base.y(), 0)));
-    mb->setupRevolute(kAlphaLink, 100 * m, btVector3(1, 1, 100 * m * arm.l2 * arm.l2), -1, none, z,
+    mb->setupRevolute(kAlphaLink, 100 * m, btVector3(1, 1, 100 * m * lever * lever), -1, none, z,
                       btVector3(0, 0, 0), btVector3(arm.l1 / 2, 0, 0), true);
-    mb->setupRevolute(kBetaLink, m, btVector3(1, 1, m * arm.l2 * arm.l2 / 3), kAlphaLink, none, z,
+    mb->setupRevolute(kBetaLink, m, btVector3(1, 1, m * lever * lever / 3), kAlphaLink, none, z,
                       btVector3(arm.l1 / 2, 0, 0), btVector3(arm.l2 / 2, 0, 0), true);
     for (size_t l = 0; l < layers; ++l) {
       const EnvelopeLayer& layer = model.layers[l];
-      const double mid_s = (layer.s0_mm + layer.s1_mm) / 2;
+      const double mid_s = arm.fixed() ? 0.0 : (layer.s0_mm + layer.s1_mm) / 2;
       const double mid_z = (layer.z_min_mm + layer.z_max_mm) / 2;
       mb->setupFixed(static_cast<int>(kFirstLayerLink + l), 0.01, btVector3(0.01, 0.01, 0.01),
                      kBetaLink, none, btVector3(mid_s - arm.l2 / 2, 0, mid_z), btVector3(0, 0, 0));
@@ -156,7 +160,10 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     for (size_t l = 0; l < layers; ++l) {
       const int link = static_cast<int>(kFirstLayerLink + l);
       auto col = std::make_unique<btMultiBodyLinkCollider>(mb.get(), link);
-      col->setCollisionShape(w.shapes[l].get());
+      if (arm.fixed() && l == 0)  // its own disc, the same on every layer
+        w.shapes.push_back(
+            std::make_unique<NearCapsule>(arm.fixed_radius, 0.0, options.near_margin_mm));
+      col->setCollisionShape(arm.fixed() ? w.shapes.back().get() : w.shapes[l].get());
       // Contacts are reported, not resolved: a collision must not deflect the replay.
       col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
       col->setUserIndex(static_cast<int>(i));

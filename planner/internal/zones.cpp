@@ -45,6 +45,12 @@ ZoneFrame frame(const Arm& arm, const ArmFrame& af, const Zone& zone) {
   const Vec2& u = af.beta_dir;
   const Vec2 ua_perp(-ua.y(), ua.x()), u_perp(-u.y(), u.x());
   ZoneFrame f;
+  if (af.fixed_radius >= 0) {  // a fixed obstacle: its own disc, which never moves
+    f.center = af.elbow;
+    f.d_alpha = f.d_beta = Vec2::Zero();
+    f.shape = af.fixed_radius * af.fixed_radius * Eigen::Matrix2d::Identity();
+    return f;
+  }
   f.center = af.elbow + zone.center_s_mm * u;
   f.d_beta = zone.center_s_mm * u_perp;
   f.d_alpha = arm.l1 * ua_perp + f.d_beta;
@@ -121,6 +127,13 @@ void arm_frames(const std::vector<Arm>& arms, const std::vector<JointPose>& pose
   out.resize(arms.size());
   const long n = static_cast<long>(arms.size());
   parallel_for(threads, n, 512, [&](long i) { out[i] = arm_frame(arms[i], poses[i]); });
+}
+
+double obstacle_singular(const Zone& zone, const EnvelopeLayer& layer, double fixed_radius) {
+  // Disjoint, the capsule's axis (and so the zone's centre on it) is at least r + R from the
+  // disc's centre, and Σ_i + R²·I has no eigenvalue above A² + R².
+  const double a = zone.semi_major_mm, r = fixed_radius;
+  return 0.999 * (layer.radius_mm + r) / std::sqrt(2.0 * (a * a + r * r));
 }
 
 void repulsion(double x2, double avoid, double singular, double* value, double* slope) {

@@ -50,6 +50,10 @@ WeightedDistance weighted_distance_with_gradient(const Arm& arm_i, const ArmFram
                                                  const Arm& arm_j, const ArmFrame& frame_j,
                                                  const Zone& zone);
 
+/// A fixed obstacle (Arm::fixed_radius R) has for zone its own disc, Σ = R²·I; `zone.singular`
+/// holds for two capsules, and this is the d of a capsule of `layer` against such a disc.
+double obstacle_singular(const Zone& zone, const EnvelopeLayer& layer, double fixed_radius);
+
 /// φ(x²) and dφ/d(x²) for avoidance zone D and singular level d (both as weighted distances).
 /// x² below d² is clamped just above it: the result is always finite.
 void repulsion(double x2, double avoid, double singular, double* value, double* slope);

@@ -108,6 +108,32 @@ TEST(Cli, PlansTheRealMoons2016Field) {
   EXPECT_NE(out.find("OK: no collision, no violation"), std::string::npos) << out;
 }
 
+TEST(Cli, PlansChecksAndRendersThePfsFocalPlane) {
+  if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping";
+  const std::string pfs = testing::shared_data("pfs/");
+  const std::string scene =
+      "--model pfs --layout " + pfs + "pfs_utils/data/fiberids/grandfibermap.txt+" + pfs +
+      "pfs_instdata/data/pfi/fiducials/fiducial_positions_20240513.csv --random-targets 2 "
+      "--fill 0.8 --black-dots " +
+      pfs + "pfs_instdata/data/pfi/dot/black_dots_mm-2024-11-05.csv";
+  const std::string dir = testing::temp_dir();
+  std::string out;
+  ASSERT_EQ(
+      run_fibertwin("plan " + scene + " --out " + dir + "/t.csv --report " + dir + "/r.json", &out),
+      0)
+      << out;
+  // 2394 cobras and 96 fiducials; every cobra has a target, its own or its black dot.
+  EXPECT_NE(out.find("2490 positioners, 2394 targets"), std::string::npos) << out;
+  ASSERT_EQ(run_fibertwin("check " + scene + " --traj " + dir + "/t.csv", &out), 0) << out;
+  EXPECT_NE(out.find("OK: no collision, no violation"), std::string::npos) << out;
+  ASSERT_EQ(run_fibertwin("render " + scene + " --traj " + dir + "/t.csv --still " + dir +
+                              "/s.png --size 320x240",
+                          &out),
+            0)
+      << out;
+  EXPECT_GT(std::filesystem::file_size(dir + "/s.png"), 1000u);
+}
+
 TEST(Cli, ThreadsZeroTakesTheFreeCoresAndPlansTheSameMove) {
   const std::string dir = testing::temp_dir();
   const std::string scene = "plan --hex 37 --random-targets 2 --quiet";

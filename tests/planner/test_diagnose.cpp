@@ -13,8 +13,10 @@ namespace {
 
 constexpr double kPitch = 25.2587;
 
-TEST(Diagnose, ATargetUnderADisabledNeighboursArmIsOccupied) {
-  // Unit 2 is disabled with its fiber holder parked on unit 1's target: unit 1 can never arrive.
+TEST(Diagnose, ATargetUnderADisabledNeighboursArmIsInfeasibleBeforeTheMove) {
+  // Unit 2 is disabled with its fiber holder parked on unit 1's target: unit 1 can never arrive,
+  // and a disabled unit never gives way, so that is known before the move (it was found as a
+  // "target occupied" deadlock after it).
   const Model model = load_model("moons");
   const Vec2 target_position(12, 8);
   const Arm arm2 = make_arm(model, {kPitch, 0}, 0);
@@ -32,13 +34,13 @@ TEST(Diagnose, ATargetUnderADisabledNeighboursArmIsOccupied) {
   targets.targets = {t};
   const Scene s = make_scene(model, layout, targets, "occupied");
   const Problem p = make_problem(s, PlannerParams{});
-  ASSERT_EQ(p.kind[0], GoalKind::kTarget);
+  ASSERT_EQ(p.kind[0], GoalKind::kInfeasible);
+  EXPECT_EQ(p.blocked_by[0], 2);
   const PlanResult r = plan(p);
-  EXPECT_EQ(r.outcome[0], Outcome::kDeadlocked);
-  ASSERT_EQ(r.deadlocks.size(), 1u);
-  EXPECT_EQ(r.deadlocks[0].kind, "target occupied");
-  EXPECT_EQ(r.deadlocks[0].blockers, std::vector<int>{2});
-  EXPECT_LE(r.deadlocks[0].since_s, r.makespan_s);
+  EXPECT_EQ(r.outcome[0], Outcome::kInfeasible);
+  EXPECT_TRUE(r.deadlocks.empty());
+  // It holds: nothing moves.
+  EXPECT_EQ(r.trajectory.pose(r.trajectory.samples() - 1, 0), r.trajectory.pose(0, 0));
 }
 
 TEST(Diagnose, EachKindOnASmallFieldAndTheWayBackResolvesIt) {

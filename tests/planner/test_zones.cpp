@@ -98,5 +98,61 @@ TEST(Zones, DisjointCapsulesAreNeverBelowTheSingularLevel) {
   }
 }
 
+TEST(Zones, ACapsuleClearOfAFixedDiscIsNeverBelowTheObstacleSingularLevel) {
+  const Model model = load_model("moons");
+  const std::vector<Zone> zones = make_zones(model, 0.25);
+  const Arm ai = make_arm(model, Vec2(0, 0), 0);
+  uint64_t rng = 5;
+  int near = 0;
+  for (double radius : {0.0, 0.5, 1.5, 6.0}) {
+    Arm disc = make_arm(model, Vec2::Zero(), 0);
+    disc.l1 = disc.l2 = 0;
+    disc.fixed_radius = radius;
+    for (int k = 0; k < 20000; ++k) {
+      disc.base = Vec2(-30 + 60 * unit_uniform(rng), -30 + 60 * unit_uniform(rng));
+      const JointPose pi{6.28 * unit_uniform(rng), 6.28 * unit_uniform(rng)};
+      for (size_t l = 0; l < zones.size(); ++l) {
+        const EnvelopeLayer& layer = model.layers[l];
+        const double clear =
+            capsule_clearance(layer_capsule(ai, layer, pi), layer_capsule(disc, layer, {}));
+        if (clear < 0) continue;
+        near += clear < 1.0;
+        const double d = obstacle_singular(zones[l], layer, radius);
+        EXPECT_GT(d, 0);
+        EXPECT_GT(std::sqrt(weighted_distance_sq(ai, pi, disc, JointPose{}, zones[l])), d);
+      }
+    }
+  }
+  EXPECT_GT(near, 100);  // the samples came close, where the bound is tight
+}
+
+TEST(Zones, AFixedDiscHasTheSameDiscOnEveryLayerAndNoGradient) {
+  const Model model = load_model("moons");
+  const std::vector<Zone> zones = make_zones(model, 0.25);
+  const Arm ai = make_arm(model, Vec2(0, 0), 0.3);
+  Arm disc = make_arm(model, Vec2(14, 9), 0);
+  disc.l1 = disc.l2 = 0;
+  disc.fixed_radius = 1.2;
+  for (const EnvelopeLayer& layer : model.layers) {
+    const Capsule c = layer_capsule(disc, layer, {1.0, 2.0});
+    EXPECT_EQ(c.a, disc.base);
+    EXPECT_EQ(c.b, disc.base);
+    EXPECT_EQ(c.radius, 1.2);
+  }
+  const JointPose pi{0.7, 2.1};
+  for (const Zone& z : zones) {
+    const WeightedDistance w = weighted_distance_with_gradient(ai, pi, disc, {0.4, 1.0}, z);
+    EXPECT_NEAR(w.grad[2], 0.0, 1e-12 * std::abs(w.grad[0]) + 1e-15);
+    EXPECT_NEAR(w.grad[3], 0.0, 1e-12 * std::abs(w.grad[0]) + 1e-15);
+    // The disc's own pose changes nothing.
+    EXPECT_EQ(w.x2, weighted_distance_sq(ai, pi, disc, {2.0, -1.0}, z));
+    const double h = 1e-6;
+    const double fd = (weighted_distance_sq(ai, {pi.alpha + h, pi.beta}, disc, {}, z) -
+                       weighted_distance_sq(ai, {pi.alpha - h, pi.beta}, disc, {}, z)) /
+                      (2 * h);
+    EXPECT_NEAR(w.grad[0], fd, 1e-5 * std::max(1.0, std::abs(fd)));
+  }
+}
+
 }  // namespace
 }  // namespace fibertwin

@@ -1,4 +1,4 @@
-fibertwin_test(test_regress test_importers.cpp test_regress.cpp)
+fibertwin_test(test_regress test_importers.cpp test_regress.cpp test_pfs.cpp)
 
 # The whole recorded set (scenes/fields/), replayed by the command a user runs: `ctest -L regression`.
 add_test(NAME regress_recorded_fields COMMAND fibertwin regress --threads 2)

@@ -106,6 +106,33 @@ TEST(Render, PixelUnderAFiberHasTheFiberColour) {
                      "fiber of positioner 4");
 }
 
+TEST(Render, AFixedObstacleIsAPostOfItsOwnColourAndNoArm) {
+  // Two positioners and a 2 mm disc between them, clear of both folded arms.
+  Model model = load_model("moons");
+  Layout layout = hex_layout(2, model.pitch_mm);
+  LayoutEntry disc;
+  disc.id = 900;
+  disc.base = 0.5 * (layout.positioners[0].base + layout.positioners[1].base) + Vec2(0, 14);
+  disc.enabled = false;
+  disc.obstacle_radius = 2.0;
+  layout.positioners.push_back(disc);
+  const Scene scene = make_scene(std::move(model), std::move(layout), TargetSet{}, "disc");
+  Trajectory tr;
+  tr.times = {0};
+  tr.positioners = 3;
+  for (const JointPose& p : scene.start) {
+    tr.alpha.push_back(p.alpha);
+    tr.beta.push_back(p.beta);
+  }
+  Renderer renderer(scene, top_view());
+  const Image image = renderer.render(snapshot_at(scene, tr, 0));
+  expect_colour_near(pixel_at(renderer, image, scene.arms[2].base, 20), obstacle_colour(), 12,
+                     "the disc's centre");
+  // Just outside its radius: no base disc or arm drawn for it.
+  expect_colour_near(pixel_at(renderer, image, scene.arms[2].base + Vec2(0, 3.0), 20),
+                     background_colour(), 12, "beside the disc");
+}
+
 TEST(Render, ConvergedAndDeadlockedPositionersGetTheirColours) {
   const SevenScene s;
   const Snapshot snap = snapshot_at(s.scene, s.trajectory, 2);

@@ -1,4 +1,5 @@
 // Generated scenes follow the paper's assumptions and design.md's feasibility rule.
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -73,6 +74,38 @@ TEST(Generate, RandomFieldsRespectSeparationAnnulusAndFinalClearance) {
   ASSERT_EQ(again.targets.size(), t.targets.size());
   for (size_t k = 0; k < t.targets.size(); ++k)
     EXPECT_EQ(again.targets[k].position, t.targets[k].position);
+}
+
+TEST(Generate, UnitsNotDrawnParkOnTheirSpotsAndTheTargetsKeepClearOfThem) {
+  const Model model = load_model("pfs");
+  const Layout layout = hex_layout(200, model.pitch_mm);
+  FieldOptions field;
+  field.seed = 4;
+  field.fill_fraction = 0.5;
+  std::map<int, Vec2> spot;
+  for (const LayoutEntry& e : layout.positioners) {
+    spot[e.id] = e.base + Vec2(2.0, 1.0);  // inside every cobra's patrol disc
+    field.parking.emplace_back(e.id, spot[e.id]);
+  }
+  const TargetSet t = random_field(model, layout, field);
+  int parked = 0, drawn = 0;
+  for (const Target& g : t.targets) {
+    const bool on_spot = g.position == spot.at(g.id);
+    parked += on_spot;
+    drawn += !on_spot;
+    EXPECT_EQ(g.priority, on_spot ? -1.0 : 0.0);
+  }
+  EXPECT_EQ(parked + drawn, 200);  // every unit: a target or its spot
+  EXPECT_GT(parked, 60);
+  EXPECT_GT(drawn, 60);
+  for (size_t a = 0; a < t.targets.size(); ++a)
+    for (size_t b = a + 1; b < t.targets.size(); ++b)
+      EXPECT_GE((t.targets[a].position - t.targets[b].position).norm(),
+                model.min_fiber_separation_mm);
+  // Without spots the same seed draws a field of its own, as before.
+  FieldOptions plain = field;
+  plain.parking.clear();
+  EXPECT_LT(random_field(model, layout, plain).targets.size(), 200u);
 }
 
 }  // namespace

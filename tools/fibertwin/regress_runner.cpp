@@ -10,6 +10,7 @@
 #include "planner/param_table.h"
 #include "planner/planner.h"
 #include "scenes/generate.h"
+#include "scenes/pfs.h"
 #include "twin/twin.h"
 
 namespace fibertwin::cli {
@@ -48,9 +49,13 @@ Scene load_recorded_scene(const RecordedField& f, const std::string& shared_data
       path.append(1, '+').append(resolve_field_path(f, f.calibration, shared_data));
     layout = read_any_layout(path, model);
   }
+  const std::vector<BlackDot> dots =
+      f.black_dots.empty() ? std::vector<BlackDot>{}
+                           : read_black_dots(resolve_field_path(f, f.black_dots, shared_data));
   TargetSet targets;
   if (f.random_seed) {
     FieldOptions options;
+    for (const BlackDot& d : dots) options.parking.emplace_back(d.id, d.center);
     options.seed = *f.random_seed;
     options.fill_fraction = f.fill;
     options.open_parities = f.open_parities;
@@ -69,6 +74,7 @@ Scene load_recorded_scene(const RecordedField& f, const std::string& shared_data
   } else {
     targets = read_any_targets(resolve_field_path(f, f.targets, shared_data), layout, &model);
   }
+  if (!f.black_dots.empty()) targets = park_behind_dots(dots, layout, std::move(targets));
   return make_scene(std::move(model), std::move(layout), std::move(targets), f.name);
 }
 

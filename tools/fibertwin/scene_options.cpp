@@ -6,6 +6,7 @@
 #include "planner/parallel.h"
 #include "planner/param_table.h"
 #include "scenes/generate.h"
+#include "scenes/pfs.h"
 
 namespace fibertwin::cli {
 
@@ -62,6 +63,9 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
       ->capture_default_str();
   app.add_flag("--open-parities", o.open_parities,
                "leave the random field's parities to the planner");
+  app.add_option("--black-dots", o.black_dots,
+                 "PFS black dots (black_dots_mm-*.csv): every cobra without a target parks its "
+                 "fiber behind its dot");
 }
 
 Scene load_scene(const SceneOptions& o) {
@@ -75,6 +79,8 @@ Scene load_scene(const SceneOptions& o) {
                                     : hex_layout(default_scene ? 1051 : o.hex, model.pitch_mm);
   std::string name =
       !o.layout.empty() ? o.layout : "hex " + std::to_string(layout.positioners.size());
+  const std::vector<BlackDot> dots =
+      o.black_dots.empty() ? std::vector<BlackDot>{} : read_black_dots(o.black_dots);
   TargetSet targets;
   if (!o.targets.empty()) {
     targets = read_any_targets(o.targets, layout, &model);
@@ -84,10 +90,15 @@ Scene load_scene(const SceneOptions& o) {
     field.seed = o.random_targets >= 0 ? static_cast<uint64_t>(o.random_targets) : 1;
     field.fill_fraction = o.fill;
     field.open_parities = o.open_parities;
+    for (const BlackDot& d : dots) field.parking.emplace_back(d.id, d.center);
     targets = random_field(model, layout, field);
     name += " / random seed " + std::to_string(field.seed);
   } else {
     throw InputError("no targets: give --targets FILE or --random-targets SEED", ExitCode::kUsage);
+  }
+  if (!o.black_dots.empty()) {
+    targets = park_behind_dots(dots, layout, std::move(targets));
+    name += " + black dots";
   }
   if (default_scene) name = model.name + " default (" + name + ")";
   return make_scene(std::move(model), std::move(layout), std::move(targets), name, o.skip_invalid);

@@ -20,10 +20,12 @@ struct SceneOptions {
   int64_t random_targets = -1;  ///< generate a random field with this seed
   double fill = 1.0;
   bool open_parities = false;
+  std::string black_dots;     ///< PFS: the cobras without a target park behind their dots
   bool skip_invalid = false;  ///< plan what can be planned, list the rest (plan only)
 };
 
-/// Adds --model, --layout, --targets, --hex, --random-targets, --fill, --open-parities.
+/// Adds --model, --layout, --targets, --hex, --random-targets, --fill, --open-parities,
+/// --black-dots.
 void add_scene_options(CLI::App& app, SceneOptions& options);
 
 /// Builds the scene; with no layout and no --hex, the built-in default scene (the model's hex

@@ -93,7 +93,7 @@ Layout read_sdssv_layout(const std::string& positioner_table) {
     layout.positioners.push_back(e);
   }
   if (layout.positioners.empty()) throw InputError(positioner_table, 0, "no robots");
-  // Fiducials: fixed obstacles, as disabled positioners folded at the datum (docs/formats.md).
+  // Fiducials: fixed obstacles, discs of kaiju's fiducial collision buffer (docs/formats.md).
   const std::string fid_path = (dir / "fiducialCoords.csv").string();
   if (std::filesystem::exists(fid_path)) {
     const csv::Table f = read_pandas_csv(fid_path);
@@ -105,6 +105,7 @@ Layout read_sdssv_layout(const std::string& positioner_table) {
       e.id = kSdssvFiducialId + k++;
       e.base = Vec2(f.number(row, c_x), f.number(row, c_y));
       e.enabled = false;
+      e.obstacle_radius = kSdssvFiducialRadiusMm;
       layout.positioners.push_back(e);
     }
   }

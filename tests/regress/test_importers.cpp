@@ -99,6 +99,8 @@ TEST(Sdssv, RobotsJoinTheirHolesAndFiducialsAreObstacles) {
     } else {
       ++fiducials;
       EXPECT_GE(e.id, kSdssvFiducialId);
+      ASSERT_TRUE(e.obstacle_radius.has_value());  // a disc, not a folded robot
+      EXPECT_EQ(*e.obstacle_radius, kSdssvFiducialRadiusMm);
     }
   }
   EXPECT_EQ(robots, 500);

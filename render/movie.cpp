@@ -1,8 +1,10 @@
 #include "render/movie.h"
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <optional>
 
 #include "models/error.h"
@@ -54,6 +56,56 @@ MovieStats render_movie(const Scene& scene, const Trajectory& tr, const MovieOpt
   stats.render_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return stats;
+}
+
+std::vector<std::string> write_contact_stills(const Scene& scene, const Trajectory& tr,
+                                              const std::vector<Contact>& contacts,
+                                              const ViewOptions& view, const std::string& dir,
+                                              size_t max_stills) {
+  if (tr.samples() == 0) throw InputError("the trajectory has no samples: nothing to render");
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(dir, 0, "cannot create the stills directory: " + ec.message());
+  std::map<int, size_t> index;
+  for (size_t i = 0; i < scene.layout.positioners.size(); ++i)
+    index[scene.layout.positioners[i].id] = i;
+  std::vector<std::string> written;
+  const double window = contact_window(tr, 0);
+  for (const Contact& c : contacts) {
+    if (written.size() >= max_stills) break;
+    // The pair's bases (ids the scene does not know are left out of the framing).
+    Vec2 sum = Vec2::Zero();
+    int known = 0;
+    for (int id : c.ids)
+      if (auto it = index.find(id); it != index.end()) sum += scene.arms[it->second].base, ++known;
+    if (known == 0) continue;
+    ViewOptions v = view;
+    v.has_region = true;
+    v.region_x_mm = sum.x() / known;
+    v.region_y_mm = sum.y() / known;
+    v.region_r_mm = 1.6 * std::max(scene.model.pitch_mm, scene.model.reach_mm());
+    v.highlight = c.ids;
+    Renderer renderer(scene, v);
+    const double at = c.deepest_s >= 0 ? c.deepest_s : c.first_s;
+    std::string name = "contact_";
+    char number[16];
+    std::snprintf(number, sizeof number, "%03zu", written.size() + 1);
+    name += number;
+    for (int id : c.ids) {  // in steps: GCC 12 warns falsely on "_" + to_string (-Wrestrict)
+      name += '_';
+      name += std::to_string(id);
+    }
+    // A layer name from a report becomes part of a file name: keep it to safe characters.
+    if (!c.layer.empty()) {
+      name += '_';
+      for (char ch : c.layer) name += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '-';
+    }
+    name += ".png";
+    const std::string path = (std::filesystem::path(dir) / name).string();
+    write_png(path, renderer.render(snapshot_at(scene, tr, at, contacts, window)));
+    written.push_back(path);
+  }
+  return written;
 }
 
 }  // namespace fibertwin::render

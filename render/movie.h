@@ -33,6 +33,15 @@ struct MovieStats {
 MovieStats render_movie(const Scene& scene, const Trajectory& trajectory,
                         const MovieOptions& options);
 
+/// One still per contact (at most `max_stills`, in the contacts' order), drawn with `view`'s size
+/// and kind at the contact's deepest instant (else its first), zoomed on the pair with both
+/// ringed, into `dir` as `contact_NNN_A_B[_LAYER].png` (created; each written atomically).
+/// Returns the files written.
+std::vector<std::string> write_contact_stills(const Scene& scene, const Trajectory& trajectory,
+                                              const std::vector<Contact>& contacts,
+                                              const ViewOptions& view, const std::string& dir,
+                                              size_t max_stills = 50);
+
 /// Half the spacing of the frames: a contact shows on the frame nearest to it.
 double contact_window(const Trajectory& trajectory, double fps);
 

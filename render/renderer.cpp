@@ -370,7 +370,8 @@ struct Renderer::Impl {
       const JointPose pose = i < s.poses.size() ? s.poses[i] : scene.start[i];
       const Rgb c = i < s.status.size() ? status_colour(s.status[i]) : status_colour(Status::kIdle);
       if (highlighted[i])
-        add(kHighlight, arm.base, arm.base, base_radius + std::max(1.5, 3 * px), -0.3, -0.1,
+        add(kHighlight, arm.base, arm.base,
+            (arm.fixed() ? arm.fixed_radius : base_radius) + std::max(1.5, 3 * px), -0.3, -0.1,
             highlight_colour(), false);
       if (arm.fixed()) {  // a post through every layer, drawn as what it is
         add(kUpperLayer, arm.base, arm.base, arm.fixed_radius, -0.2, z_top, obstacle_colour(),

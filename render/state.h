@@ -26,6 +26,8 @@ enum class Status {
 struct Contact {
   double first_s = 0, last_s = 0;
   std::vector<int> ids;
+  double deepest_s = -1;  ///< the twin's deepest instant (`t_s` beside `first_s`), or -1
+  std::string layer;      ///< the twin's layer name, when given
 };
 
 /// Reads the `contacts` array of a twin report JSON. Tolerant: takes the interval from

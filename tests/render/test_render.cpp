@@ -271,6 +271,9 @@ TEST(Render, ContactsAreReadTolerantlyAndColoured) {
   const std::vector<Contact> contacts = read_contacts(path);
   ASSERT_EQ(contacts.size(), 2u);
   EXPECT_EQ(contacts[1].ids, (std::vector<int>{5, 6}));
+  EXPECT_EQ(contacts[1].deepest_s, 1.2);  // the twin's deepest instant, beside its interval
+  EXPECT_EQ(contacts[1].layer, "lower");
+  EXPECT_EQ(contacts[0].deepest_s, -1.0);  // an instant alone is the interval, not a deepest
   const Snapshot snap = snapshot_at(s.scene, s.trajectory, 1.0, contacts, 0.1);
   EXPECT_EQ(snap.status[2], Status::kContact);  // ids 3 and 4 are indices 2 and 3
   EXPECT_EQ(snap.status[3], Status::kContact);
@@ -278,6 +281,46 @@ TEST(Render, ContactsAreReadTolerantlyAndColoured) {
   EXPECT_EQ(snap.status[6], Status::kIdle);
   const Snapshot later = snapshot_at(s.scene, s.trajectory, 1.6, contacts, 0.1);
   EXPECT_EQ(later.status[4], Status::kIdle);
+}
+
+TEST(Render, OneStillPerContactZoomedOnThePairAtItsDeepestInstant) {
+  const SevenScene s;
+  const std::string dir = fibertwin::testing::temp_dir() + "/stills";
+  std::vector<Contact> contacts(3);
+  contacts[0].ids = {1, 2};
+  contacts[0].first_s = 0.5;
+  contacts[0].last_s = 1.5;
+  contacts[0].deepest_s = 1.0;
+  contacts[0].layer = "upper";
+  contacts[1].ids = {3, 99};  // 99 is not in the scene: framed on 3 alone
+  contacts[1].first_s = 2.0;
+  contacts[1].last_s = 2.0;
+  contacts[2].ids = {98};  // nobody known: no still
+  ViewOptions v = top_view(200, 200);
+  v.overlay = false;
+  const std::vector<std::string> files =
+      write_contact_stills(s.scene, s.trajectory, contacts, v, dir);
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(std::filesystem::path(files[0]).filename(), "contact_001_1_2_upper.png");
+  EXPECT_EQ(std::filesystem::path(files[1]).filename(), "contact_002_3_99.png");
+  // The same pixels as the pair's neighbourhood drawn by hand at the deepest instant, both ringed
+  // and in contact colour.
+  ViewOptions zoom = v;
+  zoom.has_region = true;
+  const Vec2 mid = 0.5 * (s.scene.arms[0].base + s.scene.arms[1].base);
+  zoom.region_x_mm = mid.x();
+  zoom.region_y_mm = mid.y();
+  zoom.region_r_mm = 1.6 * std::max(s.scene.model.pitch_mm, s.scene.model.reach_mm());
+  zoom.highlight = {1, 2};
+  Renderer expected(s.scene, zoom);
+  const Image want = expected.render(
+      snapshot_at(s.scene, s.trajectory, 1.0, contacts, contact_window(s.trajectory, 0)));
+  const Image got = read_png(files[0]);
+  ASSERT_EQ(got.width, 200);
+  ASSERT_EQ(got.height, 200);
+  EXPECT_TRUE(got.rgb == want.rgb);
+  // At most max_stills.
+  EXPECT_EQ(write_contact_stills(s.scene, s.trajectory, contacts, v, dir + "/one", 1).size(), 1u);
 }
 
 std::string plan_report_json() {
@@ -405,6 +448,22 @@ TEST(RenderCommand, RenderAndReportWriteTheirFiles) {
   EXPECT_NE(out.find("WxH"), std::string::npos) << out;
   EXPECT_EQ(run_fibertwin("render " + scene + "--traj " + dir + "/t.csv", &out),
             static_cast<int>(ExitCode::kUsage));
+  EXPECT_EQ(
+      run_fibertwin("render " + scene + "--traj " + dir + "/t.csv --contact-stills " + dir + "/c",
+                    &out),
+      static_cast<int>(ExitCode::kUsage));
+  EXPECT_NE(out.find("--contact-stills needs --contacts"), std::string::npos) << out;
+  // With the twin's contacts: one still per contact (here a hand-written report of one).
+  fibertwin::testing::write_text(dir + "/twin.json",
+                                 R"({"contacts": [{"id_a": 1, "id_b": 2, "layer": "upper",
+                                     "first_s": 0.1, "last_s": 0.3, "t_s": 0.2}]})");
+  ASSERT_EQ(run_fibertwin("render " + scene + "--traj " + dir + "/t.csv --contacts " + dir +
+                              "/twin.json --contact-stills " + dir + "/c --size 96x96",
+                          &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("contact stills: 1 of 1 contacts"), std::string::npos) << out;
+  EXPECT_EQ(read_png(dir + "/c/contact_001_1_2_upper.png").width, 96);
 }
 
 }  // namespace

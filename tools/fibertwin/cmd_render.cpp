@@ -16,7 +16,8 @@ namespace {
 struct RenderCommandOptions {
   SceneOptions scene;
   std::string traj, png_dir, mp4, still, contacts, size = "1280x720", view = "top", region,
-                                                   highlight;
+                                                   highlight, contact_stills;
+  int max_stills = 50;
   double fps = 0, video_fps = 25;
   int supersample = 2, msaa = 1;
   bool quiet = false;
@@ -47,8 +48,12 @@ std::vector<double> parse_numbers(const std::string& text, const char* option) {
 }
 
 int run_render(const RenderCommandOptions& o) {
-  if (o.png_dir.empty() && o.mp4.empty() && o.still.empty())
-    throw InputError("nothing to write: give --png DIR, --mp4 FILE or --still FILE",
+  if (o.png_dir.empty() && o.mp4.empty() && o.still.empty() && o.contact_stills.empty())
+    throw InputError(
+        "nothing to write: give --png DIR, --mp4 FILE, --still FILE or --contact-stills DIR",
+        ExitCode::kUsage);
+  if (!o.contact_stills.empty() && o.contacts.empty())
+    throw InputError("--contact-stills needs --contacts REPORT (the twin's contacts)",
                      ExitCode::kUsage);
   const Scene scene = load_scene(o.scene);
   const Trajectory tr = read_trajectory(o.traj, scene.layout);
@@ -73,6 +78,14 @@ int run_render(const RenderCommandOptions& o) {
   m.png_dir = o.png_dir;
   m.mp4 = o.mp4;
   m.still = o.still;
+  if (!o.contact_stills.empty()) {
+    const std::vector<std::string> files = render::write_contact_stills(
+        scene, tr, m.contacts, m.view, o.contact_stills, static_cast<size_t>(o.max_stills));
+    if (!o.quiet)
+      std::printf("contact stills: %zu of %zu contacts in %s\n", files.size(), m.contacts.size(),
+                  o.contact_stills.c_str());
+    if (o.png_dir.empty() && o.mp4.empty() && o.still.empty()) return 0;
+  }
   render::MovieStats s;
   {
     ProgressLine line("frames", 0, !o.quiet);
@@ -116,6 +129,12 @@ void add_render_command(CLI::App& app, int& exit_code) {
                   "draw only the disc x,y,r (mm) instead of the whole focal plane");
   cmd->add_option("--highlight", o->highlight, "positioner ids to ring, comma separated");
   cmd->add_option("--contacts", o->contacts, "twin report JSON whose contacts are coloured");
+  cmd->add_option("--contact-stills", o->contact_stills,
+                  "write one PNG per contact of --contacts into this directory: the pair zoomed "
+                  "and ringed at its deepest instant");
+  cmd->add_option("--max-stills", o->max_stills, "at most this many contact stills")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   cmd->add_option("--supersample", o->supersample, "anti-aliasing factor (1 = none)")
       ->check(CLI::Range(1, 4))
       ->capture_default_str();

@@ -82,4 +82,34 @@ double move_time(const Arm& arm, const JointPose& from, const JointPose& to) {
                   std::abs(to.beta - from.beta) / arm.beta.max_speed);
 }
 
+namespace {
+// Is the direction `angle` within [from, to], counter-clockwise, wrapping through 0?
+bool within(double angle, double from, double to) {
+  const auto wrap = [](double a) { return a - kTwoPi * std::floor(a / kTwoPi); };
+  const double a = wrap(angle), lo = wrap(from), hi = wrap(to);
+  return lo <= hi ? a >= lo && a <= hi : a >= lo || a <= hi;
+}
+}  // namespace
+
+bool in_keep_out(const Arm& arm, const JointPose& pose) {
+  if (!arm.keep_out) return false;
+  const KeepOut& k = *arm.keep_out;
+  if (!(pose.beta < k.beta_min)) return false;
+  if (within(arm.orient + pose.alpha, k.from, k.to)) return true;
+  const Vec2 tip = fiber_position(arm, pose) - arm.base;
+  return tip.squaredNorm() > 0 && within(std::atan2(tip.y(), tip.x()), k.from, k.to);
+}
+
+bool keep_out_clear(const Arm& arm, const JointPose& a, const JointPose& b) {
+  if (!arm.keep_out) return true;
+  // Already inside (a measured pose in closed loop): only folding, the way out, is allowed.
+  if (in_keep_out(arm, a)) return b.beta >= a.beta;
+  for (int k = 1; k <= kKeepOutSamples + 1; ++k) {
+    const double t = static_cast<double>(k) / (kKeepOutSamples + 1);
+    if (in_keep_out(arm, {a.alpha + t * (b.alpha - a.alpha), a.beta + t * (b.beta - a.beta)}))
+      return false;
+  }
+  return true;
+}
+
 }  // namespace fibertwin

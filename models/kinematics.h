@@ -11,6 +11,15 @@ namespace fibertwin {
 
 using Vec2 = Eigen::Vector2d;
 
+/// A unit's rule near a fixed obstacle (PFS's cobraInterference table): while its alpha arm or
+/// its fiber points, seen from the base, within the focal-plane angles [from, to] (radians,
+/// counter-clockwise, wrapping through 0 when from > to), beta may not go below `beta_min` (the
+/// arm may not open further).
+struct KeepOut {
+  double from = 0, to = 0;
+  double beta_min = 0;
+};
+
 /// The geometry of one mounted positioner: the model's values, possibly overridden per unit.
 struct Arm {
   Vec2 base = Vec2::Zero();  ///< mm, focal-plane frame
@@ -20,6 +29,7 @@ struct Arm {
   /// >= 0: not a positioner but a fixed round obstacle (a fiducial, a camera's edge) of this
   /// radius in mm at `base`, through every envelope layer; l1 = l2 = 0 and it never moves.
   double fixed_radius = -1;
+  std::optional<KeepOut> keep_out;  ///< empty for almost every unit
 
   bool fixed() const { return fixed_radius >= 0; }
 };
@@ -59,6 +69,16 @@ bool reachable(const Arm& arm, const Vec2& target, double slack_mm = 1e-9);
 /// the arm fully extended or folded) or the pose is outside the hard stops.
 std::optional<JointPose> inverse_kinematics(const Arm& arm, const Vec2& target, Parity parity,
                                             double near_alpha);
+
+/// Is `pose` inside the arm's keep-out (false for an arm without one)?
+bool in_keep_out(const Arm& arm, const JointPose& pose);
+
+/// Does the linear move from `a` to `b` stay out of the arm's keep-out? Checked at `b` and at
+/// kKeepOutSamples evenly spaced poses between: the rule is an instrument's own table of angles,
+/// not a shape, and a planner step turns a joint by a degree or two. From a pose already inside
+/// (a measured one), only a move that folds the arm (beta not decreasing) is allowed.
+constexpr int kKeepOutSamples = 8;
+bool keep_out_clear(const Arm& arm, const JointPose& a, const JointPose& b);
 
 /// Seconds a positioner needs alone at full speed on each axis to go from `from` to `to`.
 double move_time(const Arm& arm, const JointPose& from, const JointPose& to);

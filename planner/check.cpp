@@ -57,8 +57,14 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
       if (q.beta < arm.beta.min - kAngleSlack || q.beta > arm.beta.max + kAngleSlack)
         r.violations.push_back({id, "beta range", tr.times[k], q.beta,
                                 q.beta < arm.beta.min ? arm.beta.min : arm.beta.max});
-      if (k == 0) continue;
+      if (k == 0) {
+        if (in_keep_out(arm, q))
+          r.violations.push_back({id, "keep-out", tr.times[k], q.beta, arm.keep_out->beta_min});
+        continue;
+      }
       const JointPose p = tr.pose(k - 1, i);
+      if (!keep_out_clear(arm, p, q))
+        r.violations.push_back({id, "keep-out", tr.times[k], q.beta, arm.keep_out->beta_min});
       const double dt = tr.times[k] - tr.times[k - 1];
       if (!scene.layout.positioners[i].enabled && (q.alpha != p.alpha || q.beta != p.beta))
         r.violations.push_back({id, "disabled positioner moves", tr.times[k], 0, 0});

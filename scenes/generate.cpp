@@ -53,6 +53,7 @@ TargetSet random_field(const Model& model, const Layout& layout, const FieldOpti
   std::vector<JointPose> start;
   for (const LayoutEntry& e : layout.positioners) {
     arms.push_back(make_arm(model, e.base, e.orient));
+    arms.back().keep_out = e.keep_out;
     if (e.obstacle_radius) {  // a fixed obstacle, as make_scene builds it
       arms.back().l1 = arms.back().l2 = 0;
       arms.back().fixed_radius = *e.obstacle_radius;
@@ -90,7 +91,7 @@ TargetSet random_field(const Model& model, const Layout& layout, const FieldOpti
     double best_time = 0;
     for (Parity parity : {Parity::kR, Parity::kL}) {
       auto pose = inverse_kinematics(arms[i], p, parity, start[i].alpha);
-      if (!pose || !clears(i, *pose)) continue;
+      if (!pose || in_keep_out(arms[i], *pose) || !clears(i, *pose)) continue;
       const double t = move_time(arms[i], start[i], *pose);
       if (!best || t < best_time) best = pose, best_time = t;
     }

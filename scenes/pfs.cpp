@@ -6,6 +6,7 @@
 
 #include "models/error.h"
 #include "models/input_file.h"
+#include "models/units.h"
 #include "scenes/internal/csv.h"
 
 namespace fibertwin {
@@ -65,7 +66,40 @@ bool is_pfs_fibermap(const std::string& path) {
   return ends_with(path, "grandfibermap.txt");
 }
 
-Layout read_pfs_layout(const std::string& fibermap, const std::string& fiducials) {
+namespace {
+
+// cobraInterference_*.csv: per listed cobra, its keep-out (empty limits: unconstrained).
+void read_interference(const csv::Table& f, Layout& layout) {
+  const std::string& path = f.origin();
+  const int c_id = f.column("cobra_id", true), c_1 = f.column("theta_limit_1", true),
+            c_2 = f.column("theta_limit_2", true), c_phi = f.column("max_phi_angle", true);
+  std::map<int, LayoutEntry*> cobra;
+  for (LayoutEntry& e : layout.positioners)
+    if (!e.obstacle_radius) cobra[e.id] = &e;
+  for (const csv::Row& row : f.rows()) {
+    const long id = f.integer(row, c_id);
+    const int empty = f.text(row, c_1).empty() + f.text(row, c_2).empty() +
+                      f.text(row, c_phi).empty();
+    if (empty == 3) continue;
+    if (empty != 0)
+      throw InputError(path, row.line,
+                       "cobra " + std::to_string(id) +
+                           ": give theta_limit_1, theta_limit_2 and max_phi_angle, or none");
+    auto it = cobra.find(static_cast<int>(id));
+    if (it == cobra.end())
+      throw InputError(path, row.line,
+                       "column 'cobra_id': cobra " + std::to_string(id) + " is not in the fibermap");
+    const double phi = f.number(row, c_phi);
+    if (!(phi >= 0 && phi <= 180))
+      throw InputError(path, row.line, "column 'max_phi_angle': expected 0 to 180 deg");
+    it->second->keep_out = KeepOut{f.number(row, c_1) * kRadPerDeg,
+                                   f.number(row, c_2) * kRadPerDeg, (180 - phi) * kRadPerDeg};
+  }
+}
+
+}  // namespace
+
+Layout read_pfs_layout(const std::string& fibermap, const std::vector<std::string>& extra) {
   const csv::Table t = read_whitespace_table(fibermap);
   const int c_cob = t.column("cob", true), c_x = t.column("x", true), c_y = t.column("y", true);
   Layout layout;
@@ -105,8 +139,18 @@ Layout read_pfs_layout(const std::string& fibermap, const std::string& fiducials
           static_cast<int>(number), Vec2(f.number(row, c_fx), f.number(row, c_fy)), row.line);
     }
   }
-  if (!fiducials.empty()) {
-    const csv::Table f = csv::Table::read(fiducials);
+  std::vector<csv::Table> interference;
+  for (const std::string& file : extra) {
+    csv::Table f = csv::Table::read(file);
+    if (f.column("cobra_id", false) >= 0) {
+      interference.push_back(std::move(f));
+      continue;
+    }
+    if (f.column("fiducialId", false) < 0)
+      throw InputError(file, f.header_line(),
+                       "expected a PFS fiducial_positions_*.csv (column 'fiducialId') or a "
+                       "cobraInterference_*.csv (column 'cobra_id')");
+    const std::string& fiducials = file;
     const int c_fid = f.column("fiducialId", true), c_fx = f.column("x_mm", true),
               c_fy = f.column("y_mm", true);
     for (const csv::Row& row : f.rows()) {
@@ -127,6 +171,7 @@ Layout read_pfs_layout(const std::string& fibermap, const std::string& fiducials
     e.line = 0;
     layout.positioners.push_back(e);
   }
+  for (const csv::Table& f : interference) read_interference(f, layout);
   return layout;
 }
 
@@ -152,10 +197,11 @@ std::vector<BlackDot> read_black_dots(const std::string& path) {
   return dots;
 }
 
-TargetSet park_behind_dots(const std::vector<BlackDot>& dots, const Layout& layout,
-                           TargetSet targets) {
-  std::map<int, bool> enabled;
-  for (const LayoutEntry& e : layout.positioners) enabled[e.id] = e.enabled;
+TargetSet park_behind_dots(const std::vector<BlackDot>& dots, const Model& model,
+                           const Layout& layout, TargetSet targets,
+                           std::vector<Skipped>* unparked) {
+  std::map<int, const LayoutEntry*> entry;
+  for (const LayoutEntry& e : layout.positioners) entry[e.id] = &e;
   std::map<int, bool> has_target;
   double lowest = 0;
   for (const Target& g : targets.targets) {
@@ -163,8 +209,30 @@ TargetSet park_behind_dots(const std::vector<BlackDot>& dots, const Layout& layo
     lowest = std::min(lowest, g.priority);
   }
   for (const BlackDot& d : dots) {
-    auto it = enabled.find(d.id);
-    if (it == enabled.end() || !it->second || has_target.count(d.id)) continue;
+    auto it = entry.find(d.id);
+    if (it == entry.end() || !it->second->enabled || has_target.count(d.id)) continue;
+    // The arm as make_scene builds it (its measured lengths and ranges, its keep-out).
+    const LayoutEntry& e = *it->second;
+    Arm arm = make_arm(model, e.base, e.orient);
+    arm.l1 = e.arm.alpha_length.value_or(arm.l1);
+    arm.l2 = e.arm.beta_length.value_or(arm.l2);
+    arm.alpha.min = e.arm.alpha_min.value_or(arm.alpha.min);
+    arm.alpha.max = e.arm.alpha_max.value_or(arm.alpha.max);
+    arm.beta.min = e.arm.beta_min.value_or(arm.beta.min);
+    arm.beta.max = e.arm.beta_max.value_or(arm.beta.max);
+    arm.keep_out = e.keep_out;
+    bool reachable = false;
+    for (Parity parity : {Parity::kR, Parity::kL})
+      if (auto pose = inverse_kinematics(arm, d.center, parity, model.alpha.datum))
+        reachable = reachable || !in_keep_out(arm, *pose);
+    if (!reachable) {
+      if (unparked)
+        unparked->push_back({d.id, "target",
+                             "its black dot is beyond the hard stops or inside its keep-out: it "
+                             "holds",
+                             ""});
+      continue;
+    }
     Target g;
     g.id = d.id;
     g.position = d.center;

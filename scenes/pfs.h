@@ -18,10 +18,12 @@ constexpr int kPfsFiducialIdBase = 100000;
 
 /// Reads the cobras of `grandfibermap.txt` (id = `cob`, base = `x`, `y`; rows whose `cob` is
 /// "-" are engineering fibres or empty holes and are left out) and every fiducial as a fixed
-/// obstacle of kPfsFiducialRadiusMm: at its measured position in `fiducials` (a pfs_instdata
-/// `fiducial_positions_*.csv`; "" for none) where it gives one, else at the nominal position of
-/// `fiducials.txt` beside the fibermap. Errors name the file, line and column.
-Layout read_pfs_layout(const std::string& fibermap, const std::string& fiducials);
+/// obstacle of kPfsFiducialRadiusMm, at the nominal position of `fiducials.txt` beside the
+/// fibermap. Each of `extra`, told apart by its columns: a pfs_instdata `fiducial_positions_*.csv`
+/// (the measured positions, where it gives them) or a `cobraInterference_*.csv` (each listed
+/// cobra's keep-out: theta window [theta_limit_1, theta_limit_2], beta_min = 180° −
+/// max_phi_angle, PFS's phi being measured from the folded arm). Errors name file, line, column.
+Layout read_pfs_layout(const std::string& fibermap, const std::vector<std::string>& extra);
 
 /// One black dot: the cobra it belongs to (`spotId`) and its centre, mm.
 struct BlackDot {
@@ -34,9 +36,12 @@ std::vector<BlackDot> read_black_dots(const std::string& path);
 
 /// Every enabled cobra of `layout` without a target in `targets` gets its dot's centre as target,
 /// at the lowest priority of the set less one: a cobra parked there hides its fiber. (A random
-/// field parks them itself, before its targets are drawn: FieldOptions::parking.)
-TargetSet park_behind_dots(const std::vector<BlackDot>& dots, const Layout& layout,
-                           TargetSet targets);
+/// field parks them itself, before its targets are drawn: FieldOptions::parking.) A cobra whose
+/// dot no pose within its hard stops and out of its keep-out reaches is not parked: it is listed
+/// in `unparked` (if given), and holds where it starts.
+TargetSet park_behind_dots(const std::vector<BlackDot>& dots, const Model& model,
+                           const Layout& layout, TargetSet targets,
+                           std::vector<Skipped>* unparked = nullptr);
 
 /// True for a path that names a PFS fibermap (`.../grandfibermap.txt`).
 bool is_pfs_fibermap(const std::string& path);

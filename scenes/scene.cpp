@@ -78,6 +78,12 @@ Layout read_layout(const std::string& path) {
   const int c_a = t.column("alpha_deg", false), c_b = t.column("beta_deg", false);
   const int c_o = t.column("orient_deg", false), c_e = t.column("enabled", false);
   const int c_r = t.column("obstacle_radius_mm", false);
+  const int c_k[3] = {t.column("keep_out_from_deg", false), t.column("keep_out_to_deg", false),
+                      t.column("keep_out_beta_min_deg", false)};
+  if ((c_k[0] < 0) != (c_k[1] < 0) || (c_k[0] < 0) != (c_k[2] < 0))
+    throw InputError(path, t.header_line(),
+                     "give all three of 'keep_out_from_deg', 'keep_out_to_deg' and "
+                     "'keep_out_beta_min_deg', or none");
   // Per-unit arm overrides: a column may be absent, a cell empty (the model's value).
   struct OverrideColumn {
     const char* name;
@@ -116,6 +122,16 @@ Layout read_layout(const std::string& path) {
     }
     for (const auto& [k, c] : overrides)
       if (!t.text(row, k).empty()) e.arm.*(c->field) = t.number(row, k) * c->scale;
+    if (c_k[0] >= 0) {
+      const int empty = t.text(row, c_k[0]).empty() + t.text(row, c_k[1]).empty() +
+                        t.text(row, c_k[2]).empty();
+      if (empty != 0 && empty != 3)
+        throw InputError(path, row.line,
+                         "columns 'keep_out_*': give all three cells of a keep-out, or none");
+      if (empty == 0)
+        e.keep_out = KeepOut{t.number(row, c_k[0]) * kRadPerDeg, t.number(row, c_k[1]) * kRadPerDeg,
+                             t.number(row, c_k[2]) * kRadPerDeg};
+    }
     if (c_r >= 0 && !t.text(row, c_r).empty()) {
       e.obstacle_radius = t.number(row, c_r);
       if (!(*e.obstacle_radius > 0 && *e.obstacle_radius < 1000))
@@ -167,8 +183,11 @@ void write_layout(const std::string& path, const Layout& layout) {
   for (const LayoutEntry& e : layout.positioners)
     any_override = any_override || e.arm.alpha_length || e.arm.beta_length || e.arm.alpha_min ||
                    e.arm.alpha_max || e.arm.beta_min || e.arm.beta_max;
-  bool any_obstacle = false;
-  for (const LayoutEntry& e : layout.positioners) any_obstacle = any_obstacle || e.obstacle_radius;
+  bool any_obstacle = false, any_keep_out = false;
+  for (const LayoutEntry& e : layout.positioners) {
+    any_obstacle = any_obstacle || e.obstacle_radius;
+    any_keep_out = any_keep_out || e.keep_out;
+  }
   auto cell = [](const std::optional<double>& v, double scale) {
     std::string c(1, ',');
     if (v) c.append(fixed(*v / scale, 6));
@@ -180,6 +199,7 @@ void write_layout(const std::string& path, const Layout& layout) {
       out << ",alpha_length_mm,beta_length_mm,alpha_min_deg,alpha_max_deg,beta_min_deg,beta_max_"
              "deg";
     if (any_obstacle) out << ",obstacle_radius_mm";
+    if (any_keep_out) out << ",keep_out_from_deg,keep_out_to_deg,keep_out_beta_min_deg";
     out << '\n';
     for (const LayoutEntry& e : layout.positioners) {
       out << e.id << ',' << fixed(e.base.x(), 6) << ',' << fixed(e.base.y(), 6) << ',';
@@ -193,6 +213,13 @@ void write_layout(const std::string& path, const Layout& layout) {
             << cell(e.arm.alpha_min, kRadPerDeg) << cell(e.arm.alpha_max, kRadPerDeg)
             << cell(e.arm.beta_min, kRadPerDeg) << cell(e.arm.beta_max, kRadPerDeg);
       if (any_obstacle) out << cell(e.obstacle_radius, 1);
+      if (any_keep_out) {
+        auto part = [&](double KeepOut::*field) {
+          return e.keep_out ? std::optional<double>((*e.keep_out).*field) : std::nullopt;
+        };
+        out << cell(part(&KeepOut::from), kRadPerDeg) << cell(part(&KeepOut::to), kRadPerDeg)
+            << cell(part(&KeepOut::beta_min), kRadPerDeg);
+      }
       out << '\n';
     }
   });
@@ -222,6 +249,7 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
       throw InputError(layout.origin, e.line, "duplicate id " + std::to_string(e.id));
     Arm arm = make_arm(model, e.base, e.orient);
     apply_overrides(layout.origin, e, model, arm);
+    arm.keep_out = e.keep_out;
     if (e.obstacle_radius) {
       e.enabled = false;
       e.start.reset();  // it has no joints to pose: it rests at the model's datum
@@ -230,12 +258,15 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
     }
     JointPose start = e.start.value_or(JointPose{model.alpha.datum, model.beta.datum});
     const double tol = 1e-9;
-    if (start.alpha < arm.alpha.min - tol || start.alpha > arm.alpha.max + tol ||
-        start.beta < arm.beta.min - tol || start.beta > arm.beta.max + tol) {
-      const std::string message = "positioner " + std::to_string(e.id) + ": start pose (" +
-                                  fixed(start.alpha / kRadPerDeg, 3) + ", " +
-                                  fixed(start.beta / kRadPerDeg, 3) +
-                                  ") deg is outside the joint ranges of model '" + model.name + "'";
+    const bool out_of_range = start.alpha < arm.alpha.min - tol ||
+                              start.alpha > arm.alpha.max + tol ||
+                              start.beta < arm.beta.min - tol || start.beta > arm.beta.max + tol;
+    if (out_of_range || (!arm.fixed() && in_keep_out(arm, start))) {
+      const std::string message =
+          "positioner " + std::to_string(e.id) + ": start pose (" +
+          fixed(start.alpha / kRadPerDeg, 3) + ", " + fixed(start.beta / kRadPerDeg, 3) + ") deg " +
+          (out_of_range ? "is outside the joint ranges of model '" + model.name + "'"
+                        : std::string("is inside its keep-out (keep_out_* columns)"));
       if (!skip_invalid) throw InputError(layout.origin, e.line, message, ExitCode::kInvalidScene);
       // It cannot be commanded safely: it stays where it is, an obstacle for its neighbours.
       e.enabled = false;
@@ -334,11 +365,18 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
 Layout read_any_layout(const std::string& path, const Model& model) {
   if (ends_with(path, ".cfg")) return read_moons_configuration(path, model);
   if (const size_t plus = path.find('+'); plus != std::string::npos) {
-    if (is_pfs_fibermap(path.substr(0, plus)))
-      return read_pfs_layout(path.substr(0, plus), path.substr(plus + 1));
+    if (is_pfs_fibermap(path.substr(0, plus))) {
+      std::vector<std::string> extra;
+      for (size_t at = plus; at != std::string::npos;) {
+        const size_t next = path.find('+', at + 1);
+        extra.push_back(path.substr(at + 1, next == std::string::npos ? next : next - at - 1));
+        at = next;
+      }
+      return read_pfs_layout(path.substr(0, plus), extra);
+    }
     return read_desi_layout(path.substr(0, plus), path.substr(plus + 1));
   }
-  if (is_pfs_fibermap(path)) return read_pfs_layout(path, "");
+  if (is_pfs_fibermap(path)) return read_pfs_layout(path, {});
   if (ends_with(path, "positionerTable.csv")) return read_sdssv_layout(path);
   if (ends_with(path, "fp-metrology.csv")) return read_desi_layout(path, "");
   return read_layout(path);

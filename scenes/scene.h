@@ -29,6 +29,9 @@ struct LayoutEntry {
   /// mm: not a positioner but a fixed round obstacle of this radius (a fiducial, a camera), on
   /// every layer; it is never enabled and has no arm (Arm::fixed_radius).
   std::optional<double> obstacle_radius;
+  /// Its rule near a fixed obstacle (layout columns `keep_out_from_deg`, `keep_out_to_deg`,
+  /// `keep_out_beta_min_deg`, all three or none), Arm::keep_out.
+  std::optional<KeepOut> keep_out;
   long line = 0;  ///< source line, for messages
 };
 
@@ -74,7 +77,7 @@ struct Scene {
 };
 
 /// Reads a layout CSV (`id,x_mm,y_mm` and optional `alpha_deg,beta_deg,orient_deg,enabled`, the
-/// ArmOverrides columns and `obstacle_radius_mm`).
+/// ArmOverrides columns, `obstacle_radius_mm` and the keep-out columns).
 Layout read_layout(const std::string& path);
 /// Reads a target CSV (`id,x_mm,y_mm` and optional `parity,priority`).
 TargetSet read_targets(const std::string& path);

@@ -125,7 +125,8 @@ std::vector<JointPose> target_poses(const Scene& scene, size_t i) {
   const Target& t = scene.targets.targets[scene.target_of[i]];
   for (Parity parity : {Parity::kR, Parity::kL}) {
     if (t.parity && *t.parity != parity) continue;
-    if (auto pose = inverse_kinematics(scene.arms[i], t.position, parity, scene.start[i].alpha))
+    if (auto pose = inverse_kinematics(scene.arms[i], t.position, parity, scene.start[i].alpha);
+        pose && !in_keep_out(scene.arms[i], *pose))
       out.push_back(*pose);
   }
   return out;
@@ -166,7 +167,7 @@ void make_plannable(Scene& scene, bool skip_invalid) {
     const Target& t = scene.targets.targets[scene.target_of[i]];
     if (skip_invalid) {
       scene.skipped.push_back({t.id, "target",
-                               "unreachable within the joint ranges in every allowed parity",
+                               "unreachable within the joint ranges (and keep-out) in every allowed parity",
                                where(scene.targets.origin, t.line)});
       scene.target_of[i] = -1;
       continue;
@@ -178,7 +179,9 @@ void make_plannable(Scene& scene, bool skip_invalid) {
     throw InputError(
         scene.targets.origin, first_line,
         std::to_string(count) +
-            " target(s) unreachable within the joint ranges in every allowed parity (ids" + ids +
+            " target(s) unreachable within the joint ranges (and keep-out) in every allowed "
+            "parity (ids" +
+            ids +
             (count > 10 ? " ..." : "") +
             "): change their parity or position, or plan the rest with --skip-invalid",
         ExitCode::kInvalidScene);

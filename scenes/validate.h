@@ -46,7 +46,8 @@ bool accepted_start_contact(const Scene& scene, int i, int j);
 std::vector<std::pair<int, int>> start_collisions(const Scene& scene);
 
 /// The joint poses that put positioner i's fiber on its target, one per allowed parity (the
-/// target's own, or both), within the hard stops; none for a unit without a target.
+/// target's own, or both), within the hard stops and out of its keep-out; none for a unit without
+/// a target.
 std::vector<JointPose> target_poses(const Scene& scene, size_t i);
 
 /// Makes `scene` one a plan can start from: without `skip_invalid`, throws InputError

@@ -146,6 +146,7 @@ bool LatticeSearch::clear_of(const Obstacle& o, const JointPose& a, const JointP
 }
 
 bool LatticeSearch::clear(const JointPose& a, const JointPose& b) const {
+  if (!keep_out_clear(problem_.scene->arms[mover_], a, b)) return false;
   shape(a, b);
   for (const Obstacle& o : obstacles_)
     if (!o.soft && !clear_of(o, a, b)) return false;

@@ -55,6 +55,7 @@ TimedSearch::TimedSearch(const Problem& problem, size_t mover, long samples, con
 
 bool TimedSearch::step_clear(const JointPose& a, const JointPose& b, long k) const {
   const Arm& arm = problem_.scene->arms[mover_];
+  if (!keep_out_clear(arm, a, b)) return false;
   const Motion mine{&arm, a, b};
   const ArmFrame f = arm_frame(arm, a);
   const size_t k0 = static_cast<size_t>(std::min(k, last_)),

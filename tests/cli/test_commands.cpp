@@ -113,7 +113,8 @@ TEST(Cli, PlansChecksAndRendersThePfsFocalPlane) {
   const std::string pfs = testing::shared_data("pfs/");
   const std::string scene =
       "--model pfs --layout " + pfs + "pfs_utils/data/fiberids/grandfibermap.txt+" + pfs +
-      "pfs_instdata/data/pfi/fiducials/fiducial_positions_20240513.csv --random-targets 2 "
+      "pfs_instdata/data/pfi/fiducials/fiducial_positions_20240513.csv+" + pfs +
+      "pfs_instdata/data/pfi/fiducials/cobraInterference_20260731.csv --random-targets 2 "
       "--fill 0.8 --black-dots " +
       pfs + "pfs_instdata/data/pfi/dot/black_dots_mm-2024-11-05.csv";
   const std::string dir = testing::temp_dir();
@@ -122,8 +123,10 @@ TEST(Cli, PlansChecksAndRendersThePfsFocalPlane) {
       run_fibertwin("plan " + scene + " --out " + dir + "/t.csv --report " + dir + "/r.json", &out),
       0)
       << out;
-  // 2394 cobras and 96 fiducials; every cobra has a target, its own or its black dot.
-  EXPECT_NE(out.find("2490 positioners, 2394 targets"), std::string::npos) << out;
+  // 2394 cobras and 96 fiducials; every cobra has a target, its own or its black dot, but one
+  // whose dot is inside its keep-out (it holds, and the report lists it).
+  EXPECT_NE(out.find("2490 positioners, 2393 targets"), std::string::npos) << out;
+  EXPECT_NE(out.find("skipped: 1, listed in the report"), std::string::npos) << out;
   ASSERT_EQ(run_fibertwin("check " + scene + " --traj " + dir + "/t.csv", &out), 0) << out;
   EXPECT_NE(out.find("OK: no collision, no violation"), std::string::npos) << out;
   ASSERT_EQ(run_fibertwin("render " + scene + " --traj " + dir + "/t.csv --still " + dir +

@@ -181,7 +181,7 @@ TEST_F(BadInput, SkipInvalidPlansTheRestAndListsWhatItSkipped) {
       run_fibertwin(plan("s.csv", "b.csv") + " --skip-invalid --report " + dir + "/r.json", &text),
       0)
       << text;
-  EXPECT_NE(text.find("skipped (--skip-invalid): 7"), std::string::npos) << text;
+  EXPECT_NE(text.find("skipped: 7, listed in the report"), std::string::npos) << text;
   const auto report = nlohmann::json::parse(testing::read_text(dir + "/r.json"));
   std::map<int, std::string> reasons;
   for (const auto& k : report["skipped"])
@@ -197,8 +197,9 @@ TEST_F(BadInput, SkipInvalidPlansTheRestAndListsWhatItSkipped) {
       << reasons[6];
   EXPECT_NE(reasons[7].find("start pose outside the joint ranges"), std::string::npos)
       << reasons[7];
-  EXPECT_NE(reasons[8].find("unreachable within the joint ranges in every allowed parity"),
-            std::string::npos)
+  EXPECT_NE(
+      reasons[8].find("unreachable within the joint ranges (and keep-out) in every allowed parity"),
+      std::string::npos)
       << reasons[8];
   EXPECT_EQ(reasons.count(3), 0u);
   EXPECT_EQ(reasons.count(5), 0u);

@@ -35,9 +35,9 @@ TEST(Plannable, ATargetBeyondTheHardStopsInItsParityIsRefusedOrDropped) {
       continue;
     }
     ++unreachable;
-    FIBERTWIN_EXPECT_THROWS_MESSAGE(
-        make_plannable(s, false), InputError,
-        "t.csv:2: 1 target(s) unreachable within the joint ranges in every allowed parity (ids 1)");
+    FIBERTWIN_EXPECT_THROWS_MESSAGE(make_plannable(s, false), InputError,
+                                    "t.csv:2: 1 target(s) unreachable within the joint ranges (and "
+                                    "keep-out) in every allowed parity (ids 1)");
     make_plannable(s, true);
     EXPECT_EQ(s.target_of[0], -1);
     ASSERT_EQ(s.skipped.size(), 1u);

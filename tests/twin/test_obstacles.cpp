@@ -151,3 +151,103 @@ TEST(Obstacles, TheLayoutFileCarriesThemAndRefusesWhatCannotBe) {
 
 }  // namespace
 }  // namespace fibertwin
+
+namespace fibertwin {
+namespace {
+
+constexpr double kDegree = 3.14159265358979323846 / 180;
+
+// One PFS cobra whose straight way to its target swings the fiber, arm open, through a window
+// that a keep-out forbids (the fiber pointing 70-80 degrees with beta below 130): the target
+// itself is outside it.
+Scene keep_out_scene(bool with_rule) {
+  LayoutEntry cobra = testing::layout_entry(1, {0, 0});
+  if (with_rule) cobra.keep_out = KeepOut{70 * kDegree, 80 * kDegree, 130 * kDegree};
+  Layout l;
+  l.origin = "cobra";
+  l.positioners = {cobra};
+  TargetSet t;
+  t.origin = "target";
+  t.targets = {testing::target(1, 4.0 * Vec2(std::cos(60 * kDegree), std::sin(60 * kDegree)))};
+  return make_scene(load_model("pfs"), l, t, "keep-out");
+}
+
+TEST(KeepOut, ThePlannerKeepsOutOfItAndTheCheckerSeesWhoDoesNot) {
+  const Scene free = keep_out_scene(false), ruled = keep_out_scene(true);
+  ASSERT_TRUE(ruled.arms[0].keep_out.has_value());
+  const PlanResult straight = plan(make_problem(free, PlannerParams{}));
+  ASSERT_EQ(straight.outcome[0], Outcome::kConverged);
+  // The free move enters the keep-out, and check says where.
+  bool entered = false;
+  for (size_t k = 0; k < straight.trajectory.samples(); ++k)
+    entered = entered || in_keep_out(ruled.arms[0], straight.trajectory.pose(k, 0));
+  ASSERT_TRUE(entered);
+  const CheckResult bad = check_trajectory(ruled, straight.trajectory);
+  ASSERT_FALSE(bad.violations.empty());
+  EXPECT_EQ(bad.violations[0].what, "keep-out");
+  EXPECT_EQ(bad.violations[0].id, 1);
+  // Planned with the rule: it arrives and never enters, at the samples or between them.
+  const PlanResult around = plan(make_problem(ruled, PlannerParams{}));
+  EXPECT_EQ(around.outcome[0], Outcome::kConverged);
+  for (size_t k = 1; k < around.trajectory.samples(); ++k) {
+    const JointPose a = around.trajectory.pose(k - 1, 0), b = around.trajectory.pose(k, 0);
+    for (int m = 0; m <= 50; ++m) {
+      const double t = m / 50.0;
+      ASSERT_FALSE(in_keep_out(ruled.arms[0],
+                               {a.alpha + t * (b.alpha - a.alpha), a.beta + t * (b.beta - a.beta)}))
+          << "sample " << k;
+    }
+  }
+  EXPECT_TRUE(check_trajectory(ruled, around.trajectory).ok());
+}
+
+TEST(KeepOut, TheRuleIsTheArmOrTheFiberInTheWindowWithTheArmOpen) {
+  Arm arm = make_arm(load_model("pfs"), Vec2(1, 2), 0);
+  arm.keep_out = KeepOut{350 * kDegree, 20 * kDegree, 120 * kDegree};  // wraps through 0
+  // The alpha arm at 10 degrees, open (beta 90): inside; folded (beta 150): outside.
+  EXPECT_TRUE(in_keep_out(arm, {10 * kDegree, 90 * kDegree}));
+  EXPECT_FALSE(in_keep_out(arm, {10 * kDegree, 150 * kDegree}));
+  EXPECT_TRUE(in_keep_out(arm, {-5 * kDegree, 90 * kDegree}));  // 355: across the wrap
+  // The fiber points at alpha + beta / 2 (equal links): at 290 + 50 = 340 outside; at
+  // 330 + 30 = 0 inside, though the arm (330) is not.
+  EXPECT_FALSE(in_keep_out(arm, {290 * kDegree, 100 * kDegree}));
+  EXPECT_TRUE(in_keep_out(arm, {330 * kDegree, 60 * kDegree}));
+  // A move whose ends are outside but which crosses the window open is refused.
+  EXPECT_FALSE(keep_out_clear(arm, {-60 * kDegree, 90 * kDegree}, {60 * kDegree, 90 * kDegree}));
+  EXPECT_TRUE(keep_out_clear(arm, {-60 * kDegree, 130 * kDegree}, {60 * kDegree, 130 * kDegree}));
+  // From inside (a measured pose), folding out is allowed and opening further is not.
+  EXPECT_TRUE(keep_out_clear(arm, {10 * kDegree, 90 * kDegree}, {10 * kDegree, 150 * kDegree}));
+  EXPECT_FALSE(keep_out_clear(arm, {10 * kDegree, 90 * kDegree}, {10 * kDegree, 80 * kDegree}));
+  // A unit without a rule is never in one.
+  Arm plain = make_arm(load_model("pfs"), Vec2(1, 2), 0);
+  EXPECT_FALSE(in_keep_out(plain, {10 * kDegree, 90 * kDegree}));
+}
+
+TEST(KeepOut, TheLayoutFileCarriesItAllThreeOrNone) {
+  const std::string dir = testing::temp_dir();
+  const std::string path = dir + "/layout.csv";
+  testing::write_text(path,
+                      "id,x_mm,y_mm,keep_out_from_deg,keep_out_to_deg,keep_out_beta_min_deg\n"
+                      "1,0,0,353.78,22.21,52\n"
+                      "2,8,0,,,\n");
+  const Layout l = read_layout(path);
+  ASSERT_TRUE(l.positioners[0].keep_out);
+  EXPECT_NEAR(l.positioners[0].keep_out->from, 353.78 * kDegree, 1e-12);
+  EXPECT_NEAR(l.positioners[0].keep_out->beta_min, 52 * kDegree, 1e-12);
+  EXPECT_FALSE(l.positioners[1].keep_out);
+  write_layout(dir + "/again.csv", l);
+  const Layout again = read_layout(dir + "/again.csv");
+  ASSERT_TRUE(again.positioners[0].keep_out);
+  EXPECT_NEAR(again.positioners[0].keep_out->to, 22.21 * kDegree, 1e-9);
+  EXPECT_FALSE(again.positioners[1].keep_out);
+  testing::write_text(path,
+                      "id,x_mm,y_mm,keep_out_from_deg,keep_out_to_deg,keep_out_beta_min_deg\n"
+                      "1,0,0,353.78,,52\n");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(path), InputError,
+                                  "layout.csv:2: columns 'keep_out_*'");
+  testing::write_text(path, "id,x_mm,y_mm,keep_out_from_deg\n1,0,0,3\n");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(read_layout(path), InputError, "layout.csv:1: give all three");
+}
+
+}  // namespace
+}  // namespace fibertwin

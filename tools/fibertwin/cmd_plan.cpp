@@ -123,7 +123,7 @@ int run_plan(const PlanOptions& o) {
           driven->trajectory.samples() - 1, driven->max_deviation_mm, driven->mean_deviation_mm,
           driven->guard_stops, driven->legs);
     if (!scene.skipped.empty())
-      std::printf("skipped (--skip-invalid): %zu, listed in the report\n", scene.skipped.size());
+      std::printf("skipped: %zu, listed in the report\n", scene.skipped.size());
     if (o.to_datum)
       std::printf("way back to the datum (the move above played backwards, %.2f s): %s\n",
                   result.makespan_s, o.out.c_str());

@@ -45,8 +45,14 @@ Scene load_recorded_scene(const RecordedField& f, const std::string& shared_data
     layout = hex_layout(f.hex, model.pitch_mm);
   } else {
     std::string path = resolve_field_path(f, f.layout, shared_data);
-    if (!f.calibration.empty())
-      path.append(1, '+').append(resolve_field_path(f, f.calibration, shared_data));
+    // The calibration may name several files, joined by '+' (PFS: fiducials and interference).
+    for (size_t at = 0; !f.calibration.empty() && at != std::string::npos;) {
+      const size_t next = f.calibration.find('+', at);
+      const std::string one =
+          f.calibration.substr(at, next == std::string::npos ? next : next - at);
+      path.append(1, '+').append(resolve_field_path(f, one, shared_data));
+      at = next == std::string::npos ? next : next + 1;
+    }
     layout = read_any_layout(path, model);
   }
   const std::vector<BlackDot> dots =
@@ -74,7 +80,7 @@ Scene load_recorded_scene(const RecordedField& f, const std::string& shared_data
   } else {
     targets = read_any_targets(resolve_field_path(f, f.targets, shared_data), layout, &model);
   }
-  if (!f.black_dots.empty()) targets = park_behind_dots(dots, layout, std::move(targets));
+  if (!f.black_dots.empty()) targets = park_behind_dots(dots, model, layout, std::move(targets));
   return make_scene(std::move(model), std::move(layout), std::move(targets), f.name);
 }
 

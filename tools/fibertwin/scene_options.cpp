@@ -79,6 +79,7 @@ Scene load_scene(const SceneOptions& o) {
                                     : hex_layout(default_scene ? 1051 : o.hex, model.pitch_mm);
   std::string name =
       !o.layout.empty() ? o.layout : "hex " + std::to_string(layout.positioners.size());
+  std::vector<Skipped> unparked;
   const std::vector<BlackDot> dots =
       o.black_dots.empty() ? std::vector<BlackDot>{} : read_black_dots(o.black_dots);
   TargetSet targets;
@@ -97,11 +98,17 @@ Scene load_scene(const SceneOptions& o) {
     throw InputError("no targets: give --targets FILE or --random-targets SEED", ExitCode::kUsage);
   }
   if (!o.black_dots.empty()) {
-    targets = park_behind_dots(dots, layout, std::move(targets));
+    targets = park_behind_dots(dots, model, layout, std::move(targets), &unparked);
     name += " + black dots";
   }
   if (default_scene) name = model.name + " default (" + name + ")";
-  return make_scene(std::move(model), std::move(layout), std::move(targets), name, o.skip_invalid);
+  Scene scene =
+      make_scene(std::move(model), std::move(layout), std::move(targets), name, o.skip_invalid);
+  for (Skipped& u : unparked) {
+    u.where = o.black_dots;
+    scene.skipped.push_back(std::move(u));
+  }
+  return scene;
 }
 
 int report_error(const std::exception& e) {

@@ -1,5 +1,6 @@
 """fibertwin from Python: the same plans as the command line, NumPy views, errors, the GIL."""
 import json
+import math
 import os
 import subprocess
 import sys
@@ -215,3 +216,22 @@ def test_the_example_compares_two_parameter_sets(tmp_path):
     for stem in ("default", "forward-only"):
         for ext in (".csv", ".json", ".html"):
             assert (tmp_path / (stem + ext)).stat().st_size > 0
+
+
+def test_black_dots_park_the_units_without_a_target(tmp_path):
+    # PFS's seven-cobra hex (8 mm pitch): the sites by distance, then angle.
+    sites = [(0.0, 0.0)] + [
+        (8 * math.cos(math.radians(a)), 8 * math.sin(math.radians(a))) for a in range(0, 360, 60)
+    ]
+    dots = tmp_path / "dots.csv"
+    dots.write_text(
+        "spotId,x,y,r\n"
+        + "".join(f"{k + 1},{x + 2.0},{y + 1.0},0.75\n" for k, (x, y) in enumerate(sites))
+    )
+    plain = fibertwin.load_scene(model="pfs", hex=7, random_targets=1, fill=0.4)
+    parked = fibertwin.load_scene(
+        model="pfs", hex=7, random_targets=1, fill=0.4, black_dots=str(dots)
+    )
+    assert plain.targets < 7
+    assert parked.targets == 7
+    assert fibertwin.plan(parked).converged == 7

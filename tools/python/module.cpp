@@ -72,7 +72,8 @@ PlannerParams planner_params(const py::dict& values, int threads) {
 
 std::shared_ptr<Scene> load(const std::string& model, const std::string& layout,
                             const std::string& targets, int hex, std::optional<int64_t> seed,
-                            double fill, bool open_parities, bool skip_invalid) {
+                            double fill, bool open_parities, bool skip_invalid,
+                            const std::string& black_dots) {
   cli::SceneOptions o;
   o.model = model;
   o.layout = layout;
@@ -82,6 +83,7 @@ std::shared_ptr<Scene> load(const std::string& model, const std::string& layout,
   o.fill = fill;
   o.open_parities = open_parities;
   o.skip_invalid = skip_invalid;
+  o.black_dots = black_dots;
   auto scene = std::make_shared<Scene>(cli::load_scene(o));
   // As `fibertwin plan --skip-invalid`: what a plan cannot start from is left out here too.
   if (skip_invalid) make_plannable(*scene, true);
@@ -429,9 +431,10 @@ PYBIND11_MODULE(_core, m) {
   m.def("load_scene", &load, py::kw_only(), py::arg("model") = "moons", py::arg("layout") = "",
         py::arg("targets") = "", py::arg("hex") = 0, py::arg("random_targets") = py::none(),
         py::arg("fill") = 1.0, py::arg("open_parities") = false, py::arg("skip_invalid") = false,
+        py::arg("black_dots") = "",
         "A scene as the command line's --model, --layout, --targets, --hex, --random-targets, "
-        "--fill, --open-parities and --skip-invalid build it; with no layout and no hex the "
-        "built-in default scene.");
+        "--fill, --open-parities, --skip-invalid and --black-dots build it; with no layout and no "
+        "hex the built-in default scene.");
   bind_scene(m);
   bind_trajectory(m);
   bind_plan(m);

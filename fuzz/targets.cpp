@@ -21,6 +21,7 @@
 #include "scenes/generate.h"
 #include "scenes/moons.h"
 #include "scenes/recorded.h"
+#include "scenes/pfs.h"
 #include "scenes/sdssv.h"
 #include "scenes/trajectory.h"
 #include "scenes/validate.h"
@@ -207,6 +208,34 @@ void sdssv_layout_target(const uint8_t* data, size_t size) {
   (void)make_scene(sdssv(), l, TargetSet{}, "", true);
 }
 
+// The PFS readers: the bytes up to a line "@@" are grandfibermap.txt, the next part fiducials.txt
+// beside it, the next an extra table (fiducial_positions_*.csv or cobraInterference_*.csv), the
+// rest black dots; the cobras without a target park on them.
+void pfs_target(const uint8_t* data, size_t size) {
+  static const Model model = load_model("pfs");
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  const std::string dir = scratch_file("-pfs");
+  std::filesystem::create_directories(dir);
+  const char* names[] = {"grandfibermap.txt", "fiducials.txt", "extra.csv", "dots.csv"};
+  size_t from = 0;
+  for (int part = 0; part < 4; ++part) {
+    const std::string path = dir + "/" + names[part];
+    std::filesystem::remove(path);
+    if (from > text.size()) continue;
+    size_t end = part < 3 ? text.find("\n@@\n", from) : std::string::npos;
+    if (end == std::string::npos) end = text.size();
+    std::ofstream(path, std::ios::binary) << text.substr(from, end - from);
+    from = end + 4;
+  }
+  std::vector<std::string> extra;
+  if (std::filesystem::exists(dir + "/extra.csv")) extra.push_back(dir + "/extra.csv");
+  const Layout l = read_pfs_layout(dir + "/grandfibermap.txt", extra);
+  TargetSet t;
+  if (std::filesystem::exists(dir + "/dots.csv"))
+    t = park_behind_dots(read_black_dots(dir + "/dots.csv"), model, l, TargetSet{});
+  (void)make_scene(model, l, std::move(t), "", true);
+}
+
 // A checkpoint as a reader: the bytes are the checkpoint of loop_run, resumed for one step.
 void checkpoint_target(const uint8_t* data, size_t size) {
   const LoopRun& run = loop_run();
@@ -248,7 +277,7 @@ std::vector<std::string> generated_seeds(const std::string& target) {
 const std::vector<std::string>& target_names() {
   static const std::vector<std::string> names = {
       "layout", "targets",  "trajectory", "model", "moons_paf",  "moons_targets", "planner",
-      "yanny",  "recorded", "faults",     "desi",  "checkpoint", "waveform"};
+      "yanny",  "recorded", "faults",     "desi",  "checkpoint", "waveform",      "pfs"};
   return names;
 }
 
@@ -300,6 +329,8 @@ void run_one(const std::string& target, const uint8_t* data, size_t size) {
       sdssv_layout_target(data, size);
     } else if (target == "checkpoint") {
       checkpoint_target(data, size);
+    } else if (target == "pfs") {
+      pfs_target(data, size);
     } else if (target == "desi") {
       const Layout l = read_desi_layout(as_file(data, size, ".csv"), "");
       (void)make_scene(desi(), l, TargetSet{}, "", true);

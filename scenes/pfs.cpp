@@ -50,6 +50,21 @@ csv::Table read_whitespace_table(const std::string& path) {
   return csv::Table::parse(out, path);
 }
 
+// A cobra's number in column `name` (index `column`; 1 to kPfsFiducialIdBase - 1), once per file
+// (`seen`); `what` the row holds ("cobra", "dot"), for the message.
+int read_cobra_number(const csv::Table& t, const csv::Row& row, int column, const char* name,
+                      const char* what, std::map<int, long>& seen) {
+  const long n = t.integer(row, column);
+  const std::string where = std::string("column '") + name + "': ";
+  if (n < 1 || n >= kPfsFiducialIdBase)
+    throw InputError(t.origin(), row.line, where + std::to_string(n) + " is not a cobra number");
+  if (auto [it, fresh] = seen.emplace(static_cast<int>(n), row.line); !fresh)
+    throw InputError(t.origin(), row.line,
+                     where + what + " " + std::to_string(n) + " again (first on line " +
+                         std::to_string(it->second) + ")");
+  return static_cast<int>(n);
+}
+
 LayoutEntry fiducial(int number, Vec2 position, long line) {
   LayoutEntry e;
   e.id = kPfsFiducialIdBase + number;
@@ -78,8 +93,8 @@ void read_interference(const csv::Table& f, Layout& layout) {
     if (!e.obstacle_radius) cobra[e.id] = &e;
   for (const csv::Row& row : f.rows()) {
     const long id = f.integer(row, c_id);
-    const int empty = f.text(row, c_1).empty() + f.text(row, c_2).empty() +
-                      f.text(row, c_phi).empty();
+    const int empty =
+        f.text(row, c_1).empty() + f.text(row, c_2).empty() + f.text(row, c_phi).empty();
     if (empty == 3) continue;
     if (empty != 0)
       throw InputError(path, row.line,
@@ -87,13 +102,14 @@ void read_interference(const csv::Table& f, Layout& layout) {
                            ": give theta_limit_1, theta_limit_2 and max_phi_angle, or none");
     auto it = cobra.find(static_cast<int>(id));
     if (it == cobra.end())
-      throw InputError(path, row.line,
-                       "column 'cobra_id': cobra " + std::to_string(id) + " is not in the fibermap");
+      throw InputError(
+          path, row.line,
+          "column 'cobra_id': cobra " + std::to_string(id) + " is not in the fibermap");
     const double phi = f.number(row, c_phi);
     if (!(phi >= 0 && phi <= 180))
       throw InputError(path, row.line, "column 'max_phi_angle': expected 0 to 180 deg");
-    it->second->keep_out = KeepOut{f.number(row, c_1) * kRadPerDeg,
-                                   f.number(row, c_2) * kRadPerDeg, (180 - phi) * kRadPerDeg};
+    it->second->keep_out = KeepOut{f.number(row, c_1) * kRadPerDeg, f.number(row, c_2) * kRadPerDeg,
+                                   (180 - phi) * kRadPerDeg};
   }
 }
 
@@ -107,16 +123,8 @@ Layout read_pfs_layout(const std::string& fibermap, const std::vector<std::strin
   std::map<int, long> seen;
   for (const csv::Row& row : t.rows()) {
     if (t.text(row, c_cob) == "-") continue;  // an engineering fibre or an empty hole
-    const long cob = t.integer(row, c_cob);
-    if (cob < 1 || cob >= kPfsFiducialIdBase)
-      throw InputError(fibermap, row.line,
-                       "column 'cob': " + std::to_string(cob) + " is not a cobra number");
-    if (auto [it, fresh] = seen.emplace(static_cast<int>(cob), row.line); !fresh)
-      throw InputError(fibermap, row.line,
-                       "column 'cob': cobra " + std::to_string(cob) + " again (first on line " +
-                           std::to_string(it->second) + ")");
     LayoutEntry e;
-    e.id = static_cast<int>(cob);
+    e.id = read_cobra_number(t, row, c_cob, "cob", "cobra", seen);
     e.base = Vec2(t.number(row, c_x), t.number(row, c_y));
     e.line = row.line;
     layout.positioners.push_back(e);
@@ -182,17 +190,10 @@ std::vector<BlackDot> read_black_dots(const std::string& path) {
   std::vector<BlackDot> dots;
   std::map<int, long> seen;
   for (const csv::Row& row : t.rows()) {
-    const long id = t.integer(row, c_id);
-    if (id < 1 || id >= kPfsFiducialIdBase)
-      throw InputError(path, row.line,
-                       "column 'spotId': " + std::to_string(id) + " is not a cobra number");
-    if (auto [it, fresh] = seen.emplace(static_cast<int>(id), row.line); !fresh)
-      throw InputError(path, row.line,
-                       "column 'spotId': dot " + std::to_string(id) + " again (first on line " +
-                           std::to_string(it->second) + ")");
+    const int id = read_cobra_number(t, row, c_id, "spotId", "dot", seen);
     if (!(t.number(row, c_r) > 0))
       throw InputError(path, row.line, "column 'r': expected a radius > 0 mm");
-    dots.push_back({static_cast<int>(id), Vec2(t.number(row, c_x), t.number(row, c_y))});
+    dots.push_back({id, Vec2(t.number(row, c_x), t.number(row, c_y))});
   }
   return dots;
 }

@@ -20,8 +20,8 @@
 #include "scenes/desi.h"
 #include "scenes/generate.h"
 #include "scenes/moons.h"
-#include "scenes/recorded.h"
 #include "scenes/pfs.h"
+#include "scenes/recorded.h"
 #include "scenes/sdssv.h"
 #include "scenes/trajectory.h"
 #include "scenes/validate.h"
@@ -187,23 +187,31 @@ const LoopRun& loop_run() {
   return *run;
 }
 
-// The SDSS-V layout reader takes a folder: the bytes up to a line "@@" are positionerTable.csv,
-// the rest wokCoords.csv (and a second "@@" starts fiducialCoords.csv).
-void sdssv_layout_target(const uint8_t* data, size_t size) {
+// Writes the bytes into `dir` (a scratch folder of `tag`) as one file per name, split at lines
+// "@@" (the last file takes the rest); files the bytes do not reach are removed. Returns `dir`.
+std::string write_parts(const uint8_t* data, size_t size, const std::string& tag,
+                        const std::vector<std::string>& names) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  const std::string dir = scratch_file("-sdssv");
+  const std::string dir = scratch_file(tag);
   std::filesystem::create_directories(dir);
-  const char* names[] = {"positionerTable.csv", "wokCoords.csv", "fiducialCoords.csv"};
   size_t from = 0;
-  for (int part = 0; part < 3; ++part) {
+  for (size_t part = 0; part < names.size(); ++part) {
     const std::string path = dir + "/" + names[part];
     std::filesystem::remove(path);
     if (from > text.size()) continue;
-    size_t end = part < 2 ? text.find("\n@@\n", from) : std::string::npos;
+    size_t end = part + 1 < names.size() ? text.find("\n@@\n", from) : std::string::npos;
     if (end == std::string::npos) end = text.size();
     std::ofstream(path, std::ios::binary) << text.substr(from, end - from);
     from = end + 4;
   }
+  return dir;
+}
+
+// The SDSS-V layout reader takes a folder: the bytes up to a line "@@" are positionerTable.csv,
+// the rest wokCoords.csv (and a second "@@" starts fiducialCoords.csv).
+void sdssv_layout_target(const uint8_t* data, size_t size) {
+  const std::string dir = write_parts(
+      data, size, "-sdssv", {"positionerTable.csv", "wokCoords.csv", "fiducialCoords.csv"});
   const Layout l = read_sdssv_layout(dir + "/positionerTable.csv");
   (void)make_scene(sdssv(), l, TargetSet{}, "", true);
 }
@@ -213,20 +221,8 @@ void sdssv_layout_target(const uint8_t* data, size_t size) {
 // rest black dots; the cobras without a target park on them.
 void pfs_target(const uint8_t* data, size_t size) {
   static const Model model = load_model("pfs");
-  const std::string text(reinterpret_cast<const char*>(data), size);
-  const std::string dir = scratch_file("-pfs");
-  std::filesystem::create_directories(dir);
-  const char* names[] = {"grandfibermap.txt", "fiducials.txt", "extra.csv", "dots.csv"};
-  size_t from = 0;
-  for (int part = 0; part < 4; ++part) {
-    const std::string path = dir + "/" + names[part];
-    std::filesystem::remove(path);
-    if (from > text.size()) continue;
-    size_t end = part < 3 ? text.find("\n@@\n", from) : std::string::npos;
-    if (end == std::string::npos) end = text.size();
-    std::ofstream(path, std::ios::binary) << text.substr(from, end - from);
-    from = end + 4;
-  }
+  const std::string dir = write_parts(
+      data, size, "-pfs", {"grandfibermap.txt", "fiducials.txt", "extra.csv", "dots.csv"});
   std::vector<std::string> extra;
   if (std::filesystem::exists(dir + "/extra.csv")) extra.push_back(dir + "/extra.csv");
   const Layout l = read_pfs_layout(dir + "/grandfibermap.txt", extra);

@@ -95,16 +95,14 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
     half[i] = {quantize_angle(current[i].alpha + 0.5 * (full[i].alpha - current[i].alpha)),
                quantize_angle(current[i].beta + 0.5 * (full[i].beta - current[i].beta))};
   }
+  initial = level;
   auto pose = [&](size_t i) -> const JointPose& {
     return level[i] == 2 ? full[i] : level[i] == 1 ? half[i] : current[i];
   };
-  // A unit's keep-out (Arm::keep_out) cuts its own move as a pair would: holding is always
-  // allowed, since the pose it holds was accepted.
+  // A unit's keep-out (Arm::keep_out) cuts its own move as a pair would (and is counted as a
+  // cut): holding is always allowed, since the pose it holds was accepted.
   for (size_t i = 0; i < n; ++i)
     while (level[i] > 0 && !keep_out_clear(s.arms[i], current[i], pose(i))) --level[i];
-  initial = level;
-  for (size_t i = 0; i < n; ++i)
-    if (level[i] < 2 && !(next[i] == current[i])) initial[i] = 2;  // counted as cut
 
   std::vector<int> dirty;
   for (size_t k = 0; k < problem.pairs.size(); ++k)

@@ -21,6 +21,7 @@
 #include "scenes/generate.h"
 #include "scenes/moons.h"
 #include "scenes/pfs.h"
+#include "scenes/point_paths.h"
 #include "scenes/recorded.h"
 #include "scenes/sdssv.h"
 #include "scenes/trajectory.h"
@@ -263,7 +264,15 @@ std::vector<std::string> generated_seeds(const std::string& target) {
            ", \"alpha_start_deg\": 90, \"beta_start_deg\": 180, \"alpha\": [0, 0, 0, 0], "
            "\"beta\": [" +
            (id % 2 ? "-70, -100, -70, 0" : "0, 0, 0, 0") + "]}" + (id < 7 ? ",\n" : "\n");
-    return {w + "]}\n"};
+    // The same units' point lists on SDSS-V's rule set.
+    std::string points =
+        "{\"format\": \"fibertwin-points/1\", \"rules\": \"sdssv-trajectory\", \"model\": "
+        "\"sdssv\", \"max_error_deg\": 0.1,\n\"positioners\": [\n";
+    for (int id = 1; id <= 19; ++id)
+      points += "{\"id\": " + std::to_string(id) +
+                ", \"alpha\": [[0, 0], [5, 1.5]], \"beta\": [[180, 0], [180, 0.5], [170, 1.5]]}" +
+                (id < 19 ? ",\n" : "\n");
+    return {w + "]}\n", points + "]}\n"};
   }
   if (target != "checkpoint") return {};
   std::ifstream in(loop_run().options.checkpoint, std::ios::binary);
@@ -286,8 +295,20 @@ void run_one(const std::string& target, const uint8_t* data, size_t size) {
       TargetSet t = read_targets(as_file(data, size, ".csv"));
       (void)make_scene(moons(), small_layout(), std::move(t), "", true);
     } else if (target == "waveform") {
+      const std::string file = as_file(data, size, ".json");
+      if (is_point_paths_file(file)) {
+        // Point lists read, checked against SDSS-V's rules and replayed on its small layout.
+        const PointPaths p = read_point_paths(file);
+        const Scene scene = make_scene(sdssv(), sdssv_layout(), TargetSet{});
+        const bool legal = point_path_violations(scene, p).empty();
+        const Trajectory tr = point_paths_trajectory(p, scene, "fuzz points");
+        for (double a : tr.alpha)
+          if (!std::isfinite(a)) fail("a non-finite angle replayed");
+        if (legal) (void)check_trajectory(scene, tr);
+        return;
+      }
       // A waveform read, checked against the MOONS rules and replayed on the small layout.
-      const Waveform w = read_waveform(as_file(data, size, ".json"));
+      const Waveform w = read_waveform(file);
       (void)waveform_violations(moons(), w);
       const Scene scene = make_scene(moons(), small_layout(), TargetSet{});
       (void)check_trajectory(scene, waveform_trajectory(w, small_layout(), "fuzz waveform"));

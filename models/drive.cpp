@@ -10,7 +10,8 @@
 namespace fibertwin {
 
 JointDrive joint_drive(const Model& model, int joint) {
-  FIBERTWIN_DEMAND(model.drive.has_value(), "joint_drive: the model has no drive rule set");
+  FIBERTWIN_DEMAND(model.drive && model.drive->kind == DriveRules::Kind::kSegments,
+                   "joint_drive: the model has no segment rule set");
   const DriveRules& d = *model.drive;
   const JointLimits& limits = joint == 0 ? model.alpha : model.beta;
   JointDrive j;
@@ -27,6 +28,21 @@ JointDrive joint_drive(const Model& model, int joint) {
         std::min(j.change, static_cast<int>(std::floor(
                                model.max_relative_speed_change * steps(limits.max_speed) + 1e-9)));
   return j;
+}
+
+const DriveRules& segment_rules(const Model& model, const std::string& what) {
+  if (!model.drive)
+    throw InputError(what + ": the model '" + model.name +
+                         "' has no drive rule set (a \"drive\" object, docs/formats.md)",
+                     ExitCode::kUsage);
+  if (model.drive->kind == DriveRules::Kind::kPoints)
+    throw InputError(
+        what + ": the model '" + model.name + "' has the point-list rule set '" +
+            model.drive->name +
+            "', which takes any plan that passes check as it is: write its point lists with "
+            "fibertwin export --traj",
+        ExitCode::kUsage);
+  return *model.drive;
 }
 
 }  // namespace fibertwin

@@ -121,9 +121,22 @@ JointLimits read_joint(const StrictReader& r, const char* name) {
 DriveRules read_drive(const StrictReader& r, const Model& m) {
   const json& d = r.root()["drive"];
   if (!d.is_object()) r.fail("drive", "expected an object");
+  const std::string kind = d.contains("kind") ? r.text(d, "drive", "kind") : "segments";
+  if (kind == "points") {
+    r.only_keys(d, "drive", {"name", "kind", "max_error_deg"});
+    DriveRules rules;
+    rules.name = r.text(d, "drive", "name");
+    rules.kind = DriveRules::Kind::kPoints;
+    const double max_error_deg = r.number(d, "drive", "max_error_deg");
+    if (!(max_error_deg >= 0 && max_error_deg <= 10))
+      r.fail("drive.max_error_deg", "must lie in [0, 10] degrees");
+    rules.max_error = max_error_deg * kRadPerDeg;
+    return rules;
+  }
+  if (kind != "segments") r.fail("drive.kind", "expected \"segments\" or \"points\"");
   r.only_keys(d, "drive",
-              {"name", "segment_s", "max_segments", "min_steps", "max_steps", "max_step_change",
-               "alpha_steps_per_rev", "beta_steps_per_rev"});
+              {"name", "kind", "segment_s", "max_segments", "min_steps", "max_steps",
+               "max_step_change", "alpha_steps_per_rev", "beta_steps_per_rev"});
   const auto whole = [&](const char* key, double low) {
     const double v = r.number(d, "drive", key);
     if (v != std::floor(v) || v < low || v > 1e6)

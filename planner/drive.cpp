@@ -429,10 +429,7 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
 }  // namespace
 
 DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const PlannerParams& params) {
-  if (!scene.model.drive)
-    throw InputError("the model '" + scene.model.name +
-                     "' has no drive rule set (a \"drive\" object, docs/formats.md)");
-  const long segments = scene.model.drive->max_segments;
+  const long segments = segment_rules(scene.model, "plan --drive").max_segments;
   DriveResult result = drive_leg(scene, plan, params, segments, plan);
   // Units that the drive left holding each other (it could not follow a quick turn of the plan
   // that let them pass) get a plan of their own from where they stand, the others holding at

@@ -12,6 +12,7 @@
 #include "models/error.h"
 #include "models/input_file.h"
 #include "scenes/atomic_file.h"
+#include "scenes/internal/json_lines.h"
 
 namespace fibertwin {
 
@@ -33,39 +34,18 @@ std::string number(double v) {
   return buf;
 }
 
-// The line of the `index`-th object of the root's "positioners" array (the only array of
-// objects at the root), for messages.
-long positioner_line(const std::string& text, size_t index) {
-  long line = 1;
-  int depth = 0;
-  size_t seen = 0;
-  bool in_string = false, escaped = false;
-  for (char c : text) {
-    if (c == '\n') ++line;
-    if (in_string) {
-      escaped = !escaped && c == '\\';
-      if (c == '"' && !escaped) in_string = false;
-      continue;
-    }
-    if (c == '"') in_string = true;
-    if (c == '{' && depth == 2 && seen++ == index) return line;
-    if (c == '{' || c == '[') ++depth;
-    if (c == '}' || c == ']') --depth;
-  }
-  return 0;
-}
-
 }  // namespace
 
 std::string WaveformViolation::message() const {
   std::string who =
       id == 0 ? "waveform" : "positioner " + std::to_string(id) + " " + kJointName[joint];
-  return who + " segment " + std::to_string(segment) + " (t " + number(t_s) + " s): " + rule +
+  return who + " " + where + " " + std::to_string(segment) + " (t " + number(t_s) + " s): " + rule +
          " (" + number(value) + ", limit " + number(limit) + ")";
 }
 
 WaveformConversion waveform_from_trajectory(const Scene& scene, const Trajectory& tr) {
-  FIBERTWIN_DEMAND(scene.model.drive.has_value(), "waveform_from_trajectory: no drive rules");
+  FIBERTWIN_DEMAND(scene.model.drive && scene.model.drive->kind == DriveRules::Kind::kSegments,
+                   "waveform_from_trajectory: no segment rules");
   const DriveRules& rules = *scene.model.drive;
   WaveformConversion out;
   Waveform& w = out.waveform;
@@ -109,7 +89,8 @@ WaveformConversion waveform_from_trajectory(const Scene& scene, const Trajectory
 }
 
 std::vector<WaveformViolation> waveform_violations(const Model& model, const Waveform& w) {
-  FIBERTWIN_DEMAND(model.drive.has_value(), "waveform_violations: no drive rules");
+  FIBERTWIN_DEMAND(model.drive && model.drive->kind == DriveRules::Kind::kSegments,
+                   "waveform_violations: no segment rules");
   const DriveRules& rules = *model.drive;
   std::vector<WaveformViolation> v;
   if (w.rules != rules.name || std::abs(w.segment_s - rules.segment_s) > 1e-9 ||
@@ -270,7 +251,7 @@ Waveform read_waveform(const std::string& path) {
   std::map<int, long> seen;
   for (size_t k = 0; k < root["positioners"].size(); ++k) {
     const nlohmann::json& p = root["positioners"][k];
-    const long line = positioner_line(text, k);
+    const long line = array_object_line(text, k);
     const std::string field = "positioners[" + std::to_string(k) + "].";
     if (!p.is_object()) fail(line, field, "expected an object");
     Waveform::Unit u;

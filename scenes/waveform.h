@@ -33,6 +33,7 @@ struct WaveformViolation {
   double t_s = 0;    ///< the segment's start
   std::string rule;  ///< "min steps", "max speed", "step change", "reversal without a stop", ...
   double value = 0, limit = 0;
+  const char* where = "segment";  ///< what `segment` counts: "segment", or "point" in point paths
   std::string message() const;
 };
 

@@ -1,5 +1,6 @@
 // The driver's waveform from the command line (issue 12 items 1-2): plan --drive, export,
 // export --check and --replay, check --motor, and the twin on the replayed waveform.
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -91,6 +92,98 @@ TEST(Export, APlanThatBreaksTheRulesIsNotExported) {
             2)
       << out;
   EXPECT_NE(out.find("has no drive rule set"), std::string::npos) << out;
+}
+
+// SDSS-V's rule set is a point list (models/builtin/sdssv.json): any plan becomes per-joint
+// [degrees, seconds] lists within 0.1 deg, far fewer points than samples, that replay to a move
+// check and the twin pass, ending where the plan ends.
+TEST(Export, AnSdssvPlanBecomesPointListsThatReplayCleanly) {
+  const std::string dir = testing::temp_dir();
+  const std::string scene = " --model sdssv --hex 19 --random-targets 2";
+  std::string out;
+  ASSERT_EQ(run_fibertwin("plan" + scene + " --quiet --out " + dir + "/p.csv"), 0);
+  ASSERT_EQ(run_fibertwin("check" + scene + " --traj " + dir + "/p.csv", &out), 0) << out;
+  const std::string converged = out.substr(out.find("converged"), 40);
+  ASSERT_EQ(
+      run_fibertwin("export" + scene + " --traj " + dir + "/p.csv --out " + dir + "/t.json", &out),
+      0)
+      << out;
+  EXPECT_NE(out.find("within 0.100 deg"), std::string::npos) << out;
+  const std::string text = testing::read_text(dir + "/t.json");
+  EXPECT_EQ(text.rfind("{\"format\":\"fibertwin-points/1\"", 0), 0u) << text;
+  // Far fewer points than the plan's samples (19 units, 2 joints, hundreds of samples each).
+  EXPECT_LT(std::count(text.begin(), text.end(), '['), 19 * 2 * 60);
+  ASSERT_EQ(run_fibertwin("export" + scene + " --check " + dir + "/t.json", &out), 0) << out;
+  EXPECT_NE(out.find("OK: every point keeps the rules"), std::string::npos) << out;
+  ASSERT_EQ(run_fibertwin("export" + scene + " --replay " + dir + "/t.json --out " + dir + "/r.csv",
+                          &out),
+            0)
+      << out;
+  ASSERT_EQ(run_fibertwin("check" + scene + " --traj " + dir + "/r.csv", &out), 0) << out;
+  EXPECT_NE(out.find(converged), std::string::npos) << out << "\nplan: " << converged;
+  EXPECT_EQ(run_fibertwin("validate" + scene + " --traj " + dir + "/r.csv", &out), 0) << out;
+  // A segment format is not SDSS-V's, and SDSS-V's plan needs no driven move.
+  EXPECT_EQ(run_fibertwin("export" + scene + " --traj " + dir +
+                              "/p.csv --format steps-table --out " + dir + "/s.csv",
+                          &out),
+            2)
+      << out;
+  EXPECT_EQ(run_fibertwin("plan" + scene + " --drive --out " + dir + "/d.csv", &out), 2) << out;
+  EXPECT_NE(out.find("point-list rule set 'sdssv-trajectory'"), std::string::npos) << out;
+}
+
+// A rule set with a coarse error cuts corners past neighbours: those units are simplified again,
+// closer to the plan, until the lists' move is collision free.
+TEST(Export, PointListsThatWouldCollideAreTightenedUntilClear) {
+  const std::string dir = testing::temp_dir();
+  std::string model = testing::read_text(FIBERTWIN_SOURCE_DIR "/models/builtin/sdssv.json");
+  const std::string key = "\"max_error_deg\": {\"value\": 0.1";
+  ASSERT_NE(model.find(key), std::string::npos);
+  model.replace(model.find(key), key.size(), "\"max_error_deg\": {\"value\": 5");
+  testing::write_text(dir + "/coarse.json", model);
+  const std::string scene = " --model " + dir + "/coarse.json --hex 19 --random-targets 1";
+  std::string out;
+  ASSERT_EQ(run_fibertwin("plan" + scene + " --quiet --out " + dir + "/p.csv"), 0);
+  ASSERT_EQ(
+      run_fibertwin("export" + scene + " --traj " + dir + "/p.csv --out " + dir + "/t.json", &out),
+      0)
+      << out;
+  EXPECT_EQ(out.find("(0 positioners closer"), std::string::npos) << out;
+  ASSERT_EQ(run_fibertwin("export" + scene + " --replay " + dir + "/t.json --out " + dir + "/r.csv",
+                          &out),
+            0)
+      << out;
+  EXPECT_EQ(run_fibertwin("check" + scene + " --traj " + dir + "/r.csv", &out), 0) << out;
+}
+
+TEST(Export, BrokenPointListsFailNamingThePointAndTheRule) {
+  const std::string dir = testing::temp_dir();
+  const std::string scene = " --model sdssv --hex 7 --random-targets 1";
+  std::string out;
+  ASSERT_EQ(run_fibertwin("plan" + scene + " --quiet --out " + dir + "/p.csv"), 0);
+  ASSERT_EQ(run_fibertwin("export" + scene + " --quiet --traj " + dir + "/p.csv --out " + dir +
+                          "/t.json"),
+            0);
+  // Positioner 1's second alpha point a turn away from its first, a moment later.
+  std::string text = testing::read_text(dir + "/t.json");
+  const size_t second = text.find("], [", text.find("{\"id\": 1,")) + 4;
+  text.replace(second, text.find(',', second) - second, "359.0");
+  testing::write_text(dir + "/broken.json", text);
+  EXPECT_EQ(run_fibertwin("export" + scene + " --check " + dir + "/broken.json", &out), 1) << out;
+  EXPECT_NE(out.find("positioner 1 alpha point 1"), std::string::npos) << out;
+  EXPECT_NE(out.find("max speed"), std::string::npos) << out;
+  EXPECT_NE(out.find("FAILED"), std::string::npos) << out;
+  EXPECT_EQ(
+      run_fibertwin("export" + scene + " --replay " + dir + "/broken.json --out " + dir + "/r.csv",
+                    &out),
+      1)
+      << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/r.csv"));
+  // A malformed point is named with its line and field.
+  text.replace(text.find("[359.0"), 6, "[\"x\"");
+  testing::write_text(dir + "/bad.json", text);
+  EXPECT_EQ(run_fibertwin("export" + scene + " --check " + dir + "/bad.json", &out), 3) << out;
+  EXPECT_NE(out.find("bad.json:3: field 'positioners[0].alpha[1]'"), std::string::npos) << out;
 }
 
 }  // namespace

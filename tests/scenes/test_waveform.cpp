@@ -4,6 +4,7 @@
 
 #include "models/drive.h"
 #include "models/error.h"
+#include "scenes/point_paths.h"
 #include "scenes/waveform.h"
 #include "tests/testing/helpers.h"
 
@@ -102,6 +103,52 @@ TEST(Waveform, ABadFileIsNamedWithItsLineAndField) {
       "bad.json:3: field 'positioners[0].alpha': 1 segments, the waveform has 2");
   testing::write_text(dir + "/bad.json", "{\"format\": 3}");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(read_waveform(dir + "/bad.json"), InputError, "'format'");
+}
+
+// The point lists' simplification: first and last sample kept, every sample within the error of
+// the lists' linear motion, a straight run one chord, and with no error every corner kept.
+TEST(PointPaths, SimplifiedSamplesStayWithinTheError) {
+  std::vector<double> t, q;
+  uint64_t state = 12345;
+  double angle = 0;
+  for (int k = 0; k < 400; ++k) {
+    t.push_back(0.05 * k);
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    angle += (k / 50 % 2 ? 0.01 : -0.004) * (1 + static_cast<double>(state >> 40) / (1 << 24));
+    q.push_back(angle);
+  }
+  for (const double error : {0.0, 1e-4, 1e-3, 0.01, 0.1}) {
+    SCOPED_TRACE(error);
+    const std::vector<size_t> kept = simplified_samples(t, q, error);
+    ASSERT_GE(kept.size(), 2u);
+    EXPECT_EQ(kept.front(), 0u);
+    EXPECT_EQ(kept.back(), t.size() - 1);
+    for (size_t j = 1; j < kept.size(); ++j)
+      for (size_t k = kept[j - 1]; k <= kept[j]; ++k) {
+        const double u = (t[k] - t[kept[j - 1]]) / (t[kept[j]] - t[kept[j - 1]]);
+        EXPECT_LE(std::abs(q[kept[j - 1]] + u * (q[kept[j]] - q[kept[j - 1]]) - q[k]),
+                  error + 1e-15);
+      }
+    if (error >= 0.01) {
+      EXPECT_LT(kept.size(), 40u);
+    }
+  }
+  EXPECT_EQ(simplified_samples(t, std::vector<double>(t.size(), 1.5), 0).size(), 2u);
+  const std::vector<double> zigzag = {0, 1, 0, 1, 0};
+  EXPECT_EQ(simplified_samples({0, 1, 2, 3, 4}, zigzag, 0).size(), 5u);
+  EXPECT_EQ(simplified_samples({0, 1, 2, 3, 4}, zigzag, 0.5).size(), 5u);
+  EXPECT_EQ(simplified_samples({0, 1, 2, 3, 4}, zigzag, 1.0).size(), 2u);
+}
+
+// The sdssv model's rule set is a point list; a model file's "drive" of an unknown kind is named.
+TEST(PointPaths, TheSdssvRuleSetIsAPointList) {
+  const Model m = load_model("sdssv");
+  ASSERT_TRUE(m.drive.has_value());
+  EXPECT_EQ(m.drive->name, "sdssv-trajectory");
+  EXPECT_EQ(m.drive->kind, DriveRules::Kind::kPoints);
+  EXPECT_NEAR(m.drive->max_error / kRadPerDeg, 0.1, 1e-12);
+  EXPECT_THROW(segment_rules(m, "plan --drive"), InputError);
+  EXPECT_EQ(load_model("moons").drive->kind, DriveRules::Kind::kSegments);
 }
 
 }  // namespace

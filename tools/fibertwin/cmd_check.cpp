@@ -2,6 +2,7 @@
 #include <iostream>
 #include <numbers>
 
+#include "models/drive.h"
 #include "models/error.h"
 #include "models/units.h"
 #include "planner/report.h"
@@ -35,10 +36,7 @@ int run_check(const CheckOptions& o) {
   // The motor rules: the trajectory read as the driver's waveform, every segment checked.
   std::vector<WaveformViolation> motor;
   if (o.motor) {
-    if (!scene.model.drive)
-      throw InputError("check --motor: the model '" + scene.model.name +
-                           "' has no drive rule set (docs/formats.md)",
-                       ExitCode::kUsage);
+    segment_rules(scene.model, "check --motor");
     const WaveformConversion c = waveform_from_trajectory(scene, tr);
     motor = c.violations.empty() ? waveform_violations(scene.model, c.waveform) : c.violations;
   }

@@ -3,9 +3,13 @@
 #include <cstdio>
 #include <map>
 
+#include "models/drive.h"
 #include "models/error.h"
+#include "models/units.h"
 #include "planner/check.h"
+#include "planner/point_export.h"
 #include "scenes/atomic_file.h"
+#include "scenes/point_paths.h"
 #include "scenes/waveform.h"
 #include "tools/fibertwin/commands.h"
 #include "tools/fibertwin/scene_options.h"
@@ -19,7 +23,7 @@ struct ExportOptions {
   std::string traj;    // convert this trajectory ...
   std::string check;   // ... or check this waveform ...
   std::string replay;  // ... or replay this one
-  WaveformFormat format = WaveformFormat::kMoons;
+  std::string format;  // empty: the model's rule set's own (moons-waveform or points)
   std::string out;
   bool quiet = false;
 };
@@ -34,11 +38,51 @@ int report(const std::vector<WaveformViolation>& violations, bool quiet) {
   return violations.empty() ? 0 : static_cast<int>(ExitCode::kCollision);
 }
 
-void require_rules(const Scene& scene) {
-  if (!scene.model.drive)
-    throw InputError("the model '" + scene.model.name +
-                         "' has no drive rule set (a \"drive\" object, docs/formats.md)",
+// The model's rule set is a point list (SDSS-V): any plan that passes check becomes one.
+int run_points(const ExportOptions& o, const Scene& scene) {
+  const DriveRules& rules = *scene.model.drive;
+  if (!o.format.empty() && o.format != "points")
+    throw InputError("export: the model's rule set " + rules.name +
+                         " is a point list: --format points (or none)",
                      ExitCode::kUsage);
+  if (!o.check.empty() || !o.replay.empty()) {
+    const std::string& file = o.check.empty() ? o.replay : o.check;
+    const PointPaths paths = read_point_paths(file);
+    std::vector<WaveformViolation> v = point_path_violations(scene, paths);
+    if (!o.check.empty()) {
+      if (!o.quiet) {
+        size_t points = 0;
+        for (const PointPaths::Unit& u : paths.units)
+          points += u.joint[0].size() + u.joint[1].size();
+        std::printf("%s: %zu positioners, %zu points, rule set %s\n", file.c_str(),
+                    paths.units.size(), points, rules.name.c_str());
+      }
+      const int code = report(v, o.quiet);
+      if (!o.quiet) std::printf("%s\n", code == 0 ? "OK: every point keeps the rules" : "FAILED");
+      return code;
+    }
+    if (!v.empty()) {
+      if (!o.quiet) std::printf("%s breaks its rules; nothing written\n", file.c_str());
+      return report(v, o.quiet);
+    }
+    const Trajectory tr = point_paths_trajectory(paths, scene, file);
+    write_trajectory(o.out, tr, scene.layout);
+    if (!o.quiet)
+      std::printf("%s: replayed at %zu sample times, %.2f s: %s (check and validate it)\n",
+                  file.c_str(), tr.samples(), tr.times.back(), o.out.c_str());
+    return 0;
+  }
+  const Trajectory plan = read_trajectory(o.traj, scene.layout);
+  const PointExport e = export_point_paths(scene, plan, 1);
+  write_point_paths(o.out, e.paths);
+  if (!o.quiet)
+    std::printf(
+        "%s: %zu positioners, %zu points (%zu samples in the plan), within %.3f deg (%d "
+        "positioners closer, to stay clear), collision free by check (min clearance %.4f mm): "
+        "%s\n",
+        o.traj.c_str(), e.paths.units.size(), e.points, 2 * plan.samples() * plan.positioners,
+        rules.max_error / kRadPerDeg, e.tightened, e.min_clearance_mm, o.out.c_str());
+  return 0;
 }
 
 int run_export(const ExportOptions& o) {
@@ -49,8 +93,18 @@ int run_export(const ExportOptions& o) {
     throw InputError("export: --out is required with --traj and --replay", ExitCode::kUsage);
   if (!o.out.empty()) check_writable(o.out);
   const Scene scene = load_scene(o.scene);
-  require_rules(scene);
-  const DriveRules& rules = *scene.model.drive;
+  if (!scene.model.drive)
+    throw InputError("export: the model '" + scene.model.name +
+                         "' has no drive rule set (a \"drive\" object, docs/formats.md)",
+                     ExitCode::kUsage);
+  if (scene.model.drive->kind == DriveRules::Kind::kPoints) return run_points(o, scene);
+  const DriveRules& rules = segment_rules(scene.model, "export");
+  if (!o.format.empty() && o.format != "moons-waveform" && o.format != "steps-table")
+    throw InputError("export: --format " + o.format + " is not one of the model's rule set " +
+                         rules.name + " (moons-waveform or steps-table)",
+                     ExitCode::kUsage);
+  const WaveformFormat format =
+      o.format == "steps-table" ? WaveformFormat::kStepsTable : WaveformFormat::kMoons;
   if (!o.check.empty()) {
     const Waveform w = read_waveform(o.check);
     if (!o.quiet)
@@ -91,7 +145,7 @@ int run_export(const ExportOptions& o) {
                      "the waveform's move collides (" + std::to_string(check.collisions.size()) +
                          " pairs, fibertwin check --traj lists them); nothing written",
                      ExitCode::kCollision);
-  write_waveform(o.out, c.waveform, o.format);
+  write_waveform(o.out, c.waveform, format);
   if (!o.quiet)
     std::printf("%s: %zu positioners, %zu segments of %.3f s, every rule of %s kept: %s\n",
                 o.traj.c_str(), c.waveform.units.size(), c.waveform.segments(),
@@ -105,20 +159,19 @@ void add_export_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ExportOptions>();
   CLI::App* cmd = app.add_subcommand(
       "export",
-      "write a trajectory (plan --drive) as the driver's waveform (--traj), check a waveform "
-      "against the model's rule set (--check), or replay one as a trajectory (--replay)");
+      "write a trajectory as the driver's move (--traj: a waveform of a plan --drive, or the "
+      "point lists of any plan), check one against the model's rule set (--check), or replay "
+      "one as a trajectory (--replay)");
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--traj", o->traj, "trajectory CSV to convert");
   cmd->add_option("--check", o->check, "waveform to check: every violating segment and rule");
   cmd->add_option("--replay", o->replay, "waveform to write back as a trajectory (--out)");
   cmd->add_option("--format", o->format,
                   "moons-waveform (JSON, the driver's segments) or steps-table (CSV id,motor,t_s,"
-                  "steps); --check and --replay read moons-waveform")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, WaveformFormat>{{"moons-waveform", WaveformFormat::kMoons},
-                                                {"steps-table", WaveformFormat::kStepsTable}},
-          CLI::ignore_case))
-      ->default_str("moons-waveform");
+                  "steps) for a segment rule set; points (per joint [degrees, seconds] lists) "
+                  "for a point-list one (sdssv). Default: the model's own; --check and "
+                  "--replay read the JSON forms")
+      ->check(CLI::IsMember({"moons-waveform", "steps-table", "points"}, CLI::ignore_case));
   cmd->add_option("--out", o->out, "the file to write");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
   cmd->callback(guarded(exit_code, [o] { return run_export(*o); }));

@@ -15,6 +15,7 @@ option(FIBERTWIN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FIBERTWIN_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(FIBERTWIN_FUZZ "Build the libFuzzer targets in fuzz/ (clang; implies the sanitizers)" OFF)
 option(FIBERTWIN_PYTHON "Build the Python module (tools/python; pybind11-dev, python3-dev)" OFF)
+option(FIBERTWIN_MPI "Build fibertwin-mpi, campaigns over MPI ranks (libopenmpi-dev)" ON)
 if(FIBERTWIN_PYTHON)
   # The libraries go into a shared module: position-independent code, and no interposition of
   # their own functions (else -fPIC stops GCC inlining across them: the same code, slower).

@@ -22,6 +22,18 @@ target_compile_definitions(fibertwin_cli PRIVATE
 add_executable(fibertwin fibertwin/main.cpp)
 target_link_libraries(fibertwin PRIVATE fibertwin_cli)
 
+# fibertwin-mpi: campaigns over MPI ranks (OpenMPI, libopenmpi-dev). Its own program, so that
+# fibertwin itself never maps MPI; off without MPI, and in the sanitizer and fuzz builds.
+if(FIBERTWIN_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    add_executable(fibertwin-mpi fibertwin/main_mpi.cpp)
+    target_link_libraries(fibertwin-mpi PRIVATE fibertwin_cli MPI::MPI_CXX)
+  else()
+    message(STATUS "MPI not found: no fibertwin-mpi (tools/setup installs libopenmpi-dev)")
+  endif()
+endif()
+
 if(FIBERTWIN_PYTHON)
   add_subdirectory(python)
 endif()

@@ -53,7 +53,11 @@ std::string read_text(const std::string& path) {
 }
 
 int run_fibertwin(const std::string& args, std::string* output) {
-  const std::string command = std::string(FIBERTWIN_BINARY) + " " + args + " 2>&1";
+  return run_command(std::string(FIBERTWIN_BINARY) + " " + args, output);
+}
+
+int run_command(const std::string& shell_command, std::string* output) {
+  const std::string command = shell_command + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   if (!pipe) return -1;
   std::string text;

@@ -25,6 +25,8 @@ std::string read_text(const std::string& path);
 
 /// Runs the fibertwin binary with `args`; returns its exit code, stdout+stderr in `output`.
 int run_fibertwin(const std::string& args, std::string* output = nullptr);
+/// Runs a shell command the same way (stderr with stdout): its exit code.
+int run_command(const std::string& shell_command, std::string* output = nullptr);
 
 /// Starts the fibertwin binary with `args` in the background (output to /dev/null); returns its
 /// pid, for tests that kill it.

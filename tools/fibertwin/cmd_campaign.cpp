@@ -8,6 +8,8 @@
 #include <functional>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "models/error.h"
 #include "planner/check.h"
 #include "planner/parallel.h"
@@ -15,6 +17,7 @@
 #include "scenes/atomic_file.h"
 #include "scenes/generate.h"
 #include "scenes/recorded.h"
+#include "tools/fibertwin/campaign_ranks.h"
 #include "tools/fibertwin/commands.h"
 #include "tools/fibertwin/progress.h"
 #include "tools/fibertwin/regress_runner.h"
@@ -23,6 +26,11 @@
 namespace fibertwin::cli {
 
 namespace {
+
+CampaignRanks& ranks_storage() {
+  static CampaignRanks ranks;
+  return ranks;
+}
 
 struct CampaignOptions {
   std::string model = "moons";
@@ -46,6 +54,54 @@ struct Row {
   int collisions = 0, violations = 0;
   std::string error;
 };
+
+// A row as text and back, exactly (nlohmann-json writes doubles to round-trip): what ranks send.
+nlohmann::json row_json(long k, const Row& r) {
+  return {{"k", k},
+          {"name", r.name},
+          {"positioners", r.positioners},
+          {"targets", r.targets},
+          {"feasible", r.feasible},
+          {"converged", r.converged},
+          {"deadlocked", r.deadlocked},
+          {"infeasible", r.infeasible},
+          {"makespan", r.makespan},
+          {"bound", r.bound},
+          {"clearance", r.clearance},
+          {"plan_s", r.plan_s},
+          {"collisions", r.collisions},
+          {"violations", r.violations},
+          {"error", r.error}};
+}
+
+Row json_row(const nlohmann::json& j) {
+  Row r;
+  r.name = j.at("name");
+  r.positioners = j.at("positioners");
+  r.targets = j.at("targets");
+  r.feasible = j.at("feasible");
+  r.converged = j.at("converged");
+  r.deadlocked = j.at("deadlocked");
+  r.infeasible = j.at("infeasible");
+  r.makespan = j.at("makespan");
+  r.bound = j.at("bound");
+  r.clearance = j.at("clearance");
+  r.plan_s = j.at("plan_s");
+  r.collisions = j.at("collisions");
+  r.violations = j.at("violations");
+  r.error = j.at("error");
+  return r;
+}
+
+// Under MPI each rank planned fields k = rank, rank + size, ...: every rank gets every row.
+void gather_rows(const CampaignRanks& ranks, std::vector<Row>& rows) {
+  nlohmann::json mine = nlohmann::json::array();
+  for (long k = ranks.rank; k < static_cast<long>(rows.size()); k += ranks.size)
+    mine.push_back(row_json(k, rows[static_cast<size_t>(k)]));
+  for (const std::string& text : ranks.all_gather(mine.dump()))
+    for (const nlohmann::json& j : nlohmann::json::parse(text))
+      rows.at(j.at("k").get<size_t>()) = json_row(j);
+}
 
 Row run_field(const Scene& scene, const PlannerParams& params) {
   Row row;
@@ -99,9 +155,14 @@ int run_campaign(const CampaignOptions& o) {
         [path] { return load_recorded_scene(read_recorded_field(path), FIBERTWIN_SHARED_DATA); });
   std::vector<Row> rows(fields.size());
   const long count = static_cast<long>(fields.size());
+  const CampaignRanks& ranks = campaign_ranks();
+  // This rank's fields: every field in one process, field k on rank k mod size under MPI.
+  std::vector<long> mine;
+  for (long k = ranks.rank; k < count; k += ranks.size) mine.push_back(k);
   {
-    ProgressLine progress("fields", static_cast<double>(count), !o.quiet);
-    parallel_for(o.threads, count, 1, [&](long k) {
+    ProgressLine progress("fields", static_cast<double>(mine.size()), !o.quiet);
+    parallel_for(o.threads, static_cast<long>(mine.size()), 1, [&](long m) {
+      const long k = mine[static_cast<size_t>(m)];
       try {
         rows[k] = run_field(fields[k](), params);
         progress.advance(rows[k].name + ": " + std::to_string(rows[k].converged) + "/" +
@@ -115,6 +176,7 @@ int run_campaign(const CampaignOptions& o) {
       }
     });
   }
+  if (ranks.size > 1) gather_rows(ranks, rows);
   std::ostringstream csv;
   csv << "field,positioners,targets,feasible,converged,deadlocked,infeasible,complete,"
          "makespan_s,lower_bound_s,ratio,min_clearance_mm,collisions,violations,plan_s,error\n";
@@ -143,10 +205,13 @@ int run_campaign(const CampaignOptions& o) {
   }
   const long ok = count - failed;
   const double per = ok ? 1.0 / static_cast<double>(ok) : 0.0;
+  const int code = failed ? 3 : collisions > 0 ? 1 : 0;
+  if (ranks.rank != 0) return code;  // every rank has the table; rank 0 writes it
   if (!o.out.empty())
     write_file_atomically(o.out, [&](std::ostream& out) { out << csv.str(); });
   else
     std::fputs(csv.str().c_str(), stdout);
+  if (ranks.size > 1) std::printf("campaign: fields spread over %d MPI ranks\n", ranks.size);
   std::printf(
       "campaign: %ld fields, %ld feasible targets, %ld converged (%.3f%%), %ld complete fields "
       "(%.1f%%), makespan/bound mean %.3f max %.3f, %ld collisions or violations, plan %.2f s "
@@ -156,11 +221,18 @@ int run_campaign(const CampaignOptions& o) {
       complete, 100.0 * static_cast<double>(complete) * per, sum_ratio * per, worst_ratio,
       collisions, plan_s * per,
       failed ? (", " + std::to_string(failed) + " fields failed").c_str() : "");
-  if (failed) return 3;
-  return collisions > 0 ? 1 : 0;
+  return code;
 }
 
 }  // namespace
+
+void set_campaign_ranks(CampaignRanks ranks) {
+  ranks_storage() = std::move(ranks);
+}
+
+const CampaignRanks& campaign_ranks() {
+  return ranks_storage();
+}
 
 void add_campaign_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<CampaignOptions>();

@@ -30,44 +30,6 @@ double interval_lower_bound(double c0, double c1, double sweep, double width) {
 
 }  // namespace
 
-double segment_distance(const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1,
-                        double* s_out, double* t_out) {
-  // Closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9).
-  const Vec2 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  const double eps = 1e-18;
-  double s = 0, t = 0;
-  if (a <= eps && e <= eps) {
-    s = t = 0;
-  } else if (a <= eps) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= eps) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2);
-      const double denom = a * e - b * b;
-      s = denom > eps * a * e ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0) {
-        t = 0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1) {
-        t = 1;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  if (s_out) *s_out = s;
-  if (t_out) *t_out = t;
-  return ((p0 + d1 * s) - (q0 + d2 * t)).norm();
-}
-
-double capsule_clearance(const Capsule& a, const Capsule& b) {
-  return segment_distance(a.a, a.b, b.a, b.b) - a.radius - b.radius;
-}
-
 double sweep_bound(const Arm& arm, const EnvelopeLayer& layer, double d_alpha, double d_beta) {
   // A point at s along the beta arm moves at most l1·|dα| + |s|·|dα + dβ|.
   const double s_max = std::max(std::abs(layer.s0_mm), std::abs(layer.s1_mm));

@@ -3,6 +3,7 @@
 // motion. The planner's guard, `fibertwin check` and the tests all use these functions.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "models/kinematics.h"
@@ -46,12 +47,13 @@ inline Capsule layer_capsule(const Arm& arm, const EnvelopeLayer& layer, const J
 }
 
 /// Distance between segments [p0,p1] and [q0,q1]; `s`, `t` (optional) receive the parameters
-/// in [0,1] of the closest points.
-double segment_distance(const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1,
-                        double* s = nullptr, double* t = nullptr);
+/// in [0,1] of the closest points. Inline: the planner's guard and searches call it hundreds of
+/// thousands of times per plan (a quarter of a plan's time, measured).
+inline double segment_distance(const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1,
+                               double* s = nullptr, double* t = nullptr);
 
 /// Signed clearance: distance between the two capsules' surfaces (negative when they overlap).
-double capsule_clearance(const Capsule& a, const Capsule& b);
+inline double capsule_clearance(const Capsule& a, const Capsule& b);
 
 /// An upper bound on how far any point of the layer's capsule moves while the joints move
 /// linearly by (d_alpha, d_beta).
@@ -97,5 +99,43 @@ struct SweptClearance {
 };
 SweptClearance swept_min_clearance(const Motion& a, const Motion& b, const EnvelopeLayer& layer,
                                    double resolution_mm = 1e-4, int max_evaluations = 20000);
+
+inline double segment_distance(const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1,
+                               double* s_out, double* t_out) {
+  // Closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9).
+  const Vec2 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  const double eps = 1e-18;
+  double s = 0, t = 0;
+  if (a <= eps && e <= eps) {
+    s = t = 0;
+  } else if (a <= eps) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= eps) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2);
+      const double denom = a * e - b * b;
+      s = denom > eps * a * e ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  if (s_out) *s_out = s;
+  if (t_out) *t_out = t;
+  return ((p0 + d1 * s) - (q0 + d2 * t)).norm();
+}
+
+inline double capsule_clearance(const Capsule& a, const Capsule& b) {
+  return segment_distance(a.a, a.b, b.a, b.b) - a.radius - b.radius;
+}
 
 }  // namespace fibertwin

@@ -72,8 +72,11 @@ class DnfStepper {
   int last_cuts() const { return last_cuts_; }
   /// Did any positioner get closer to where it is heading in the last step?
   bool progressed() const { return progressed_; }
-  /// Reference clearance of every [pair * layers + layer] at the poses last returned.
+  /// Reference clearance of every [pair * layers + layer] at the poses last returned: exact,
+  /// or where far()[x] a lower bound (pairs far apart are not measured; the guard decides as if
+  /// every value were exact).
   const std::vector<double>& clearance() const { return clearance_; }
+  const std::vector<uint8_t>& far() const { return far_; }
   /// Escapes (retractions) started so far.
   int escapes() const { return escapes_total_; }
   /// Times a neighbour stepped aside for a stuck positioner, so far.
@@ -107,6 +110,7 @@ class DnfStepper {
  private:
   const Problem& problem_;
   std::vector<double> clearance_;
+  std::vector<uint8_t> far_;  ///< per clearance_ entry: a bound, not measured
   std::vector<JointPose> last_next_;
   // What the last step computed at the measured poses `posed_`: reused for the pairs whose two
   // positioners are still there (most of a field sits still for most of a move).

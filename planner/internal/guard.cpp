@@ -23,7 +23,40 @@ void measure_pair(const Problem& problem, const std::vector<ArmFrame>& frames, s
         capsule_clearance(frame_capsule(frames[i], layers[l]), frame_capsule(frames[j], layers[l]));
 }
 
+// Pair k's clearance on every layer, or where the capsules' centres are far enough apart, the
+// bound kFarClearanceMm, flagged: a point of a capsule lies within half its length of its
+// centre, so the surfaces are at least the centres' distance less both half lengths and radii.
+void bound_pair(const Problem& problem, const std::vector<ArmFrame>& frames, size_t k,
+                std::vector<double>& clearance, std::vector<uint8_t>& far) {
+  const std::vector<EnvelopeLayer>& layers = problem.scene->model.layers;
+  const auto [i, j] = problem.pairs[k];
+  for (size_t l = 0; l < layers.size(); ++l) {
+    const Capsule a = frame_capsule(frames[i], layers[l]), b = frame_capsule(frames[j], layers[l]);
+    const double length = layers[l].s1_mm - layers[l].s0_mm;  // an obstacle's disc has none
+    const double reach = kFarClearanceMm + 1e-6 +
+                         0.5 * ((frames[i].fixed_radius >= 0 ? 0 : length) +
+                                (frames[j].fixed_radius >= 0 ? 0 : length)) +
+                         a.radius + b.radius;
+    const size_t x = k * layers.size() + l;
+    if ((0.5 * (a.a + a.b - b.a - b.b)).squaredNorm() >= reach * reach) {
+      clearance[x] = kFarClearanceMm;
+      far[x] = 1;
+    } else {
+      clearance[x] = capsule_clearance(a, b);
+      far[x] = 0;
+    }
+  }
+}
+
 }  // namespace
+
+double exact_pair_clearance(const Problem& problem, const std::vector<JointPose>& poses, size_t k,
+                            size_t l) {
+  const Scene& s = *problem.scene;
+  const auto [i, j] = problem.pairs[k];
+  return capsule_clearance(frame_capsule(arm_frame(s.arms[i], poses[i]), s.model.layers[l]),
+                           frame_capsule(arm_frame(s.arms[j], poses[j]), s.model.layers[l]));
+}
 
 bool pair_step_clear(const Problem& p, const Motion& a, const ArmFrame& fa, const Motion& b,
                      const ArmFrame& fb) {
@@ -53,7 +86,8 @@ void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses
 }
 
 void update_clearances(const Problem& problem, const std::vector<JointPose>& from,
-                       const std::vector<JointPose>& to, std::vector<double>& clearance) {
+                       const std::vector<JointPose>& to, std::vector<double>& clearance,
+                       std::vector<uint8_t>* far) {
   const Scene& s = *problem.scene;
   const size_t n = from.size(), layers = s.model.layers.size();
   FIBERTWIN_DEMAND(to.size() == n && clearance.size() == problem.pairs.size() * layers,
@@ -75,14 +109,20 @@ void update_clearances(const Problem& problem, const std::vector<JointPose>& fro
   parallel_for(problem.params.threads, static_cast<long>(n), 512, [&](long i) {
     if (framed[i]) frames[i] = arm_frame(s.arms[i], to[i]);
   });
+  FIBERTWIN_DEMAND(!far || far->size() == clearance.size(),
+                   "update_clearances: flags of another size");
   parallel_for(problem.params.threads, static_cast<long>(dirty.size()), 1024, [&](long d) {
-    const int k = dirty[d];
-    measure_pair(problem, frames, static_cast<size_t>(k), clearance);
+    const size_t k = static_cast<size_t>(dirty[d]);
+    if (far)
+      bound_pair(problem, frames, k, clearance, *far);
+    else
+      measure_pair(problem, frames, k, clearance);
   });
 }
 
 int guard_step(const Problem& problem, const std::vector<JointPose>& current,
-               std::vector<JointPose>& next, std::vector<double>& clearance) {
+               std::vector<JointPose>& next, std::vector<double>& clearance,
+               std::vector<uint8_t>* far) {
   const Scene& s = *problem.scene;
   const size_t n = current.size(), layers = s.model.layers.size();
   const double threshold = problem.params.guard_clearance_mm;
@@ -123,9 +163,16 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
         const EnvelopeLayer& layer = s.model.layers[l];
         // Quick proof: the clearance now, less how far both capsules can move.
         const double reach = pair_sweep_bound(mi, mj, layer);
+        const size_t x = k * layers + l;
+        if (far && (*far)[x]) {
+          // Kept as a bound: what it proves, it proves for the exact value too; else measure.
+          if (kFarClearanceMm - reach >= threshold) continue;
+          clearance[x] = exact_pair_clearance(problem, current, static_cast<size_t>(k), l);
+          (*far)[x] = 0;
+        }
         // A pair already closer than the guard clearance (a measured state in closed loop) may
         // lose at most 1 µm, and never half of what it has: it can move apart but never touch.
-        const double now = clearance[k * layers + l];
+        const double now = clearance[x];
         const double limit = now >= threshold ? threshold
                              : now > 0        ? std::max(now - 1e-3, 0.5 * now)
                                               : now;
@@ -170,7 +217,7 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
     next[i] = pose(i);
     if (level[i] < initial[i]) ++cuts;
   }
-  update_clearances(problem, current, next, clearance);
+  update_clearances(problem, current, next, clearance, far);
   return cuts;
 }
 

@@ -6,6 +6,7 @@
 #error "planner/internal/ is private to planner/ and its tests: include a public header"
 #endif
 
+#include <cstdint>
 #include <vector>
 
 #include "models/envelope.h"
@@ -20,8 +21,20 @@ namespace fibertwin {
 /// the two moves, swept_apart). Holding everyone is safe, so this always
 /// ends. `next` is overwritten with the accepted poses; returns the number of moves cut.
 /// `clearance` holds [pair * layers + layer] at the current poses and is updated to `next`.
+/// With `far` (one flag per entry), an entry whose capsules' centres prove it at least
+/// kFarClearanceMm is kept as that bound, flagged, instead of measured (a third of a plan's time
+/// went to measuring pairs far apart); the guard measures a flagged entry when the bound is not
+/// enough, so it decides as with every value exact.
 int guard_step(const Problem& problem, const std::vector<JointPose>& current,
-               std::vector<JointPose>& next, std::vector<double>& clearance);
+               std::vector<JointPose>& next, std::vector<double>& clearance,
+               std::vector<uint8_t>* far = nullptr);
+
+/// The bound kept for a pair far apart on a layer (guard_step's `far`), mm.
+inline constexpr double kFarClearanceMm = 2.0;
+
+/// The exact clearance of pair `k` on layer `l` at `poses` (what an entry kept as a bound is).
+double exact_pair_clearance(const Problem& problem, const std::vector<JointPose>& poses, size_t k,
+                            size_t l);
 
 /// The guard's rule for one pair over one sample interval: every layer's capsules clear by the
 /// guard clearance at the start (`fa`, `fb`: the frames of the motions' first poses) and all
@@ -35,7 +48,9 @@ void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses
 
 /// `clearance`, the pair_clearances at `from`, made those at `to`: only the pairs with a member
 /// that moved are measured again (the same values as pair_clearances at `to`).
+/// With `far`, entries far apart are kept as the bound (guard_step).
 void update_clearances(const Problem& problem, const std::vector<JointPose>& from,
-                       const std::vector<JointPose>& to, std::vector<double>& clearance);
+                       const std::vector<JointPose>& to, std::vector<double>& clearance,
+                       std::vector<uint8_t>* far = nullptr);
 
 }  // namespace fibertwin

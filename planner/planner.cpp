@@ -52,7 +52,10 @@ double layer_reach(const Arm& arm, const ArmFrame& f, const EnvelopeLayer& layer
 
 // `out` holds the gradients of the poses before; only the pairs with a member whose pose
 // `changed` are computed again (a pair's gradient depends on its two poses only).
+// `reach_of`: layer_reach of every [positioner * layers + layer] at its frame; `apart`: per pair,
+// the distance of the two bases less the reach margin.
 void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
+                         const std::vector<double>& reach_of, const std::vector<double>& apart_of,
                          const std::vector<uint8_t>& changed, std::vector<PairGradient>& out) {
   const Scene& s = *p.scene;
   const size_t layers = p.zones.size();
@@ -65,7 +68,7 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
     const bool mi = p.movable(i), mj = p.movable(j);
     if (!mi && !mj) return;
     PairGradient g;
-    const double apart = (s.arms[i].base - s.arms[j].base).norm() - p.params.reach_margin_mm;
+    const double apart = apart_of[k];
     const double fixed_radius = std::max(s.arms[i].fixed_radius, s.arms[j].fixed_radius);
     for (size_t l = 0; l < layers; ++l) {
       const Zone& zone = p.zones[l];
@@ -75,9 +78,7 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
       // With their betas as they are, the two capsules cannot meet whatever the alphas (two
       // folded arms): no repulsion, which would only slow their turns.
       if (p.params.reach_margin_mm >= 0 &&
-          layer_reach(s.arms[i], frames[i], s.model.layers[l]) +
-                  layer_reach(s.arms[j], frames[j], s.model.layers[l]) <
-              apart)
+          reach_of[i * layers + l] + reach_of[j * layers + l] < apart)
         continue;
       const double x_final = p.final_weighted[k * layers + l];
       const double di = std::min(p.avoid[i], x_final), dj = std::min(p.avoid[j], x_final);
@@ -172,6 +173,9 @@ DnfStepper::DnfStepper(const Problem& problem) : problem_(problem) {
   yields_.assign(n, 0);
   stalled_steps_.assign(n, 0);
   best_.assign(n, 1e300);
+  const Scene& s = *problem.scene;
+  for (const auto& [i, j] : problem.pairs)
+    apart_.push_back((s.arms[i].base - s.arms[j].base).norm() - problem.params.reach_margin_mm);
 }
 
 DnfStepper::State DnfStepper::state() const {
@@ -212,10 +216,15 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
     for (size_t i = 0; i < n; ++i) changed[i] = !(posed_[i] == measured[i]);
   const long count = static_cast<long>(n);
   frames_.resize(n);
+  const size_t layers = p.zones.size();
+  reach_.resize(n * layers);
   parallel_for(p.params.threads, count, 512, [&](long i) {
-    if (changed[i]) frames_[i] = arm_frame(p.scene->arms[i], measured[i]);
+    if (!changed[i]) return;
+    frames_[i] = arm_frame(p.scene->arms[i], measured[i]);
+    for (size_t l = 0; l < layers; ++l)
+      reach_[i * layers + l] = layer_reach(p.scene->arms[i], frames_[i], p.scene->model.layers[l]);
   });
-  repulsive_gradients(p, frames_, changed, grads_);
+  repulsive_gradients(p, frames_, reach_, apart_, changed, grads_);
   posed_ = measured;
   std::vector<JointPose> next(n);
   parallel_for(p.params.threads, count, 256, [&](long i) {

@@ -116,6 +116,8 @@ class DnfStepper {
   // positioners are still there (most of a field sits still for most of a move).
   std::vector<JointPose> posed_;
   std::vector<ArmFrame> frames_;
+  std::vector<double> reach_;  ///< [i * layers + l]: how far layer l reaches from i's base
+  std::vector<double> apart_;  ///< per pair: its bases' distance less the reach margin
   std::vector<PairGradient> grads_;
   std::vector<JointPose> heading_;  // the goal, or the retracted waypoint while escaping
   std::vector<uint8_t> escaping_;

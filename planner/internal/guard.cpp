@@ -62,10 +62,20 @@ bool pair_step_clear(const Problem& p, const Motion& a, const ArmFrame& fa, cons
                      const ArmFrame& fb) {
   const double threshold = p.params.guard_clearance_mm;
   for (const EnvelopeLayer& layer : p.scene->model.layers) {
-    const double now = capsule_clearance(frame_capsule(fa, layer), frame_capsule(fb, layer));
+    const Capsule ca = frame_capsule(fa, layer), cb = frame_capsule(fb, layer);
+    const double sweep = pair_sweep_bound(a, b, layer);
+    // Quickest proof: the capsules' centres apart by the threshold, the sweep, both half lengths
+    // and radii (then the exact clearance passes the quick proof below as well).
+    const double length = layer.s1_mm - layer.s0_mm;
+    const double apart =
+        threshold + sweep + 1e-6 +
+        0.5 * ((fa.fixed_radius >= 0 ? 0 : length) + (fb.fixed_radius >= 0 ? 0 : length)) +
+        ca.radius + cb.radius;
+    if ((0.5 * (ca.a + ca.b - cb.a - cb.b)).squaredNorm() >= apart * apart) continue;
+    const double now = capsule_clearance(ca, cb);
     if (now < threshold) return false;
     // Quick proof first: the clearance now less how far the two capsules can come closer.
-    if (now - pair_sweep_bound(a, b, layer) >= threshold) continue;
+    if (now - sweep >= threshold) continue;
     const bool clear = p.params.async_guard ? swept_apart(a, b, layer, threshold)
                                             : swept_clear(a, b, layer, threshold);
     if (!clear) return false;

@@ -212,15 +212,29 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
 void min_clearances(const Problem& p, const Trajectory& t, std::vector<double>& least) {
   const size_t n = p.size(), layers = p.scene->model.layers.size();
   std::vector<double> c;
+  std::vector<uint8_t> far;
+  std::vector<int> updated;
   std::vector<JointPose> q(n), before(n);
   least.assign(layers, 1e300);
+  // As the descents count it: pairs far apart kept as a bound, measured where it could be the
+  // least; only the pairs measured again at each sample looked at.
+  const auto count = [&](size_t x) {
+    if (c[x] < least[x % layers])
+      least[x % layers] =
+          far[x] ? std::min(least[x % layers], exact_pair_clearance(p, q, x / layers, x % layers))
+                 : c[x];
+  };
   for (size_t k = 0; k < t.samples(); ++k) {
     for (size_t i = 0; i < n; ++i) q[i] = t.pose(k, i);
-    if (k == 0)
+    if (k == 0) {
       pair_clearances(p, q, c);
-    else
-      update_clearances(p, before, q, c);
-    for (size_t x = 0; x < c.size(); ++x) least[x % layers] = std::min(least[x % layers], c[x]);
+      far.assign(c.size(), 0);
+      for (size_t x = 0; x < c.size(); ++x) count(x);
+    } else {
+      update_clearances(p, before, q, c, &far, &updated);
+      for (int pair : updated)
+        for (size_t l = 0; l < layers; ++l) count(static_cast<size_t>(pair) * layers + l);
+    }
     std::swap(q, before);
   }
 }

@@ -235,11 +235,12 @@ std::vector<JointPose> DnfStepper::step(const std::vector<JointPose>& measured,
   bool same = last_next_.size() == n;
   for (size_t i = 0; i < n && same; ++i)
     same = last_next_[i].alpha == measured[i].alpha && last_next_[i].beta == measured[i].beta;
+  all_updated_ = !same;
   if (!same) {
     pair_clearances(p, measured, clearance_);
     far_.assign(clearance_.size(), 0);
   }
-  last_cuts_ = guard_step(p, measured, next, clearance_, &far_);
+  last_cuts_ = guard_step(p, measured, next, clearance_, &far_, &updated_);
   last_next_ = next;
   // 3. Progress; the escapes of positioners that make none, and the neighbours that make way
   // for those that have no escape left (in index order: the result is the same for any threads).

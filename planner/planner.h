@@ -77,6 +77,9 @@ class DnfStepper {
   /// every value were exact).
   const std::vector<double>& clearance() const { return clearance_; }
   const std::vector<uint8_t>& far() const { return far_; }
+  /// The pairs whose clearance() entries were measured in the last step (all when all_updated).
+  const std::vector<int>& updated() const { return updated_; }
+  bool all_updated() const { return all_updated_; }
   /// Escapes (retractions) started so far.
   int escapes() const { return escapes_total_; }
   /// Times a neighbour stepped aside for a stuck positioner, so far.
@@ -111,6 +114,8 @@ class DnfStepper {
   const Problem& problem_;
   std::vector<double> clearance_;
   std::vector<uint8_t> far_;  ///< per clearance_ entry: a bound, not measured
+  std::vector<int> updated_;
+  bool all_updated_ = true;
   std::vector<JointPose> last_next_;
   // What the last step computed at the measured poses `posed_`: reused for the pairs whose two
   // positioners are still there (most of a field sits still for most of a move).

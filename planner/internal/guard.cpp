@@ -97,7 +97,7 @@ void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses
 
 void update_clearances(const Problem& problem, const std::vector<JointPose>& from,
                        const std::vector<JointPose>& to, std::vector<double>& clearance,
-                       std::vector<uint8_t>* far) {
+                       std::vector<uint8_t>* far, std::vector<int>* updated) {
   const Scene& s = *problem.scene;
   const size_t n = from.size(), layers = s.model.layers.size();
   FIBERTWIN_DEMAND(to.size() == n && clearance.size() == problem.pairs.size() * layers,
@@ -107,6 +107,7 @@ void update_clearances(const Problem& problem, const std::vector<JointPose>& fro
   std::vector<uint8_t> moved(n, 0), framed(n, 0);
   bool any = false;
   for (size_t i = 0; i < n; ++i) any |= (moved[i] = !(from[i] == to[i])) != 0;
+  if (updated) updated->clear();
   if (!any) return;
   std::vector<int> dirty;
   for (size_t k = 0; k < problem.pairs.size(); ++k) {
@@ -128,11 +129,12 @@ void update_clearances(const Problem& problem, const std::vector<JointPose>& fro
     else
       measure_pair(problem, frames, k, clearance);
   });
+  if (updated) *updated = std::move(dirty);
 }
 
 int guard_step(const Problem& problem, const std::vector<JointPose>& current,
                std::vector<JointPose>& next, std::vector<double>& clearance,
-               std::vector<uint8_t>* far) {
+               std::vector<uint8_t>* far, std::vector<int>* updated) {
   const Scene& s = *problem.scene;
   const size_t n = current.size(), layers = s.model.layers.size();
   const double threshold = problem.params.guard_clearance_mm;
@@ -227,7 +229,7 @@ int guard_step(const Problem& problem, const std::vector<JointPose>& current,
     next[i] = pose(i);
     if (level[i] < initial[i]) ++cuts;
   }
-  update_clearances(problem, current, next, clearance, far);
+  update_clearances(problem, current, next, clearance, far, updated);
   return cuts;
 }
 

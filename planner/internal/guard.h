@@ -25,9 +25,10 @@ namespace fibertwin {
 /// kFarClearanceMm is kept as that bound, flagged, instead of measured (a third of a plan's time
 /// went to measuring pairs far apart); the guard measures a flagged entry when the bound is not
 /// enough, so it decides as with every value exact.
+/// `updated` (optional) receives the pairs whose entries were measured again (increasing).
 int guard_step(const Problem& problem, const std::vector<JointPose>& current,
                std::vector<JointPose>& next, std::vector<double>& clearance,
-               std::vector<uint8_t>* far = nullptr);
+               std::vector<uint8_t>* far = nullptr, std::vector<int>* updated = nullptr);
 
 /// The bound kept for a pair far apart on a layer (guard_step's `far`), mm.
 inline constexpr double kFarClearanceMm = 2.0;
@@ -48,9 +49,10 @@ void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses
 
 /// `clearance`, the pair_clearances at `from`, made those at `to`: only the pairs with a member
 /// that moved are measured again (the same values as pair_clearances at `to`).
-/// With `far`, entries far apart are kept as the bound (guard_step).
+/// With `far`, entries far apart are kept as the bound (guard_step); `updated` receives the
+/// pairs measured again.
 void update_clearances(const Problem& problem, const std::vector<JointPose>& from,
                        const std::vector<JointPose>& to, std::vector<double>& clearance,
-                       std::vector<uint8_t>* far = nullptr);
+                       std::vector<uint8_t>* far = nullptr, std::vector<int>* updated = nullptr);
 
 }  // namespace fibertwin

@@ -218,12 +218,7 @@ void min_clearances(const Problem& p, const Trajectory& t, std::vector<double>& 
   least.assign(layers, 1e300);
   // As the descents count it: pairs far apart kept as a bound, measured where it could be the
   // least; only the pairs measured again at each sample looked at.
-  const auto count = [&](size_t x) {
-    if (c[x] < least[x % layers])
-      least[x % layers] =
-          far[x] ? std::min(least[x % layers], exact_pair_clearance(p, q, x / layers, x % layers))
-                 : c[x];
-  };
+  const auto count = [&](size_t x) { count_least(p, q, c, far, x, least); };
   for (size_t k = 0; k < t.samples(); ++k) {
     for (size_t i = 0; i < n; ++i) q[i] = t.pose(k, i);
     if (k == 0) {

@@ -23,28 +23,32 @@ void measure_pair(const Problem& problem, const std::vector<ArmFrame>& frames, s
         capsule_clearance(frame_capsule(frames[i], layers[l]), frame_capsule(frames[j], layers[l]));
 }
 
-// Pair k's clearance on every layer, or where the capsules' centres are far enough apart, the
-// bound kFarClearanceMm, flagged: a point of a capsule lies within half its length of its
-// centre, so the surfaces are at least the centres' distance less both half lengths and radii.
+// Are the surfaces of capsules `a` and `b` of `layer` (of frames `fa`, `fb`) at least `by` apart,
+// proved from their centres alone? A point of a capsule lies within half its length of its
+// centre (a fixed obstacle's disc has none), so the surfaces are at least the centres' distance
+// less both half lengths and radii. No square root: a third of a plan's time went to measuring
+// pairs far apart.
+bool centres_apart(const Capsule& a, const ArmFrame& fa, const Capsule& b, const ArmFrame& fb,
+                   const EnvelopeLayer& layer, double by) {
+  const double length = layer.s1_mm - layer.s0_mm;
+  const double apart =
+      by + 1e-6 +
+      0.5 * ((fa.fixed_radius >= 0 ? 0 : length) + (fb.fixed_radius >= 0 ? 0 : length)) + a.radius +
+      b.radius;
+  return (0.5 * (a.a + a.b - b.a - b.b)).squaredNorm() >= apart * apart;
+}
+
+// Pair k's clearance on every layer, or where the capsules are proved kFarClearanceMm apart,
+// that bound, flagged.
 void bound_pair(const Problem& problem, const std::vector<ArmFrame>& frames, size_t k,
                 std::vector<double>& clearance, std::vector<uint8_t>& far) {
   const std::vector<EnvelopeLayer>& layers = problem.scene->model.layers;
   const auto [i, j] = problem.pairs[k];
   for (size_t l = 0; l < layers.size(); ++l) {
     const Capsule a = frame_capsule(frames[i], layers[l]), b = frame_capsule(frames[j], layers[l]);
-    const double length = layers[l].s1_mm - layers[l].s0_mm;  // an obstacle's disc has none
-    const double reach = kFarClearanceMm + 1e-6 +
-                         0.5 * ((frames[i].fixed_radius >= 0 ? 0 : length) +
-                                (frames[j].fixed_radius >= 0 ? 0 : length)) +
-                         a.radius + b.radius;
     const size_t x = k * layers.size() + l;
-    if ((0.5 * (a.a + a.b - b.a - b.b)).squaredNorm() >= reach * reach) {
-      clearance[x] = kFarClearanceMm;
-      far[x] = 1;
-    } else {
-      clearance[x] = capsule_clearance(a, b);
-      far[x] = 0;
-    }
+    far[x] = centres_apart(a, frames[i], b, frames[j], layers[l], kFarClearanceMm);
+    clearance[x] = far[x] ? kFarClearanceMm : capsule_clearance(a, b);
   }
 }
 
@@ -64,14 +68,9 @@ bool pair_step_clear(const Problem& p, const Motion& a, const ArmFrame& fa, cons
   for (const EnvelopeLayer& layer : p.scene->model.layers) {
     const Capsule ca = frame_capsule(fa, layer), cb = frame_capsule(fb, layer);
     const double sweep = pair_sweep_bound(a, b, layer);
-    // Quickest proof: the capsules' centres apart by the threshold, the sweep, both half lengths
-    // and radii (then the exact clearance passes the quick proof below as well).
-    const double length = layer.s1_mm - layer.s0_mm;
-    const double apart =
-        threshold + sweep + 1e-6 +
-        0.5 * ((fa.fixed_radius >= 0 ? 0 : length) + (fb.fixed_radius >= 0 ? 0 : length)) +
-        ca.radius + cb.radius;
-    if ((0.5 * (ca.a + ca.b - cb.a - cb.b)).squaredNorm() >= apart * apart) continue;
+    // Quickest proof: the centres apart by the threshold and the sweep (then the exact clearance
+    // passes the quick proof below as well).
+    if (centres_apart(ca, fa, cb, fb, layer, threshold + sweep)) continue;
     const double now = capsule_clearance(ca, cb);
     if (now < threshold) return false;
     // Quick proof first: the clearance now less how far the two capsules can come closer.

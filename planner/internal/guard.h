@@ -6,6 +6,7 @@
 #error "planner/internal/ is private to planner/ and its tests: include a public header"
 #endif
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -49,6 +50,18 @@ void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses
 
 /// `clearance`, the pair_clearances at `from`, made those at `to`: only the pairs with a member
 /// that moved are measured again (the same values as pair_clearances at `to`).
+/// Entry `x` of `clearance` (at `poses`, with guard_step's `far` flags) counted into `least`, the
+/// smallest per layer: a bound only where it could be the least, and then measured.
+inline void count_least(const Problem& problem, const std::vector<JointPose>& poses,
+                        const std::vector<double>& clearance, const std::vector<uint8_t>& far,
+                        size_t x, std::vector<double>& least) {
+  const size_t layers = least.size();
+  double& l = least[x % layers];
+  if (clearance[x] < l)
+    l = far[x] ? std::min(l, exact_pair_clearance(problem, poses, x / layers, x % layers))
+               : clearance[x];
+}
+
 /// With `far`, entries far apart are kept as the bound (guard_step); `updated` receives the
 /// pairs measured again.
 void update_clearances(const Problem& problem, const std::vector<JointPose>& from,

@@ -13,6 +13,7 @@
 namespace fibertwin {
 namespace {
 
+#ifdef FIBERTWIN_MPI_BINARY
 // The table without its plan_s column (the last but one): the fields' outcomes.
 std::string outcomes(const std::string& csv) {
   std::istringstream in(csv);
@@ -23,6 +24,7 @@ std::string outcomes(const std::string& csv) {
   }
   return out;
 }
+#endif
 
 TEST(Mpi, ACampaignOverTwoRanksGivesTheTableOfOneProcess) {
 #ifndef FIBERTWIN_MPI_BINARY

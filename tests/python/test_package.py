@@ -235,3 +235,26 @@ def test_black_dots_park_the_units_without_a_target(tmp_path):
     assert plain.targets < 7
     assert parked.targets == 7
     assert fibertwin.plan(parked).converged == 7
+
+
+def test_sdssv_point_lists_are_the_command_lines_in_jaegers_form(tmp_path, run_cli):
+    args = ["--model", "sdssv", "--hex", "19", "--random-targets", "2"]
+    run_cli("plan", *args, "--out", str(tmp_path / "p.csv"), "--quiet")
+    run_cli("export", *args, "--traj", str(tmp_path / "p.csv"), "--out", str(tmp_path / "t.json"),
+            "--quiet")
+    scene = fibertwin.load_scene(model="sdssv", hex=19, random_targets=2)
+    plan = fibertwin.plan(scene)
+    lists, info = fibertwin.point_lists(scene, plan.trajectory)
+    assert info["rules"] == "sdssv-trajectory" and info["max_error_deg"] == pytest.approx(0.1)
+    assert sorted(lists) == list(range(1, 20))
+    cli = {p["id"]: p for p in json.loads(read(tmp_path / "t.json"))["positioners"]}
+    for pid, joints in lists.items():
+        for joint in ("alpha", "beta"):
+            points = joints[joint]
+            assert points[0][1] == 0.0
+            assert [round(t, 6) for _, t in points] == [t for _, t in cli[pid][joint]]
+            assert [round(a, 6) for a, _ in points] == pytest.approx([a for a, _ in cli[pid][joint]],
+                                                                     abs=1e-6)
+    assert info["points"] == sum(len(j["alpha"]) + len(j["beta"]) for j in lists.values())
+    with pytest.raises(fibertwin.InputError):
+        fibertwin.point_lists(field(), fibertwin.plan(field()).trajectory)  # MOONS: segments

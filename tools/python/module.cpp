@@ -13,11 +13,13 @@
 
 #include "models/error.h"
 #include "models/model.h"
+#include "models/units.h"
 #include "planner/check.h"
 #include "planner/decollide.h"
 #include "planner/parallel.h"
 #include "planner/param_table.h"
 #include "planner/planner.h"
+#include "planner/point_export.h"
 #include "planner/report.h"
 #include "render/movie.h"
 #include "render/renderer.h"
@@ -316,6 +318,44 @@ void bind_checks(py::module_& m) {
       py::arg("scene"), py::arg("guard_clearance_mm") = PlannerParams{}.guard_clearance_mm,
       py::arg("dt_s") = PlannerParams{}.dt_s,
       "fibertwin decollide: (the separating move, its report as a dict)");
+  m.def(
+      "point_lists",
+      [](const Scene& scene, const Trajectory& t, int threads) {
+        if (!scene.model.drive || scene.model.drive->kind != DriveRules::Kind::kPoints)
+          throw InputError("point_lists: the model '" + scene.model.name +
+                               "' has no point-list rule set (sdssv has one: docs/formats.md)",
+                           ExitCode::kUsage);
+        const int workers = checked_threads(threads);
+        PointExport e;
+        {
+          py::gil_scoped_release unlocked;
+          e = export_point_paths(scene, t, workers);
+        }
+        // jaeger's form: {positioner id: {"alpha": [[deg, s], ...], "beta": [...]}}.
+        py::dict lists;
+        for (const PointPaths::Unit& u : e.paths.units) {
+          py::dict joints;
+          const char* names[2] = {"alpha", "beta"};
+          for (int joint = 0; joint < 2; ++joint) {
+            py::list points;
+            for (const PointPaths::Point& x : u.joint[joint])
+              points.append(py::make_tuple(x.angle / kRadPerDeg, x.t_s));
+            joints[names[joint]] = points;
+          }
+          lists[py::int_(u.id)] = joints;
+        }
+        py::dict info;
+        info["rules"] = e.paths.rules;
+        info["max_error_deg"] = e.paths.max_error / kRadPerDeg;
+        info["points"] = e.points;
+        info["tightened"] = e.tightened;
+        info["min_clearance_mm"] = e.min_clearance_mm;
+        return py::make_tuple(lists, info);
+      },
+      py::arg("scene"), py::arg("trajectory"), py::arg("threads") = 1,
+      "fibertwin export for a point-list rule set (sdssv): (per positioner id its 'alpha' and "
+      "'beta' lists of (degrees, seconds), as jaeger takes them; what was kept: points, units "
+      "brought closer, the lists' least clearance). The lists' move is checked collision free.");
   m.def(
       "validate",
       [](const Scene& scene, const Trajectory& t, double substep_s, double near_margin_mm) {

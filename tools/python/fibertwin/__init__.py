@@ -9,6 +9,8 @@ the command line's, bit for bit::
     plan.trajectory.alpha          # float64 [samples, positioners], radians: a view, no copy
     plan.report["converged"]       # the plan report of ``fibertwin plan --report``
     fibertwin.check(scene, plan.trajectory)["ok"]
+    # SDSS-V: jaeger's trajectories, {id: {"alpha": [(deg, s), ...], "beta": [...]}}, checked
+    lists, info = fibertwin.point_lists(sdssv_scene, sdssv_plan.trajectory)
 
 Errors in the inputs raise :class:`InputError` (a ``ValueError``) with the command line's message
 and its exit code in ``exit_code``. Planning, checking, validating, rendering and ``regress``
@@ -26,6 +28,7 @@ from fibertwin._core import (
     main,
     model_names,
     plan,
+    point_lists,
     read_trajectory,
     regress,
     render,
@@ -44,6 +47,7 @@ __all__ = [
     "main",
     "model_names",
     "plan",
+    "point_lists",
     "read_trajectory",
     "regress",
     "render",

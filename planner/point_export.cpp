@@ -25,12 +25,13 @@ std::string first_problem(const CheckResult& c) {
 
 }  // namespace
 
-PointExport export_point_paths(const Scene& scene, const Trajectory& plan, int threads) {
+PointExport export_point_paths(const Scene& scene, const Trajectory& plan, int threads,
+                               const std::string& origin) {
   FIBERTWIN_DEMAND(scene.model.drive && scene.model.drive->kind == DriveRules::Kind::kPoints,
                    "export_point_paths: the model has no point-list rule set");
   const CheckResult planned = check_trajectory(scene, plan, threads);
   if (!planned.collisions.empty() || !planned.violations.empty())
-    throw InputError(scene.layout.origin, 0,
+    throw InputError(origin, 0,
                      "the plan fails check (" + first_problem(planned) +
                          "; fibertwin check --traj lists all); nothing written",
                      ExitCode::kCollision);

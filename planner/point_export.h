@@ -2,6 +2,8 @@
 // points per joint, within the rule set's angle error of the plan, and proved collision free.
 #pragma once
 
+#include <string>
+
 #include "scenes/point_paths.h"
 
 namespace fibertwin {
@@ -18,7 +20,9 @@ struct PointExport {
 /// fails `check_trajectory` (a chord that cuts a corner past a neighbour, or into a keep-out),
 /// the positioners involved are simplified again with half the error, and at last with none:
 /// then their lists are the plan's own samples, so a plan that passes check always ends in
-/// lists that do. InputError (exit code kCollision) when the plan itself fails check.
-PointExport export_point_paths(const Scene& scene, const Trajectory& plan, int threads);
+/// lists that do. InputError (exit code kCollision) naming `origin` (the plan's file) when the
+/// plan itself fails check.
+PointExport export_point_paths(const Scene& scene, const Trajectory& plan, int threads,
+                               const std::string& origin);
 
 }  // namespace fibertwin

@@ -179,6 +179,18 @@ TEST(Export, BrokenPointListsFailNamingThePointAndTheRule) {
       1)
       << out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/r.csv"));
+  // A plan that fails check itself is refused, naming its file, and nothing is written.
+  std::string plan = testing::read_text(dir + "/p.csv");
+  const size_t row = plan.find('\n', plan.find('\n', plan.find('\n') + 1) + 1) + 1;  // 3rd row
+  const size_t alpha = plan.find(',', plan.find(',', row) + 1) + 1;
+  plan.replace(alpha, plan.find(',', alpha) - alpha, "170.0");
+  testing::write_text(dir + "/jump.csv", plan);
+  EXPECT_EQ(run_fibertwin(
+                "export" + scene + " --traj " + dir + "/jump.csv --out " + dir + "/j.json", &out),
+            1)
+      << out;
+  EXPECT_NE(out.find("jump.csv: the plan fails check"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/j.json"));
   // A malformed point is named with its line and field.
   text.replace(text.find("[359.0"), 6, "[\"x\"");
   testing::write_text(dir + "/bad.json", text);

@@ -73,7 +73,7 @@ int run_points(const ExportOptions& o, const Scene& scene) {
     return 0;
   }
   const Trajectory plan = read_trajectory(o.traj, scene.layout);
-  const PointExport e = export_point_paths(scene, plan, 1);
+  const PointExport e = export_point_paths(scene, plan, 1, o.traj);
   write_point_paths(o.out, e.paths);
   if (!o.quiet)
     std::printf(

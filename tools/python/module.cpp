@@ -329,7 +329,7 @@ void bind_checks(py::module_& m) {
         PointExport e;
         {
           py::gil_scoped_release unlocked;
-          e = export_point_paths(scene, t, workers);
+          e = export_point_paths(scene, t, workers, "point_lists: the trajectory");
         }
         // jaeger's form: {positioner id: {"alpha": [[deg, s], ...], "beta": [...]}}.
         py::dict lists;

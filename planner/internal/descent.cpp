@@ -66,16 +66,17 @@ Descent descend(const Problem& p, const std::vector<JointPose>& from, long max_s
       if (next[i].alpha != pose[i].alpha || next[i].beta != pose[i].beta) moved = true;
       pose[i] = next[i];
     }
+    // The entries measured this step (the others were checked and counted before).
     const std::vector<double>& c = stepper.clearance();
-    const std::vector<uint8_t>& far = stepper.far();
-    for (size_t k = 0; k < c.size(); ++k) {
+    const auto check = [&](size_t k) {
       FIBERTWIN_DEMAND(c[k] > 0, "planner: two reference envelopes touch");
-      // A bound (a pair far apart) counts only where it could be the least: then it is measured.
-      double& least = d.min_clearance_mm[k % layers];
-      if (c[k] < least)
-        least =
-            far[k] ? std::min(least, exact_pair_clearance(p, pose, k / layers, k % layers)) : c[k];
-    }
+      count_least(p, pose, c, stepper.far(), k, d.min_clearance_mm);
+    };
+    if (stepper.all_updated())
+      for (size_t k = 0; k < c.size(); ++k) check(k);
+    else
+      for (int pair : stepper.updated())
+        for (size_t l = 0; l < layers; ++l) check(static_cast<size_t>(pair) * layers + l);
     record(static_cast<double>(step) * dt);
     d.steps = step;
     if (moved) last_motion = step;

@@ -55,52 +55,19 @@ struct Row {
   std::string error;
 };
 
-// A row as text and back, exactly (nlohmann-json writes doubles to round-trip): what ranks send.
-nlohmann::json row_json(long k, const Row& r) {
-  return {{"k", k},
-          {"name", r.name},
-          {"positioners", r.positioners},
-          {"targets", r.targets},
-          {"feasible", r.feasible},
-          {"converged", r.converged},
-          {"deadlocked", r.deadlocked},
-          {"infeasible", r.infeasible},
-          {"makespan", r.makespan},
-          {"bound", r.bound},
-          {"clearance", r.clearance},
-          {"plan_s", r.plan_s},
-          {"collisions", r.collisions},
-          {"violations", r.violations},
-          {"error", r.error}};
-}
-
-Row json_row(const nlohmann::json& j) {
-  Row r;
-  r.name = j.at("name");
-  r.positioners = j.at("positioners");
-  r.targets = j.at("targets");
-  r.feasible = j.at("feasible");
-  r.converged = j.at("converged");
-  r.deadlocked = j.at("deadlocked");
-  r.infeasible = j.at("infeasible");
-  r.makespan = j.at("makespan");
-  r.bound = j.at("bound");
-  r.clearance = j.at("clearance");
-  r.plan_s = j.at("plan_s");
-  r.collisions = j.at("collisions");
-  r.violations = j.at("violations");
-  r.error = j.at("error");
-  return r;
-}
+// A row as JSON and back, exactly (nlohmann-json writes doubles to round-trip): what ranks send.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Row, name, positioners, targets, feasible, converged, deadlocked,
+                                   infeasible, makespan, bound, clearance, plan_s, collisions,
+                                   violations, error)
 
 // Under MPI each rank planned fields k = rank, rank + size, ...: every rank gets every row.
 void gather_rows(const CampaignRanks& ranks, std::vector<Row>& rows) {
   nlohmann::json mine = nlohmann::json::array();
   for (long k = ranks.rank; k < static_cast<long>(rows.size()); k += ranks.size)
-    mine.push_back(row_json(k, rows[static_cast<size_t>(k)]));
+    mine.push_back({{"k", k}, {"row", rows[static_cast<size_t>(k)]}});
   for (const std::string& text : ranks.all_gather(mine.dump()))
     for (const nlohmann::json& j : nlohmann::json::parse(text))
-      rows.at(j.at("k").get<size_t>()) = json_row(j);
+      rows.at(j.at("k").get<size_t>()) = j.at("row").get<Row>();
 }
 
 Row run_field(const Scene& scene, const PlannerParams& params) {

@@ -1,9 +1,11 @@
 #include "planner/internal/compact.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <optional>
 
+#include "planner/internal/guard.h"
 #include "planner/internal/timed_search.h"
 
 namespace fibertwin {
@@ -14,11 +16,13 @@ namespace {
 constexpr size_t kMaxEarly = 40;
 // States one of their timed searches may expand.
 constexpr int kMaxNodes = 20000;
-// Rungs of the ladder tried.
-constexpr int kMaxRungs = 8;
+// Rungs of the ladder tried (8 before shifts of their own, which make more rungs worth a try:
+// with those alone, 100 fields end at 1.91 lower bounds on average at 8 rungs, 1.73 at 16).
+constexpr int kMaxRungs = 16;
 // States all of compaction's searches may expand, per positioner of the field: the cost stays
 // O(N) however many shifts fail.
 constexpr long kBudgetPerPositioner = 600;
+constexpr long kNever = LONG_MAX;  // move_starts() of one that never moves
 
 // `i`'s move to `stop` in `tr` with `shift` samples of its longest wait left out: what comes
 // after the wait keeps its timing relative to everyone shifted by `shift`, what comes before it
@@ -40,14 +44,202 @@ StepPath without_wait(const Trajectory& tr, size_t i, long stop, long shift) {
   return path;
 }
 
+// Each positioner's move shifted earlier by a number of samples of its own: positioner i at
+// sample k is where the way back had it at k + shift[i], holding its end after.
+struct Shifted {
+  const Trajectory& tr;
+  const std::vector<long>& shift;
+  long last;
+  JointPose at(size_t i, long k) const {
+    return tr.pose(static_cast<size_t>(std::min(k + shift[i], last)), i);
+  }
+};
+
+// Does pair `pk` keep the guard's rule at every step with its two members shifted as `sh` has
+// them? Before the first of them moves both hold their starts, after the last stops their ends:
+// poses the way back already had side by side.
+bool pair_clear(const Problem& p, const Shifted& sh, int pk, const std::vector<long>& first,
+                const std::vector<long>& stops) {
+  const auto [ia, ib] = p.pairs[static_cast<size_t>(pk)];
+  const size_t a = static_cast<size_t>(ia), b = static_cast<size_t>(ib);
+  const long from = std::max(0L, std::min(first[a] - sh.shift[a], first[b] - sh.shift[b]));
+  const long to = std::max(stops[a] - sh.shift[a], stops[b] - sh.shift[b]);
+  const Arm& arm_a = p.scene->arms[a];
+  const Arm& arm_b = p.scene->arms[b];
+  JointPose qa = sh.at(a, from), qb = sh.at(b, from);
+  ArmFrame fa = arm_frame(arm_a, qa), fb = arm_frame(arm_b, qb);
+  for (long k = from; k < to; ++k) {
+    const JointPose na = sh.at(a, k + 1), nb = sh.at(b, k + 1);
+    if (!pair_step_clear(p, Motion{&arm_a, qa, na}, fa, Motion{&arm_b, qb, nb}, fb)) return false;
+    if (na != qa) qa = na, fa = arm_frame(arm_a, qa);
+    if (nb != qb) qb = nb, fb = arm_frame(arm_b, qb);
+  }
+  return true;
+}
+
+// Shifts for a move that ends at sample `end`: every positioner shifted by as much as it can up
+// to `common` (one shift keeps the timing between two, so every check of the guard between
+// them), then, where two shifted differently break the guard's rule, the one shifted less moved
+// up to the other, or the other down to it, within what each allows (no earlier than its start,
+// no later than `end`). Those no shift fits are marked in `again`, to be planned anew. False if
+// the shifts do not settle.
+bool settle_shifts(const Problem& p, const Trajectory& tr, const std::vector<long>& first,
+                   const std::vector<long>& stops, long end, long common, std::vector<long>& shift,
+                   std::vector<uint8_t>& again) {
+  const size_t n = p.size();
+  const long last = static_cast<long>(tr.samples()) - 1;
+  std::vector<long> need(n, 0);
+  shift.assign(n, 0);
+  again.assign(n, 0);
+  std::vector<size_t> todo;
+  for (size_t i = 0; i < n; ++i) {
+    if (first[i] == kNever) continue;  // never moves: no shift changes where it is
+    need[i] = std::max(0L, stops[i] - end);
+    shift[i] = std::min(common, first[i]);
+    if (shift[i] < need[i]) again[i] = 1;
+    if (shift[i] < common) todo.push_back(i);
+  }
+  const Shifted sh{tr, shift, last};
+  std::vector<uint8_t> queued(n, 0);
+  for (size_t i : todo) queued[i] = 1;
+  long changes = 0, marked = std::count(again.begin(), again.end(), 1);
+  std::vector<int8_t> way(n, 0);
+  while (!todo.empty()) {
+    const size_t i = todo.back();
+    todo.pop_back();
+    queued[i] = 0;
+    if (again[i]) continue;
+    for (int pk : p.pairs_of[i]) {
+      const size_t j = p.other(pk, i);
+      if (again[i]) break;
+      if (again[j] || first[j] == kNever || shift[i] == shift[j]) continue;
+      if (pair_clear(p, sh, pk, first, stops)) continue;
+      const size_t lo = shift[i] < shift[j] ? i : j, hi = lo == i ? j : i;
+      size_t moved;
+      // Each positioner's shift only ever goes one way, so the shifts settle.
+      if (shift[hi] <= first[lo] && way[lo] >= 0) {
+        shift[lo] = shift[hi];
+        moved = lo;
+        way[lo] = 1;
+      } else if (shift[lo] >= need[hi] && way[hi] <= 0) {
+        shift[hi] = shift[lo];
+        moved = hi;
+        way[hi] = -1;
+      } else {
+        again[hi] = 1;
+        if (++marked > static_cast<long>(kMaxEarly)) return false;
+        continue;
+      }
+      if (++changes > 8 * static_cast<long>(n)) return false;
+      if (!queued[moved]) queued[moved] = 1, todo.push_back(moved);
+    }
+  }
+  return true;
+}
+
+// One positioner's way found, or not, among its neighbours moving as `around` has them (sample by
+// sample, neighbour after neighbour): the same moves around it give the same answer, so the
+// second try of a rung (the common shift) asks again only where they differ. On the 100 fields
+// the two tries mostly failed at the same positioner in the same surroundings.
+struct Tried {
+  size_t mover;
+  std::vector<JointPose> around;
+  std::optional<StepPath> path;
+  int cap;  // the states its search was allowed (0: none was run)
+  int spent;
+};
+
+// The move ending at sample `end` with every positioner not `again` shifted as `shifts` has it
+// and those `again` planned anew, one after another, the longest moves first: each as it moved
+// before if that still keeps clear and ends in time, else with its longest wait shortened by
+// `common`, else by a timed search among the others as they now move (within `budget` states,
+// which it spends). None if one of them finds no way.
+std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
+                              const std::vector<long>& first, const std::vector<long>& stops,
+                              long end, long common, const std::vector<long>& shifts,
+                              const std::vector<uint8_t>& again, long& budget,
+                              std::vector<Tried>& tried) {
+  const size_t n = p.size();
+  const long last = static_cast<long>(tr.samples()) - 1;
+  const double dt = tr.times[1] - tr.times[0];
+  std::vector<size_t> early;
+  for (size_t i = 0; i < n; ++i)
+    if (again[i]) early.push_back(i);
+  // The longest moves first: the hardest to fit, so a shift that fails fails soon.
+  std::sort(early.begin(), early.end(),
+            [&](size_t a, size_t b) { return first[a] != first[b] ? first[a] < first[b] : a < b; });
+  const Shifted sh{tr, shifts, last};
+  Trajectory out;
+  out.positioners = n;
+  for (long k = 0; k <= end; ++k) {
+    out.times.push_back(static_cast<double>(k) * dt);
+    for (size_t i = 0; i < n; ++i) {
+      // Those planned again hold their start until their turn.
+      const JointPose q = again[i] ? tr.pose(0, i) : sh.at(i, k);
+      out.alpha.push_back(q.alpha);
+      out.beta.push_back(q.beta);
+    }
+  }
+  auto put = [&](const StepPath& path, size_t i) {
+    for (long k = 0; k <= end; ++k) {
+      const JointPose& q = path[std::min(static_cast<size_t>(k), path.size() - 1)];
+      out.alpha[static_cast<size_t>(k) * n + i] = q.alpha;
+      out.beta[static_cast<size_t>(k) * n + i] = q.beta;
+    }
+  };
+  for (size_t i : early) {
+    const int cap = budget > 0 ? static_cast<int>(std::min<long>(kMaxNodes, budget)) : 0;
+    std::vector<JointPose> around;
+    for (int pk : p.pairs_of[i])
+      for (long k = 0; k <= end; ++k)
+        around.push_back(out.pose(static_cast<size_t>(k), p.other(pk, i)));
+    const auto seen = std::find_if(tried.begin(), tried.end(), [&](const Tried& t) {
+      return t.mover == i && t.around == around &&
+             (t.path ? t.cap == 0 || t.spent <= cap : t.cap >= cap);
+    });
+    std::optional<StepPath> path;
+    if (seen != tried.end()) {
+      path = seen->path;
+      if (!path) return std::nullopt;
+      put(*path, i);
+      continue;
+    }
+    const TimedSearch search(p, i, out);
+    const long stop = stops[i];
+    int spent = 0;
+    if (stop <= end) {
+      StepPath before;
+      for (long k = 0; k <= stop; ++k) before.push_back(tr.pose(static_cast<size_t>(k), i));
+      if (search.follows(before, 0)) path = std::move(before);
+    }
+    // A turn at the fold first, then the way back's move from its time: the later part as timed
+    // as everyone shifted by `common`.
+    if (!path) {
+      StepPath shorter = without_wait(tr, i, stop, common);
+      if (!shorter.empty() && static_cast<long>(shorter.size()) <= end + 1 &&
+          search.follows(shorter, 0))
+        path = std::move(shorter);
+    }
+    const bool searched = !path && cap > 0;
+    if (searched) {
+      path = search.path(tr.pose(0, i), 0, tr.pose(static_cast<size_t>(last), i), end, cap, &spent);
+      budget -= spent;
+    }
+    tried.push_back({i, std::move(around), path, searched ? cap : 0, spent});
+    if (!path) return std::nullopt;
+    put(*path, i);
+  }
+  return out;
+}
+
 }  // namespace
 
 long compact(const Problem& p, Trajectory& tr) {
   const size_t n = p.size();
   const long last = static_cast<long>(tr.samples()) - 1;
   if (last <= 0 || n == 0) return 0;
-  const double dt = tr.times[1] - tr.times[0];
   const std::vector<long> first = move_starts(tr), stops = move_ends(tr);
+  const double dt = tr.times[1] - tr.times[0];
   const long bound = static_cast<long>(std::ceil(p.lower_bound_s / dt - 1e-9));
   int rungs = 0;
   long budget = kBudgetPerPositioner * static_cast<long>(n);
@@ -55,67 +247,31 @@ long compact(const Problem& p, Trajectory& tr) {
     const long end = (bound * tenth + 9) / 10;
     if (end >= last) break;
     const long shift = last - end;
-    std::vector<size_t> early;
-    for (size_t i = 0; i < n; ++i)
-      if (first[i] < shift) early.push_back(i);
-    if (early.size() > kMaxEarly) continue;
-    if (++rungs > kMaxRungs) break;
-    // The longest moves first: the hardest to fit, so a shift that fails fails soon.
-    std::sort(early.begin(), early.end(), [&](size_t a, size_t b) {
-      return first[a] != first[b] ? first[a] < first[b] : a < b;
-    });
-    Trajectory out;
-    out.positioners = n;
-    std::vector<uint8_t> again(n, 0);
-    for (size_t i : early) again[i] = 1;
-    for (long k = 0; k <= end; ++k) {
-      out.times.push_back(static_cast<double>(k) * dt);
-      for (size_t i = 0; i < n; ++i) {
-        // Those planned again hold their start until their turn.
-        const JointPose q = tr.pose(again[i] ? 0 : static_cast<size_t>(k + shift), i);
-        out.alpha.push_back(q.alpha);
-        out.beta.push_back(q.beta);
+    // Shifts of their own first; where they leave someone without a way, the common shift with
+    // every early mover planned again (as before commit 43ef366: never later than that alone,
+    // while the budget lasts; it brought 2016 field 1 from 25.2 s to 17.2 s).
+    bool counted = false;
+    std::vector<Tried> tried;
+    for (const bool own : {true, false}) {
+      std::vector<long> shifts(n, 0);
+      std::vector<uint8_t> again(n, 0);
+      if (own) {
+        if (!settle_shifts(p, tr, first, stops, end, shift, shifts, again)) continue;
+      } else {
+        for (size_t i = 0; i < n; ++i) {
+          again[i] = first[i] < shift;
+          if (!again[i]) shifts[i] = shift;
+        }
       }
+      if (static_cast<size_t>(std::count(again.begin(), again.end(), 1)) > kMaxEarly) continue;
+      if (!counted && ++rungs > kMaxRungs) return 0;
+      counted = true;
+      std::optional<Trajectory> out =
+          fit(p, tr, first, stops, end, shift, shifts, again, budget, tried);
+      if (!out) continue;
+      tr = std::move(*out);
+      return shift;
     }
-    bool all = true;
-    for (size_t i : early) {
-      const TimedSearch search(p, i, out);
-      // As it moved before, if that still keeps clear of the others and ends in time; else a
-      // timed path of its own.
-      std::optional<StepPath> path;
-      const long stop = stops[i];
-      if (stop <= end) {
-        StepPath before;
-        for (long k = 0; k <= stop; ++k) before.push_back(tr.pose(static_cast<size_t>(k), i));
-        if (search.follows(before, 0)) path = std::move(before);
-      }
-      // Or as it moved before with a wait of its own shortened (a turn at the fold first, then
-      // the way back's move from its time): the later part as timed as everyone else's.
-      if (!path) {
-        StepPath shorter = without_wait(tr, i, stop, shift);
-        if (!shorter.empty() && static_cast<long>(shorter.size()) <= end + 1 &&
-            search.follows(shorter, 0))
-          path = std::move(shorter);
-      }
-      if (!path && budget > 0) {
-        int spent = 0;
-        path = search.path(tr.pose(0, i), 0, tr.pose(static_cast<size_t>(last), i), end,
-                           static_cast<int>(std::min<long>(kMaxNodes, budget)), &spent);
-        budget -= spent;
-      }
-      if (!path) {
-        all = false;
-        break;
-      }
-      for (long k = 0; k <= end; ++k) {
-        const JointPose& q = (*path)[std::min(static_cast<size_t>(k), path->size() - 1)];
-        out.alpha[static_cast<size_t>(k) * n + i] = q.alpha;
-        out.beta[static_cast<size_t>(k) * n + i] = q.beta;
-      }
-    }
-    if (!all) continue;
-    tr = std::move(out);
-    return shift;
   }
   return 0;
 }

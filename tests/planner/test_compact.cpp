@@ -1,7 +1,9 @@
-// Compaction (planner/internal/compact.h): those that start late start earlier together, the few
-// that start early are planned again; the move ends sooner, everyone where they were, and the
-// checker finds no collision.
+// Compaction (planner/internal/compact.h): those that start late start earlier, each by a shift of
+// its own, the few no shift fits are planned again; the move ends sooner, everyone where they
+// were, and the checker finds no collision.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 
 #include "models/units.h"
 #include "planner/check.h"
@@ -107,6 +109,42 @@ TEST(Compact, AnEarlyMoverKeepsItsMovesWithItsWaitShortened) {
     EXPECT_EQ(out.pose(k, 2), tr.pose(k + 100, 2)) << k;
     const size_t was = k <= 10 ? k : std::max(10, static_cast<int>(k) + 100);
     EXPECT_EQ(out.pose(k, 1), tr.pose(was, 1)) << k;
+  }
+  EXPECT_TRUE(check_trajectory(s, out).ok());
+}
+
+TEST(Compact, AnEarlyMoverIsShiftedAsFarAsItsStartAllowsAndKeepsItsMove) {
+  // Positioner 1 starts turning its alpha at sample 60 and turns slowly until 50 samples before
+  // the end, without a wait; positioner 2 turns only at the end; both folded, so nothing can touch.
+  // The move 100 samples shorter: 2 shifted by 100, 1 by the 60 its start allows, which is enough
+  // for it to end in time, so it keeps its move, pose for pose (the common shift alone planned it
+  // again, by a search).
+  const Scene s = testing::hex_scene(7, 1);
+  const Problem p = make_problem(s, PlannerParams{});
+  const size_t n = s.arms.size();
+  const long bound = static_cast<long>(std::ceil(p.lower_bound_s / p.params.dt_s - 1e-9));
+  const long last = bound + 100;
+  ASSERT_GT(bound, 40);
+  Trajectory tr;
+  tr.positioners = n;
+  const double turn = 0.05 * kRadPerDeg;
+  for (long k = 0; k <= last; ++k) {
+    tr.times.push_back(static_cast<double>(k) * p.params.dt_s);
+    for (size_t i = 0; i < n; ++i) {
+      double alpha = quantize_angle(s.start[i].alpha);
+      if (i == 1) alpha += turn * static_cast<double>(std::clamp(k - 60, 0L, last - 110));
+      if (i == 2) alpha += turn * static_cast<double>(std::max(0L, k - (last - 30)));
+      tr.alpha.push_back(quantize_angle(alpha));
+      tr.beta.push_back(quantize_angle(s.start[i].beta));
+    }
+  }
+  Trajectory out = tr;
+  ASSERT_EQ(compact(p, out), 100);
+  ASSERT_EQ(out.samples(), static_cast<size_t>(last - 100 + 1));
+  const size_t end = static_cast<size_t>(last);
+  for (size_t k = 0; k < out.samples(); ++k) {
+    EXPECT_EQ(out.pose(k, 2), tr.pose(k + 100, 2)) << k;
+    EXPECT_EQ(out.pose(k, 1), tr.pose(std::min(k + 60, end), 1)) << k;
   }
   EXPECT_TRUE(check_trajectory(s, out).ok());
 }

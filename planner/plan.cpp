@@ -388,6 +388,10 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       Problem f = p;
       f.params.reverse = false;
       f.params.finish = false;
+      // Compared as planned, the shorter move winning a tie; compaction then shortens whichever
+      // won (compacted first, a forward plan won ties it lost once finished: SDSS-V seed 6, 544
+      // -> 542 converged).
+      f.params.compact = false;
       PlanResult forward = plan(f);
       if (converged(forward) > converged(r) ||
           (converged(forward) == converged(r) && forward.makespan_s < r.makespan_s)) {

@@ -67,8 +67,11 @@ const std::vector<ParamEntry>& planner_param_table() {
        "given, caps the whole move)",
        1, 100, kPlanFlag},
       {"compact", &P::compact, "!--no-compact",
-       "keep the move as planned: no common earlier start for those that start late", 0, 0,
-       kPlanFlag},
+       "keep the move as planned: no earlier start for those that start late", 0, 0, kPlanFlag},
+      {"compact_passes", &P::compact_passes, "--compact-passes",
+       "climbs of the compaction ladder, each on the move the last shortened (1 = the quickest "
+       "plan, a longer move)",
+       1, 100, kPlanFlag},
   };
   return table;
 }

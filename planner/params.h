@@ -63,10 +63,13 @@ struct PlannerParams {
   bool finish = true;
   /// ... within a move of at most this many lower bounds, or `max_time_s` where that is given.
   double finish_time_factor = 4.0;
-  /// The move is shortened where the positioners that start late can all start earlier together
-  /// and the few that start early find timed paths that arrive as soon
+  /// The move is shortened where the positioners that start late can start earlier, each by a
+  /// shift of its own, and the few no shift fits find timed paths that arrive as soon
   /// (planner/internal/compact.h).
   bool compact = true;
+  /// ... climbing its ladder up to this many times, each on the move the last climb shortened
+  /// (1: the quickest plan; 100 MOONS fields 1.72 lower bounds at 1, 1.50 at 8, plan +60 %).
+  int compact_passes = 8;
 };
 
 }  // namespace fibertwin

@@ -19,8 +19,9 @@ constexpr int kMaxNodes = 20000;
 // Rungs of the ladder tried (8 before shifts of their own, which make more rungs worth a try:
 // with those alone, 100 fields end at 1.91 lower bounds on average at 8 rungs, 1.73 at 16).
 constexpr int kMaxRungs = 16;
-// States all of compaction's searches may expand, per positioner of the field: the cost stays
-// O(N) however many shifts fail.
+// States all of compaction's searches may expand, per positioner of the field, over all climbs:
+// the cost stays O(N) however many shifts fail (300 lost 0.09 bounds on seeds 1-20, 900 gained
+// nothing).
 constexpr long kBudgetPerPositioner = 600;
 constexpr long kNever = LONG_MAX;  // move_starts() of one that never moves
 
@@ -234,7 +235,8 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
 
 }  // namespace
 
-long compact(const Problem& p, Trajectory& tr) {
+// One climb of the ladder on `tr`, its searches spending `budget`: the samples saved.
+long compact_once(const Problem& p, Trajectory& tr, long& budget) {
   const size_t n = p.size();
   const long last = static_cast<long>(tr.samples()) - 1;
   if (last <= 0 || n == 0) return 0;
@@ -242,7 +244,6 @@ long compact(const Problem& p, Trajectory& tr) {
   const double dt = tr.times[1] - tr.times[0];
   const long bound = static_cast<long>(std::ceil(p.lower_bound_s / dt - 1e-9));
   int rungs = 0;
-  long budget = kBudgetPerPositioner * static_cast<long>(n);
   for (int tenth = 10;; ++tenth) {
     const long end = (bound * tenth + 9) / 10;
     if (end >= last) break;
@@ -274,6 +275,19 @@ long compact(const Problem& p, Trajectory& tr) {
     }
   }
   return 0;
+}
+
+// Climbs of the ladder (params.compact_passes), each on the move the last one shortened, until
+// one saves nothing: a move compacted once has new early movers and new waits (on seeds 1-20 a
+// second climb took the makespan from 1.69 to 1.51 lower bounds on average, a third to 1.505).
+long compact(const Problem& p, Trajectory& tr) {
+  long budget = kBudgetPerPositioner * static_cast<long>(p.size()), saved = 0;
+  for (int pass = 0; pass < p.params.compact_passes; ++pass) {
+    const long once = compact_once(p, tr, budget);
+    if (once == 0) break;
+    saved += once;
+  }
+  return saved;
 }
 
 }  // namespace fibertwin

@@ -58,6 +58,21 @@ TEST(Compact, EndsSoonerWithEveryoneWhereTheyWereAndNoCollision) {
   EXPECT_EQ(shorter, 4);
 }
 
+TEST(Compact, ASecondClimbOnTheShortenedMoveShortensItAgain) {
+  // Measured: hex 61 seed 1, 12.60 s after one climb of the ladder, 10.50 s after the climbs.
+  const Scene s = testing::hex_scene(61, 1);
+  PlannerParams once, climbs;
+  once.compact_passes = 1;
+  const PlanResult a = plan(make_problem(s, once)), b = plan(make_problem(s, climbs));
+  EXPECT_GT(a.compacted_s, 0);
+  EXPECT_LT(b.makespan_s, a.makespan_s);
+  EXPECT_EQ(converged(b), converged(a));
+  expect_same_ends(a, b, "hex 61 seed 1");
+  const CheckResult c = check_trajectory(s, b.trajectory);
+  EXPECT_TRUE(c.ok()) << c.collisions.size() << " collisions, " << c.violations.size()
+                      << " violations";
+}
+
 TEST(Compact, KeepsTheAsynchronousGuard) {
   const Scene s = testing::hex_scene(61, 5);
   const PlanResult r = plan_with(s, true, true);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <queue>
 #include <tuple>
 #include <unordered_map>
@@ -17,6 +18,27 @@ namespace {
 // while both its ends are safe is left to another way round.
 constexpr long kMaxDepartures = 100000;
 
+// A disc holding the capsule of `layer` at every one of `frames`, grown by the largest step of
+// `swept` (its prefix sums of sweep bounds); infinite without frames.
+std::pair<Vec2, double> hull(const std::vector<ArmFrame>& frames, const EnvelopeLayer& layer,
+                             const std::vector<double>& swept) {
+  if (frames.empty()) return {Vec2::Zero(), std::numeric_limits<double>::infinity()};
+  Vec2 lo = frame_capsule(frames[0], layer).a, hi = lo;
+  for (const ArmFrame& f : frames) {
+    const Capsule c = frame_capsule(f, layer);
+    lo = lo.cwiseMin(c.a).cwiseMin(c.b);
+    hi = hi.cwiseMax(c.a).cwiseMax(c.b);
+  }
+  const Vec2 centre = 0.5 * (lo + hi);
+  double radius = 0, step = 0;
+  for (const ArmFrame& f : frames) {
+    const Capsule c = frame_capsule(f, layer);
+    radius = std::max({radius, (c.a - centre).norm() + c.radius, (c.b - centre).norm() + c.radius});
+  }
+  for (size_t k = 1; k < swept.size(); ++k) step = std::max(step, swept[k] - swept[k - 1]);
+  return {centre, radius + step};
+}
+
 }  // namespace
 
 TimedSearch::TimedSearch(const Problem& problem, size_t mover, const Trajectory& tr)
@@ -27,7 +49,7 @@ TimedSearch::TimedSearch(const Problem& problem, size_t mover, long samples, con
     : problem_(problem), mover_(mover), grid_(problem, mover) {
   const Scene& s = *problem.scene;
   for (int pk : problem.pairs_of[mover]) {
-    Neighbour nb{problem.other(pk, mover), {}, {}, {}, {}};
+    Neighbour nb{problem.other(pk, mover), {}, {}, {}, {}, {}, {}};
     for (long k = 0; k < samples; ++k) {
       nb.poses.push_back(pose_of(nb.index, k));
       if (k > 0 && nb.poses[k] != nb.poses[k - 1]) last_ = std::max(last_, k);
@@ -46,6 +68,9 @@ TimedSearch::TimedSearch(const Problem& problem, size_t mover, long samples, con
                                                nb.poses[k].alpha - nb.poses[k - 1].alpha,
                                                nb.poses[k].beta - nb.poses[k - 1].beta));
       sum.push_back(sum.back());  // holding after the last sample
+      const auto [centre, radius] = hull(nb.frames, layer, sum);
+      nb.hull_centre.push_back(centre);
+      nb.hull_radius.push_back(radius);
       nb.swept.push_back(std::move(sum));
       nb.reach.push_back(arm.l1 + std::max(std::abs(layer.s0_mm), std::abs(layer.s1_mm)) +
                          layer.radius_mm);
@@ -106,6 +131,12 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
       const Capsule mine = frame_capsule(f, layer);
       // Out of its reach in every pose it can take.
       if (segment_distance(mine.a, mine.b, theirs.base, theirs.base) - mine.radius - nb.reach[l] >=
+          threshold)
+        continue;
+      // Clear of every pose it takes, by more than any of its steps could close: every look
+      // below would find `now` less the step's sweep at or above the threshold.
+      if (segment_distance(mine.a, mine.b, nb.hull_centre[l], nb.hull_centre[l]) - mine.radius -
+              nb.hull_radius[l] >=
           threshold)
         continue;
       for (long k = std::min(from, last_); k <= last_;) {

@@ -61,6 +61,10 @@ class TimedSearch {
     // Per layer: how far its capsule may have moved, summed over the steps before each sample.
     std::vector<std::vector<double>> swept;
     std::vector<double> reach;  // per layer: the farthest its capsule reaches from its base
+    // Per layer: a disc holding its capsule at every sample, grown by the most its capsule may
+    // move in one step (so a pose that clears it needs no look at the samples at all).
+    std::vector<Vec2> hull_centre;
+    std::vector<double> hull_radius;
   };
   // path(), counting the states it expands in `expanded`.
   std::optional<StepPath> search(const JointPose& from, long start, const JointPose& to,

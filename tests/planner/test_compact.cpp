@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 
 #include "models/units.h"
 #include "planner/check.h"
@@ -35,6 +36,24 @@ void expect_same_ends(const PlanResult& a, const PlanResult& b, const std::strin
     EXPECT_EQ(a.trajectory.pose(la, i).alpha, b.trajectory.pose(lb, i).alpha) << name << " " << i;
     EXPECT_EQ(a.trajectory.pose(la, i).beta, b.trajectory.pose(lb, i).beta) << name << " " << i;
   }
+}
+
+// The folded start of `s` held for samples 0 to `last`, but for alpha turns: `turns(i, k)` steps
+// of `turn_deg` each for positioner i at sample k.
+Trajectory alpha_turns(const Scene& s, const Problem& p, long last, double turn_deg,
+                       const std::function<long(size_t, long)>& turns) {
+  Trajectory tr;
+  tr.positioners = s.arms.size();
+  for (long k = 0; k <= last; ++k) {
+    tr.times.push_back(static_cast<double>(k) * p.params.dt_s);
+    for (size_t i = 0; i < tr.positioners; ++i) {
+      const double alpha = quantize_angle(s.start[i].alpha) +
+                           turn_deg * kRadPerDeg * static_cast<double>(turns(i, k));
+      tr.alpha.push_back(quantize_angle(alpha));
+      tr.beta.push_back(quantize_angle(s.start[i].beta));
+    }
+  }
+  return tr;
 }
 
 TEST(Compact, EndsSoonerWithEveryoneWhereTheyWereAndNoCollision) {
@@ -99,24 +118,13 @@ TEST(Compact, AnEarlyMoverKeepsItsMovesWithItsWaitShortened) {
   // at its own time and the last as timed as 2's, the wait between them 100 samples shorter.
   const Scene s = testing::hex_scene(7, 1);
   const Problem p = make_problem(s, PlannerParams{});
-  const size_t n = s.arms.size();
   const long bound = static_cast<long>(std::ceil(p.lower_bound_s / p.params.dt_s - 1e-9));
   const long last = bound + 100;
   ASSERT_GT(bound, 40);
-  Trajectory tr;
-  tr.positioners = n;
-  const double turn = 0.1 * kRadPerDeg;
-  for (long k = 0; k <= last; ++k) {
-    tr.times.push_back(static_cast<double>(k) * p.params.dt_s);
-    for (size_t i = 0; i < n; ++i) {
-      double alpha = quantize_angle(s.start[i].alpha);
-      if (i == 1)
-        alpha += turn * static_cast<double>(std::min(k, 10L) + std::max(0L, k - (last - 20)));
-      if (i == 2) alpha += turn * static_cast<double>(std::max(0L, k - (last - 30)));
-      tr.alpha.push_back(quantize_angle(alpha));
-      tr.beta.push_back(quantize_angle(s.start[i].beta));
-    }
-  }
+  const Trajectory tr = alpha_turns(s, p, last, 0.1, [&](size_t i, long k) {
+    if (i == 1) return std::min(k, 10L) + std::max(0L, k - (last - 20));
+    return i == 2 ? std::max(0L, k - (last - 30)) : 0L;
+  });
   Trajectory out = tr;
   ASSERT_EQ(compact(p, out), 100);
   ASSERT_EQ(out.samples(), static_cast<size_t>(last - 100 + 1));
@@ -136,23 +144,13 @@ TEST(Compact, AnEarlyMoverIsShiftedAsFarAsItsStartAllowsAndKeepsItsMove) {
   // again, by a search).
   const Scene s = testing::hex_scene(7, 1);
   const Problem p = make_problem(s, PlannerParams{});
-  const size_t n = s.arms.size();
   const long bound = static_cast<long>(std::ceil(p.lower_bound_s / p.params.dt_s - 1e-9));
   const long last = bound + 100;
   ASSERT_GT(bound, 40);
-  Trajectory tr;
-  tr.positioners = n;
-  const double turn = 0.05 * kRadPerDeg;
-  for (long k = 0; k <= last; ++k) {
-    tr.times.push_back(static_cast<double>(k) * p.params.dt_s);
-    for (size_t i = 0; i < n; ++i) {
-      double alpha = quantize_angle(s.start[i].alpha);
-      if (i == 1) alpha += turn * static_cast<double>(std::clamp(k - 60, 0L, last - 110));
-      if (i == 2) alpha += turn * static_cast<double>(std::max(0L, k - (last - 30)));
-      tr.alpha.push_back(quantize_angle(alpha));
-      tr.beta.push_back(quantize_angle(s.start[i].beta));
-    }
-  }
+  const Trajectory tr = alpha_turns(s, p, last, 0.05, [&](size_t i, long k) {
+    if (i == 1) return std::clamp(k - 60, 0L, last - 110);
+    return i == 2 ? std::max(0L, k - (last - 30)) : 0L;
+  });
   Trajectory out = tr;
   ASSERT_EQ(compact(p, out), 100);
   ASSERT_EQ(out.samples(), static_cast<size_t>(last - 100 + 1));

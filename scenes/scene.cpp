@@ -123,8 +123,8 @@ Layout read_layout(const std::string& path) {
     for (const auto& [k, c] : overrides)
       if (!t.text(row, k).empty()) e.arm.*(c->field) = t.number(row, k) * c->scale;
     if (c_k[0] >= 0) {
-      const int empty = t.text(row, c_k[0]).empty() + t.text(row, c_k[1]).empty() +
-                        t.text(row, c_k[2]).empty();
+      const int empty =
+          t.text(row, c_k[0]).empty() + t.text(row, c_k[1]).empty() + t.text(row, c_k[2]).empty();
       if (empty != 0 && empty != 3)
         throw InputError(path, row.line,
                          "columns 'keep_out_*': give all three cells of a keep-out, or none");
@@ -366,13 +366,8 @@ Layout read_any_layout(const std::string& path, const Model& model) {
   if (ends_with(path, ".cfg")) return read_moons_configuration(path, model);
   if (const size_t plus = path.find('+'); plus != std::string::npos) {
     if (is_pfs_fibermap(path.substr(0, plus))) {
-      std::vector<std::string> extra;
-      for (size_t at = plus; at != std::string::npos;) {
-        const size_t next = path.find('+', at + 1);
-        extra.push_back(path.substr(at + 1, next == std::string::npos ? next : next - at - 1));
-        at = next;
-      }
-      return read_pfs_layout(path.substr(0, plus), extra);
+      const std::vector<std::string> parts = split_joined_paths(path);
+      return read_pfs_layout(parts[0], {parts.begin() + 1, parts.end()});
     }
     return read_desi_layout(path.substr(0, plus), path.substr(plus + 1));
   }
@@ -380,6 +375,16 @@ Layout read_any_layout(const std::string& path, const Model& model) {
   if (ends_with(path, "positionerTable.csv")) return read_sdssv_layout(path);
   if (ends_with(path, "fp-metrology.csv")) return read_desi_layout(path, "");
   return read_layout(path);
+}
+
+std::vector<std::string> split_joined_paths(const std::string& joined) {
+  std::vector<std::string> parts;
+  for (size_t at = 0;;) {
+    const size_t next = joined.find('+', at);
+    parts.push_back(joined.substr(at, next == std::string::npos ? next : next - at));
+    if (next == std::string::npos) return parts;
+    at = next + 1;
+  }
 }
 
 TargetSet read_any_targets(const std::string& path, const Layout& layout, const Model* model) {

@@ -100,6 +100,10 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
 /// `fiducialCoords.csv` beside it); a DESI `fp-metrology.csv`, optionally followed by
 /// `+calib.csv` for the per-unit calibration; otherwise a fibertwin layout CSV.
 Layout read_any_layout(const std::string& path, const Model& model);
+
+/// The files of a '+'-joined list ("a.csv+b.csv" -> {"a.csv", "b.csv"}), as read_any_layout
+/// takes a layout with its calibration files; empty parts are kept.
+std::vector<std::string> split_joined_paths(const std::string& joined);
 /// Reads targets in any format: CSV; a Yanny `.par` (an SDSS-V confSummary, or a plug plate
 /// mapped onto the robots, which needs `model`); or a MOONS target file (matched by position).
 TargetSet read_any_targets(const std::string& path, const Layout& layout,

@@ -207,5 +207,13 @@ TEST(Readers, MoveStartsAndEndsOfATrajectory) {
   EXPECT_EQ(move_ends(tr), (std::vector<long>{4, 0, 4}));
 }
 
+TEST(Readers, JoinedPathsSplitAtEveryPlus) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(split_joined_paths("fp-metrology.csv"), V{"fp-metrology.csv"});
+  EXPECT_EQ(split_joined_paths("map.txt+fid.csv+lim.csv"), (V{"map.txt", "fid.csv", "lim.csv"}));
+  EXPECT_EQ(split_joined_paths("a+"), (V{"a", ""}));
+  EXPECT_EQ(split_joined_paths(""), V{""});
+}
+
 }  // namespace
 }  // namespace fibertwin

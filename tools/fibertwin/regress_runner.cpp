@@ -11,6 +11,7 @@
 #include "planner/planner.h"
 #include "scenes/generate.h"
 #include "scenes/pfs.h"
+#include "scenes/scene.h"
 #include "twin/twin.h"
 
 namespace fibertwin::cli {
@@ -46,13 +47,9 @@ Scene load_recorded_scene(const RecordedField& f, const std::string& shared_data
   } else {
     std::string path = resolve_field_path(f, f.layout, shared_data);
     // The calibration may name several files, joined by '+' (PFS: fiducials and interference).
-    for (size_t at = 0; !f.calibration.empty() && at != std::string::npos;) {
-      const size_t next = f.calibration.find('+', at);
-      const std::string one =
-          f.calibration.substr(at, next == std::string::npos ? next : next - at);
-      path.append(1, '+').append(resolve_field_path(f, one, shared_data));
-      at = next == std::string::npos ? next : next + 1;
-    }
+    if (!f.calibration.empty())
+      for (const std::string& one : split_joined_paths(f.calibration))
+        path.append(1, '+').append(resolve_field_path(f, one, shared_data));
     layout = read_any_layout(path, model);
   }
   const std::vector<BlackDot> dots =

@@ -8,6 +8,7 @@
 #include "models/error.h"
 #include "models/units.h"
 #include "planner/internal/attraction.h"
+#include "planner/internal/grid_step.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/make_way.h"
 #include "planner/internal/zones.h"
@@ -102,23 +103,6 @@ void repulsive_gradients(const Problem& p, const std::vector<ArmFrame>& frames,
     }
     out[k] = g;
   });
-}
-
-// `from` (on the file's 1e-6 degree grid) moved by `step` (|step| <= the speed limit), rounded to
-// the grid (so that a goal on the grid is reached exactly) but never past the speed limit or
-// the hard stops.
-double step_on_grid(double from, double step, const JointLimits& limits, double dt) {
-  double units = std::round(step / kAngleGridRad);
-  double next = quantize_angle(from + units * kAngleGridRad);
-  if (std::abs(next - from) > limits.max_speed * dt) {
-    units -= units > 0 ? 1 : -1;
-    next = quantize_angle(from + units * kAngleGridRad);
-  }
-  if (next > limits.max) next = quantize_angle(limits.max - 0.5 * kAngleGridRad);
-  if (next < limits.min) next = quantize_angle(limits.min + 0.5 * kAngleGridRad);
-  if (next > limits.max || next < limits.min || std::abs(next - from) > limits.max_speed * dt)
-    next = from;
-  return next;
 }
 
 // One positioner's proposed next pose: eq. (8) in time-normalised joint coordinates, then the

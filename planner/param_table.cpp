@@ -52,6 +52,8 @@ const std::vector<ParamEntry>& planner_param_table() {
       {"reverse_time_factor", &P::reverse_time_factor, "--reverse-time-factor",
        "a descent back ends at this many lower bounds", 1, 100, kPlanFlag},
       {"reverse_yields", &P::reverse_yields},
+      {"reverse_greedy", &P::reverse_greedy, "!--no-greedy-way-back",
+       "the DNF's way back only: not also stepped as SDSS-V's planner steps it", 0, 0, kPlanFlag},
       {"arrival_stall_s", &P::arrival_stall_s},
       {"reverse_arrival_stall_s", &P::reverse_arrival_stall_s},
       {"approach", &P::approach},

@@ -41,6 +41,9 @@ struct PlannerParams {
   /// The attraction moves beta at full speed from the start and alpha once it needs as long as
   /// beta to finish (the way back folds first; reversed, the arm extends last).
   bool beta_first = false;
+  /// Where the DNF's way back leaves someone short, it is also stepped as SDSS-V's planner steps
+  /// it (planner/internal/greedy.h), and that way back kept if it leaves fewer short.
+  bool reverse_greedy = true;
   /// Ways back planned; after each but the last, the positioners it left short go ahead (leg A).
   int reverse_rounds = 1;
   /// A descent back, or leg A, ends at this many lower bounds (or the bound plus the stall time).

@@ -10,6 +10,7 @@
 #include "planner/internal/compact.h"
 #include "planner/internal/descent.h"
 #include "planner/internal/finish.h"
+#include "planner/internal/greedy.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/overlap.h"
 #include "planner/internal/reverse.h"
@@ -55,6 +56,14 @@ void absorb(PlanResult& r, const Descent& d) {
   r.yields += d.yields;
   for (size_t l = 0; l < d.min_clearance_mm.size(); ++l)
     r.min_clearance_mm[l] = std::min(r.min_clearance_mm[l], d.min_clearance_mm[l]);
+}
+
+// How many positioners the descent leaves away from `goal`.
+size_t left_short(const Descent& d, const std::vector<JointPose>& goal) {
+  const std::vector<JointPose> end = last_poses(d.trajectory);
+  size_t count = 0;
+  for (size_t i = 0; i < end.size(); ++i) count += end[i] != goal[i];
+  return count;
 }
 
 // Ways back planned at most: each later one leaves out, or promotes, those the last left short.
@@ -118,6 +127,12 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
     settle();
     const auto q = reversed_problem(ranked, from, after_a, frozen);
     back = descend(q->problem, from, back_steps);
+    if (p.params.reverse_greedy && !back.all_home) {
+      // Kaiju's stepping frees other deadlocks than the DNF's: kept where it leaves fewer short
+      // (a tie keeps the DNF's, whose stragglers the searches bring home in shorter moves).
+      Descent greedy = descend_greedy(q->problem, from, back_steps);
+      if (left_short(greedy, after_a) < left_short(back, after_a)) back = std::move(greedy);
+    }
     ++r.reverse_rounds;
     const std::vector<JointPose> end = last_poses(back.trajectory);
     // Leg 0: a positioner the way back left short with its beta home (folded, only its alpha
@@ -368,6 +383,16 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
   };
   r.goal = goal;
   conclude(r);
+  auto finish_plan = [&](PlanResult& x) {
+    const long finish_steps =
+        p.params.max_time_s > 0
+            ? max_steps
+            : std::max(max_steps, static_cast<long>(std::floor(
+                                      p.params.finish_time_factor * p.lower_bound_s / dt + 1e-9)));
+    finish_stragglers(p, x.goal, finish_steps, x);
+    conclude(x);
+  };
+  bool finished = false;
   if (p.params.reverse && p.params.forward_fallback) {
     // Left someone short: the forward plan too, and the better of the two (more converged, then
     // the shorter move). The forward DNF wins where the start is not folded and crowded (paper
@@ -379,22 +404,48 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     // MOONS field short, the way back at most 3.3 % of any MOONS field recorded or generated,
     // and 28-43 % of the recorded SDSS-V fields, where the forward plan wins (docs/performance.md,
     // "Where a plan's time goes"). Elsewhere the forward plan would cost time for nothing.
+    // Or where one left short has its target held by a neighbour without a target, which
+    // holds its start on the way back and may only make way forward (SDSS-V's plates: the way
+    // back stepped as SDSS-V steps it leaves 2-5 % short, 12 of 456 held so on one plate).
     int sent = 0, short_of = 0;
-    for (size_t i = 0; i < n; ++i) {
-      sent += p.kind[i] == GoalKind::kTarget;
-      short_of += p.kind[i] == GoalKind::kTarget && r.outcome[i] != Outcome::kConverged;
+    bool held = false;
+    auto shortfall = [&] {
+      sent = short_of = 0;
+      held = false;
+      for (size_t i = 0; i < n; ++i) {
+        sent += p.kind[i] == GoalKind::kTarget;
+        if (p.kind[i] != GoalKind::kTarget || r.outcome[i] == Outcome::kConverged) continue;
+        ++short_of;
+        for (int k : p.pairs_of[i]) {
+          const size_t j = p.other(k, i);
+          held =
+              held || (p.kind[j] == GoalKind::kHold &&
+                       pose_clearance(s, i, r.goal[i], j, start[j]) < p.params.guard_clearance_mm);
+        }
+      }
+      return short_of > 0 && (held || short_of >= kForwardFallbackShare * sent);
+    };
+    bool try_forward = shortfall();
+    if (try_forward && held && p.params.finish) {
+      // Finished first: the searches often bring the held one home too (MOONS 2016 fields).
+      finish_plan(r);
+      finished = true;
+      try_forward = shortfall();
     }
-    if (short_of > 0 && short_of >= kForwardFallbackShare * sent) {
+    if (try_forward) {
       Problem f = p;
       f.params.reverse = false;
-      f.params.finish = false;
       // Compared as planned, the shorter move winning a tie; compaction then shortens whichever
       // won (compacted first, a forward plan won ties it lost once finished: SDSS-V seed 6, 544
-      // -> 542 converged).
+      // -> 542 converged). Where a target is held, both are compared finished: the way back
+      // leaves fewer short than the forward plan, but the searches free more of the forward
+      // plan's (SDSS-V's APO configuration: 440 against 336 as planned, 444 against 453
+      // finished); a tie then keeps the way back, whose move compacts further.
+      f.params.finish = finished;
       f.params.compact = false;
       PlanResult forward = plan(f);
       if (converged(forward) > converged(r) ||
-          (converged(forward) == converged(r) && forward.makespan_s < r.makespan_s)) {
+          (converged(forward) == converged(r) && !finished && forward.makespan_s < r.makespan_s)) {
         forward.reverse_rounds = r.reverse_rounds;
         forward.reverse_dropped = r.reverse_dropped;
         forward.strategy_used = "forward";
@@ -402,15 +453,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       }
     }
   }
-  if (p.params.finish) {
-    const long finish_steps =
-        p.params.max_time_s > 0
-            ? max_steps
-            : std::max(max_steps, static_cast<long>(std::floor(
-                                      p.params.finish_time_factor * p.lower_bound_s / dt + 1e-9)));
-    finish_stragglers(p, r.goal, finish_steps, r);
-    conclude(r);
-  }
+  if (p.params.finish && !finished) finish_plan(r);
   if (p.params.compact) {
     if (const long saved = compact(p, r.trajectory); saved > 0) {
       r.compacted_s = static_cast<double>(saved) * dt;

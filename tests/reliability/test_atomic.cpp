@@ -42,6 +42,7 @@ TEST(Atomic, KilledPlanLeavesTheOldOrTheCompleteNewTrajectory) {
                                     "--max-time",
                                     "4",
                                     "--no-finish",  // the write is under test, not the searches
+                                    "--no-greedy-way-back",  // nor the second way back
                                     "--quiet",
                                     "--out",
                                     out};

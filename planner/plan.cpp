@@ -123,15 +123,20 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
     }
     return q;
   };
+  bool greedy_on = p.params.reverse_greedy;
   for (bool home = false; !home;) {
     settle();
     const auto q = reversed_problem(ranked, from, after_a, frozen);
     back = descend(q->problem, from, back_steps);
-    if (p.params.reverse_greedy && !back.all_home) {
+    if (greedy_on && !back.all_home) {
       // Kaiju's stepping frees other deadlocks than the DNF's: kept where it leaves fewer short
       // (a tie keeps the DNF's, whose stragglers the searches bring home in shorter moves).
+      // Where it loses the first round it is not tried again: then the field suits the DNF
+      // (every full MOONS field; a fifth of the plan time for nothing).
       Descent greedy = descend_greedy(q->problem, from, back_steps);
-      if (left_short(greedy, after_a) < left_short(back, after_a)) back = std::move(greedy);
+      const bool fewer = left_short(greedy, after_a) < left_short(back, after_a);
+      if (fewer) back = std::move(greedy);
+      greedy_on = fewer || r.reverse_rounds > 0;
     }
     ++r.reverse_rounds;
     const std::vector<JointPose> end = last_poses(back.trajectory);

@@ -4,12 +4,12 @@
 // best of the nine moves (each joint back, held or on by a full step) drawn in a random order, up
 // to the first that does not clear: hemmed in, a positioner wanders, which is what frees most
 // deadlocks. Best is closest to its goal; one at its goal that a neighbour comes near makes way,
-// now and then taking the move furthest from its neighbours instead. A move clears if it keeps
-// the guard's rule (guard.h pair_step_clear) against the moves its neighbours took before it in
-// the step and the poses of those after it; every pair is so checked by whichever of the two
-// moves second, and holding is always clear, so the descent is collision free by construction.
-// The draws are a hash of the step and the positioner: deterministic. Sequential within a step,
-// still O(N) per step.
+// now and then taking the move furthest from its neighbours instead. A move clears if it stays
+// out of the unit's keep-out and keeps the guard's rule (guard.h pair_step_clear) against the
+// moves its neighbours took before it in the step and the poses of those after it; every pair is so
+// checked by whichever of the two moves second, and holding is always clear, so the descent is
+// collision free by construction. The draws are a hash of the step and the positioner:
+// deterministic. Sequential within a step, still O(N) per step.
 #pragma once
 
 // Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).

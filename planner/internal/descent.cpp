@@ -8,6 +8,35 @@
 
 namespace fibertwin {
 
+bool all_at_goal(const Problem& p, const std::vector<JointPose>& pose) {
+  for (size_t i = 0; i < pose.size(); ++i)
+    if (p.movable(i) && !(pose[i].alpha == p.goal[i].alpha && pose[i].beta == p.goal[i].beta))
+      return false;
+  return true;
+}
+
+void record_sample(Trajectory& tr, double t, const std::vector<JointPose>& pose) {
+  tr.times.push_back(t);
+  for (const JointPose& q : pose) {
+    tr.alpha.push_back(q.alpha);
+    tr.beta.push_back(q.beta);
+  }
+}
+
+bool stops_after(Descent& d, const Problem& p, const std::vector<JointPose>& pose, long step,
+                 long last_progress, long stall_steps) {
+  d.all_home = all_at_goal(p, pose);
+  if (d.all_home) {
+    d.stop_reason = "converged";
+    return true;
+  }
+  if (step - last_progress >= stall_steps) {
+    d.stop_reason = "stalled";
+    return true;
+  }
+  return false;
+}
+
 Descent descend(const Problem& p, const std::vector<JointPose>& from, long max_steps,
                 const ProgressFn& progress) {
   const size_t n = p.size(), layers = p.scene->model.layers.size();
@@ -19,13 +48,7 @@ Descent descend(const Problem& p, const std::vector<JointPose>& from, long max_s
   Trajectory& tr = d.trajectory;
   tr.positioners = n;
   std::vector<JointPose> pose = from;
-  auto record = [&](double t) {
-    tr.times.push_back(t);
-    for (size_t i = 0; i < n; ++i) {
-      tr.alpha.push_back(pose[i].alpha);
-      tr.beta.push_back(pose[i].beta);
-    }
-  };
+  auto record = [&](double t) { record_sample(tr, t, pose); };
   int sent = 0;
   for (size_t i = 0; i < n; ++i) sent += p.kind[i] == GoalKind::kTarget;
   auto home = [&](size_t i) {
@@ -42,11 +65,6 @@ Descent descend(const Problem& p, const std::vector<JointPose>& from, long max_s
   track_clearance(clearance);
   record(0);
 
-  auto everyone_home = [&] {
-    for (size_t i = 0; i < n; ++i)
-      if (p.movable(i) && !home(i)) return false;
-    return true;
-  };
   DnfStepper stepper(p);
   long last_progress = 0, last_motion = 0, last_arrival = 0;
   const long arrival_steps =
@@ -55,7 +73,7 @@ Descent descend(const Problem& p, const std::vector<JointPose>& from, long max_s
           : 0;
   int most_home = 0;
   d.stop_reason = "time limit";
-  d.all_home = everyone_home();
+  d.all_home = all_at_goal(p, pose);
   if (d.all_home) d.stop_reason = "converged";
   for (long step = 1; step <= max_steps && !d.all_home; ++step) {
     const std::vector<JointPose> next = stepper.step(pose);
@@ -86,15 +104,7 @@ Descent descend(const Problem& p, const std::vector<JointPose>& from, long max_s
       for (size_t i = 0; i < n; ++i) at_goal += p.kind[i] == GoalKind::kTarget && home(i);
       progress(static_cast<double>(step) * dt, at_goal, sent);
     }
-    d.all_home = everyone_home();
-    if (d.all_home) {
-      d.stop_reason = "converged";
-      break;
-    }
-    if (step - last_progress >= stall_steps) {
-      d.stop_reason = "stalled";
-      break;
-    }
+    if (stops_after(d, p, pose, step, last_progress, stall_steps)) break;
     if (arrival_steps > 0) {
       // The stragglers of a way back creep on until the cap, and what the round learns (who
       // is left short) is known long before.

@@ -27,6 +27,18 @@ struct Descent {
   std::string stop_reason;
 };
 
+/// Whether every movable positioner of `problem` is exactly at its goal in `pose`.
+bool all_at_goal(const Problem& problem, const std::vector<JointPose>& pose);
+
+/// `pose` appended to `trajectory` as its sample at time `t`.
+void record_sample(Trajectory& trajectory, double t, const std::vector<JointPose>& pose);
+
+/// The stop rules both descents share, after `step`: every movable positioner at its goal
+/// ("converged") or none closer to its goal for `stall_steps` ("stalled"). Sets `d.all_home` and
+/// the stop reason; true if the descent stops.
+bool stops_after(Descent& d, const Problem& problem, const std::vector<JointPose>& pose, long step,
+                 long last_progress, long stall_steps);
+
 /// Steps `problem` from `from` (on the 1e-6 degree grid) for at most `max_steps` steps.
 /// `progress` (optional) gets (time, positioners at their goal, positioners sent to one).
 Descent descend(const Problem& problem, const std::vector<JointPose>& from, long max_steps,

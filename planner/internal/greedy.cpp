@@ -69,19 +69,7 @@ Descent descend_greedy(const Problem& p, const std::vector<JointPose>& from, lon
   Trajectory& tr = d.trajectory;
   tr.positioners = n;
   std::vector<JointPose> pose = from, next = from;
-  auto record = [&](double t) {
-    tr.times.push_back(t);
-    for (size_t i = 0; i < n; ++i) {
-      tr.alpha.push_back(pose[i].alpha);
-      tr.beta.push_back(pose[i].beta);
-    }
-  };
   auto home = [&](size_t i) { return pose[i] == p.goal[i]; };
-  auto everyone_home = [&] {
-    for (size_t i = 0; i < n; ++i)
-      if (p.movable(i) && !home(i)) return false;
-    return true;
-  };
 
   std::vector<double> clearance;
   pair_clearances(p, pose, clearance);
@@ -89,7 +77,7 @@ Descent descend_greedy(const Problem& p, const std::vector<JointPose>& from, lon
   d.min_clearance_mm.assign(layers, 1e300);
   for (size_t x = 0; x < clearance.size(); ++x)
     d.min_clearance_mm[x % layers] = std::min(d.min_clearance_mm[x % layers], clearance[x]);
-  record(0);
+  record_sample(tr, 0, pose);
 
   std::vector<ArmFrame> frame(n);
   for (size_t i = 0; i < n; ++i) frame[i] = arm_frame(s.arms[i], pose[i]);
@@ -158,7 +146,7 @@ Descent descend_greedy(const Problem& p, const std::vector<JointPose>& from, lon
   };
 
   long last_progress = 0, last_motion = 0;
-  d.all_home = everyone_home();
+  d.all_home = all_at_goal(p, pose);
   d.stop_reason = d.all_home ? "converged" : "time limit";
   for (long step = 1; step <= max_steps && !d.all_home; ++step) {
     const uint64_t seed = mix(static_cast<uint64_t>(step));
@@ -223,18 +211,10 @@ Descent descend_greedy(const Problem& p, const std::vector<JointPose>& from, lon
         }
       last_motion = step;
     }
-    record(static_cast<double>(step) * dt);
+    record_sample(tr, static_cast<double>(step) * dt, pose);
     d.steps = step;
     if (progressed) last_progress = step;
-    d.all_home = everyone_home();
-    if (d.all_home) {
-      d.stop_reason = "converged";
-      break;
-    }
-    if (step - last_progress >= stall_steps) {
-      d.stop_reason = "stalled";
-      break;
-    }
+    if (stops_after(d, p, pose, step, last_progress, stall_steps)) break;
   }
   tr.keep_samples(static_cast<size_t>(last_motion) + 1);
   return d;

@@ -26,7 +26,7 @@ using nlohmann::json;
 class StrictReader {
  public:
   StrictReader(const json& root, std::string origin) : root_(root), origin_(std::move(origin)) {
-    if (!root_.is_object()) fail("", "the model must be a JSON object");
+    if (!root_.is_object()) fail("", "expected a JSON object");
     if (root_.contains("sources")) {
       if (!root_["sources"].is_object()) fail("sources", "must be an object of name: text");
       for (const auto& [key, value] : root_["sources"].items()) sources_.insert(key);
@@ -115,6 +115,34 @@ JointLimits read_joint(const StrictReader& r, const char* name) {
   if (limits.min_speed < 0 || limits.min_speed > limits.max_speed)
     r.fail(n + ".min_speed_deg_s", "must lie in [0, max_speed_deg_s]");
   return limits;
+}
+
+// The spread of built units: standard deviations and the largest backlash, in [0, bound].
+BuildSpread read_as_built(const StrictReader& r) {
+  const json& a = r.root()["as_built"];
+  if (!a.is_object()) r.fail("as_built", "expected an object");
+  r.only_keys(a, "as_built",
+              {"alpha_length_sd_mm", "beta_length_sd_mm", "base_sd_mm", "alpha_offset_sd_deg",
+               "beta_offset_sd_deg", "alpha_backlash_max_deg", "beta_backlash_max_deg"});
+  // Bounds that catch a wrong unit (radians for degrees, micrometres for millimetres): a unit
+  // built a millimetre or two degrees off nominal is not a unit the planner's model describes.
+  auto value = [&](const char* key, bool angle) {
+    if (!a.contains(key)) return 0.0;
+    const double v = r.number(a, "as_built", key);
+    if (!(v >= 0 && v <= (angle ? 2.0 : 1.0)))
+      r.fail(std::string("as_built.") + key,
+             angle ? "must lie in [0, 2] degrees" : "must lie in [0, 1] mm");
+    return angle ? v * kRadPerDeg : v;
+  };
+  BuildSpread s;
+  s.alpha_length_sd_mm = value("alpha_length_sd_mm", false);
+  s.beta_length_sd_mm = value("beta_length_sd_mm", false);
+  s.base_sd_mm = value("base_sd_mm", false);
+  s.alpha_offset_sd = value("alpha_offset_sd_deg", true);
+  s.beta_offset_sd = value("beta_offset_sd_deg", true);
+  s.alpha_backlash_max = value("alpha_backlash_max_deg", true);
+  s.beta_backlash_max = value("beta_backlash_max_deg", true);
+  return s;
 }
 
 // The driver's rule set; whole numbers where the driver counts (segments, steps).
@@ -209,7 +237,7 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
       {"format", "name", "description", "sources", "alpha_length_mm", "beta_length_mm", "alpha",
        "beta", "instrument_alpha_offset_deg", "instrument_beta_offset_deg", "instrument_alpha_sign",
        "instrument_beta_sign", "max_relative_speed_change", "positioning_tolerance_mm",
-       "min_fiber_separation_mm", "pitch_mm", "envelope", "drive"});
+       "min_fiber_separation_mm", "pitch_mm", "envelope", "drive", "as_built"});
   if (r.text(root, "", "format") != "fibertwin-model/1")
     r.fail("format", "expected \"fibertwin-model/1\"");
 
@@ -264,7 +292,25 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
     m.layers.push_back(layer);
   }
   if (root.contains("drive")) m.drive = read_drive(r, m);
+  if (root.contains("as_built")) m.as_built = read_as_built(r);
   return m;
+}
+
+BuildSpread load_build_spread(const std::string& path) {
+  // A spread file is a few hundred bytes; 1 MiB keeps a wrong file from filling memory.
+  const std::string text = read_input_file(path, std::size_t{1} << 20);
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InputError(path, 0, std::string("not valid JSON: ") + e.what());
+  }
+  StrictReader r(root, path);
+  r.only_keys(root, "", {"format", "description", "sources", "as_built"});
+  if (r.text(root, "", "format") != "fibertwin-build-spread/1")
+    r.fail("format", "expected \"fibertwin-build-spread/1\"");
+  if (!root.contains("as_built")) r.fail("as_built", "missing");
+  return read_as_built(r);
 }
 
 std::vector<std::string> builtin_model_names() {

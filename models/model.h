@@ -28,6 +28,16 @@ struct JointLimits {
   double min_speed = 0;     ///< 0 when the motor has none
 };
 
+/// How far built units stray from the model (issue 13, as-built units): the spread the twin's
+/// Monte Carlo draws each unit's build from. Normal draws of these standard deviations (cut at
+/// four), and a backlash drawn evenly in [0, max]. All zero: every unit built to nominal.
+struct BuildSpread {
+  double alpha_length_sd_mm = 0, beta_length_sd_mm = 0;
+  double base_sd_mm = 0;                                 ///< per focal-plane axis
+  double alpha_offset_sd = 0, beta_offset_sd = 0;        ///< rad: the error of each joint's zero
+  double alpha_backlash_max = 0, beta_backlash_max = 0;  ///< rad, the full play
+};
+
 /// An instrument model. Angles follow design.md §1: alpha from the focal-plane x axis (plus the
 /// positioner's orient), beta relative to the alpha arm, 0 = extended, 180° = folded.
 struct Model {
@@ -48,6 +58,8 @@ struct Model {
   std::vector<EnvelopeLayer> layers;  ///< the reference envelope, one capsule per layer
   /// The driver's waveform rules (`plan --drive`, `fibertwin export`); empty when not known.
   std::optional<DriveRules> drive;
+  /// The spread of its units as built (`validate --trials`); empty when the model states none.
+  std::optional<BuildSpread> as_built;
 
   /// Largest distance from the base that any envelope capsule can reach.
   double reach_mm() const;
@@ -67,5 +79,9 @@ Model load_model(const std::string& name_or_path);
 
 /// Parses model JSON text; `origin` names the file in error messages.
 Model parse_model(const std::string& json_text, const std::string& origin);
+
+/// Reads a build spread file (docs/formats.md, "As-built units"): `format`
+/// "fibertwin-build-spread/1", `sources`, and an `as_built` object as a model file has it.
+BuildSpread load_build_spread(const std::string& path);
 
 }  // namespace fibertwin

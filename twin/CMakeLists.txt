@@ -2,7 +2,7 @@
 # trajectories by contact and runs the planner in closed loop.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 
-add_library(fibertwin_twin STATIC twin.cpp replay.cpp closed_loop.cpp faults.cpp report.cpp internal/checkpoint.cpp)
+add_library(fibertwin_twin STATIC twin.cpp replay.cpp closed_loop.cpp faults.cpp report.cpp monte_carlo.cpp internal/checkpoint.cpp)
 target_link_libraries(fibertwin_twin PUBLIC fibertwin_planner PRIVATE PkgConfig::BULLET
   nlohmann_json::nlohmann_json fibertwin_flags)
 # Bullet's headers are not -Wconversion/-Wshadow clean: include them as system headers.

@@ -4,10 +4,13 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <tuple>
 
+#include "models/envelope.h"
 #include "models/error.h"
 #include "models/units.h"
+#include "scenes/neighbours.h"
 #include "twin/twin.h"
 
 namespace fibertwin {
@@ -39,14 +42,96 @@ void merge_events(const std::vector<ContactEvent>& events, std::vector<ContactEp
   std::sort(near.begin(), near.end(), order);
 }
 
+namespace {
+
+// The margins of every neighbour pair of the built arms at one sample: the planned clearance
+// from the trajectory's poses on the planned arms, the built one from the measured poses (the
+// frames once per unit, not once per pair: a unit has up to 18 neighbours).
+class MarginTracker {
+ public:
+  MarginTracker(const Scene& planned, const Scene& built)
+      : planned_(planned), built_(built), pairs_(neighbour_pairs(built.arms, built.model)) {
+    margins_.resize(pairs_.size());
+    for (size_t k = 0; k < pairs_.size(); ++k) {
+      PairMargin& m = margins_[k];
+      m.id_a = planned.layout.positioners[static_cast<size_t>(pairs_[k].first)].id;
+      m.id_b = planned.layout.positioners[static_cast<size_t>(pairs_[k].second)].id;
+      if (m.id_a > m.id_b) std::swap(m.id_a, m.id_b);
+      m.min_clearance_mm = m.planned_min_clearance_mm = std::numeric_limits<double>::infinity();
+    }
+    planned_frames_.resize(planned.arms.size());
+    built_frames_.resize(planned.arms.size());
+  }
+  void sample(const Trajectory& tr, size_t k, const Twin& twin) {
+    for (size_t i = 0; i < planned_.arms.size(); ++i) {
+      planned_frames_[i] = arm_frame(planned_.arms[i], tr.pose(k, i));
+      built_frames_[i] = arm_frame(built_.arms[i], twin.pose(i));
+    }
+    const std::vector<EnvelopeLayer>& layers = planned_.model.layers;
+    for (size_t p = 0; p < pairs_.size(); ++p) {
+      const size_t i = static_cast<size_t>(pairs_[p].first),
+                   j = static_cast<size_t>(pairs_[p].second);
+      double planned = std::numeric_limits<double>::infinity(), built = planned;
+      for (const EnvelopeLayer& layer : layers) {
+        planned = std::min(planned, capsule_clearance(frame_capsule(planned_frames_[i], layer),
+                                                      frame_capsule(planned_frames_[j], layer)));
+        built = std::min(built, capsule_clearance(frame_capsule(built_frames_[i], layer),
+                                                  frame_capsule(built_frames_[j], layer)));
+      }
+      PairMargin& m = margins_[p];
+      m.planned_min_clearance_mm = std::min(m.planned_min_clearance_mm, planned);
+      m.min_clearance_mm = std::min(m.min_clearance_mm, built);
+      if (planned < kTightMm) m.max_loss_mm = std::max(m.max_loss_mm, planned - built);
+    }
+  }
+  std::vector<PairMargin> take() { return std::move(margins_); }
+
+ private:
+  const Scene& planned_;
+  const Scene& built_;
+  std::vector<std::pair<int, int>> pairs_;
+  std::vector<PairMargin> margins_;
+  std::vector<ArmFrame> planned_frames_, built_frames_;
+};
+
+}  // namespace
+
 ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions& options) {
+  return replay(scene, tr, options, nominal_build(scene));
+}
+
+ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions& options,
+                    const Build& build) {
   const size_t n = scene.arms.size();
   if (tr.positioners != n || tr.samples() == 0)
     throw InputError("replay: the trajectory has " + std::to_string(tr.positioners) +
                      " positioners, the scene " + std::to_string(n));
+  FIBERTWIN_DEMAND(build.units.size() == n, "replay: one build per unit");
+  const bool as_built = !build.nominal();
+  Scene built = scene;
+  if (as_built) built.arms = built_arms(scene, build);
+  // Each joint's output: where the play leaves it, given where the motor is commanded (the
+  // output follows only once the motor has taken up the play), then the zero error on top.
+  std::vector<double> output(2 * n);
+  auto target = [&](size_t i, int joint, double command) {
+    const UnitBuild& u = build.units[i];
+    const double half = 0.5 * (joint == 0 ? u.alpha_backlash : u.beta_backlash);
+    double& o = output[2 * i + static_cast<size_t>(joint)];
+    o = std::clamp(o, command - half, command + half);
+    return o + (joint == 0 ? u.alpha_offset : u.beta_offset);
+  };
   std::vector<JointPose> start(n);
-  for (size_t i = 0; i < n; ++i) start[i] = tr.pose(0, i);
-  Twin twin(scene, start, options);
+  for (size_t i = 0; i < n; ++i) {
+    const JointPose q = tr.pose(0, i);
+    output[2 * i] = q.alpha, output[2 * i + 1] = q.beta;  // the play centred at the start
+    start[i] = {target(i, 0, q.alpha), target(i, 1, q.beta)};
+  }
+  Twin twin(built, start, options);
+  std::optional<MarginTracker> margins;
+  if (as_built) {
+    margins.emplace(scene, built);
+    margins->sample(tr, 0, twin);
+  }
   ReplayResult r;
   // Each (unit, joint, kind) reported once, at its first occurrence.
   std::map<std::tuple<size_t, int, int>, bool> seen;
@@ -103,18 +188,19 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
       const double f = static_cast<double>(s) / substeps;
       // The velocity that takes each joint from where it is to where the interpolated
       // trajectory is at the end of this substep: the segment velocity plus the lag.
+      std::vector<JointPose> aim(n);
       for (size_t i = 0; i < n; ++i) {
         const JointPose a = tr.pose(k, i), b = tr.pose(k + 1, i), q = twin.pose(i);
-        const double ca = a.alpha + f * (b.alpha - a.alpha), cb = a.beta + f * (b.beta - a.beta);
-        twin.command(i, (ca - q.alpha) / h, (cb - q.beta) / h);
+        aim[i] = {target(i, 0, a.alpha + f * (b.alpha - a.alpha)),
+                  target(i, 1, a.beta + f * (b.beta - a.beta))};
+        twin.command(i, (aim[i].alpha - q.alpha) / h, (aim[i].beta - q.beta) / h);
       }
       twin.step(h);
       collect();
       ++r.substeps;
       for (size_t i = 0; i < n; ++i) {
-        const JointPose a = tr.pose(k, i), b = tr.pose(k + 1, i), q = twin.pose(i);
-        const double ca = a.alpha + f * (b.alpha - a.alpha), cb = a.beta + f * (b.beta - a.beta);
-        const double ea = std::abs(q.alpha - ca), eb = std::abs(q.beta - cb);
+        const JointPose q = twin.pose(i);
+        const double ea = std::abs(q.alpha - aim[i].alpha), eb = std::abs(q.beta - aim[i].beta);
         const double err = std::max(ea, eb);
         FIBERTWIN_DEMAND(std::isfinite(err), "twin: a joint angle became non-finite");
         r.max_tracking_error_rad = std::max(r.max_tracking_error_rad, err);
@@ -124,6 +210,7 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
           fault(i, 1, 2, twin.time(), eb * kDegPerRad, lag_limit[2 * i + 1] * kDegPerRad);
       }
     }
+    if (margins) margins->sample(tr, k + 1, twin);
   }
   twin.detect_now();  // the final poses
   collect();
@@ -131,18 +218,21 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
   merge_events(events, r.contacts, r.near_contacts);
   r.final_pose.resize(n);
   r.final_error_mm.assign(n, 0);
+  if (as_built) r.fiber_offset_mm.assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
     r.final_pose[i] = twin.pose(i);
-    const double off = (fiber_position(scene.arms[i], r.final_pose[i]) -
-                        fiber_position(scene.arms[i], tr.pose(tr.samples() - 1, i)))
-                           .norm();
+    const JointPose last = tr.pose(tr.samples() - 1, i);
+    // Where the unit should have ended as built (its play and zero as they were at the end).
+    const JointPose aimed{output[2 * i] + build.units[i].alpha_offset,
+                          output[2 * i + 1] + build.units[i].beta_offset};
+    const Vec2 fiber = fiber_position(built.arms[i], r.final_pose[i]);
+    const double off = (fiber - fiber_position(built.arms[i], aimed)).norm();
     if (off > tolerance) fault(i, 2, 3, twin.time(), off, tolerance);
+    if (as_built) r.fiber_offset_mm[i] = (fiber - fiber_position(scene.arms[i], last)).norm();
     const int t = scene.target_of[i];
-    if (t >= 0)
-      r.final_error_mm[i] =
-          (fiber_position(scene.arms[i], r.final_pose[i]) - scene.targets.targets[t].position)
-              .norm();
+    if (t >= 0) r.final_error_mm[i] = (fiber - scene.targets.targets[t].position).norm();
   }
+  if (margins) r.margins = margins->take();
   return r;
 }
 

@@ -144,6 +144,89 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
   }
   j["final"] = fin;
   j["max_final_error_mm"] = worst;
+  if (!r.margins.empty()) {
+    // Replayed as built: how the build changed the move's clearances and where fibers ended.
+    Json a;
+    double least = 1e300, planned = 1e300, loss = 0, offset = 0;
+    size_t off = 0;
+    for (const PairMargin& m : r.margins) {
+      least = std::min(least, m.min_clearance_mm);
+      planned = std::min(planned, m.planned_min_clearance_mm);
+      loss = std::max(loss, m.max_loss_mm);
+    }
+    for (double f : r.fiber_offset_mm) {
+      offset = std::max(offset, f);
+      off += f > scene.model.positioning_tolerance_mm;
+    }
+    a["min_clearance_mm"] = least;
+    a["planned_min_clearance_mm"] = planned;
+    a["max_loss_mm"] = loss;
+    a["tight_mm"] = kTightMm;
+    a["max_fiber_offset_mm"] = offset;
+    a["fibers_beyond_tolerance"] = off;
+    a["tightest_pairs"] = Json::array();
+    for (const PairMargin& m : tightest_pairs(r, 20))
+      a["tightest_pairs"].push_back({{"id_a", m.id_a},
+                                     {"id_b", m.id_b},
+                                     {"min_clearance_mm", m.min_clearance_mm},
+                                     {"planned_min_clearance_mm", m.planned_min_clearance_mm},
+                                     {"max_loss_mm", m.max_loss_mm}});
+    j["as_built"] = a;
+  }
+  return j.dump(1) + "\n";
+}
+
+std::vector<PairMargin> tightest_pairs(const ReplayResult& r, size_t count) {
+  std::vector<PairMargin> out = r.margins;
+  std::stable_sort(out.begin(), out.end(), [](const PairMargin& a, const PairMargin& b) {
+    return a.min_clearance_mm < b.min_clearance_mm;
+  });
+  if (out.size() > count) out.resize(count);
+  return out;
+}
+
+std::string monte_carlo_report_json(const Scene& scene, const MonteCarloResult& mc,
+                                    const TwinOptions& twin, const BuildSpread& s,
+                                    const TrialOptions& o) {
+  Json j;
+  j["verdict"] = mc.trials_in_contact == 0 ? "clean" : "contact";
+  j["positioners"] = scene.arms.size();
+  j["model"] = scene.model.name;
+  j["trials"] = o.trials;
+  j["seed"] = o.seed;
+  j["substep_s"] = twin.substep_s;
+  j["near_margin_mm"] = twin.near_margin_mm;
+  j["spread"] = {{"alpha_length_sd_mm", s.alpha_length_sd_mm},
+                 {"beta_length_sd_mm", s.beta_length_sd_mm},
+                 {"base_sd_mm", s.base_sd_mm},
+                 {"alpha_offset_sd_deg", s.alpha_offset_sd * kDegPerRad},
+                 {"beta_offset_sd_deg", s.beta_offset_sd * kDegPerRad},
+                 {"alpha_backlash_max_deg", s.alpha_backlash_max * kDegPerRad},
+                 {"beta_backlash_max_deg", s.beta_backlash_max * kDegPerRad}};
+  j["trials_in_contact"] = mc.trials_in_contact;
+  j["contact_probability"] =
+      static_cast<double>(mc.trials_in_contact) / static_cast<double>(std::max(1L, o.trials));
+  j["planned_min_clearance_mm"] = mc.planned_min_clearance_mm;
+  j["tight_mm"] = kTightMm;
+  j["recommended_clearance_mm"] = mc.recommended_clearance_mm;
+  j["rows"] = Json::array();
+  for (const TrialOutcome& t : mc.trials)
+    j["rows"].push_back({{"trial", t.trial},
+                         {"contacts", t.contacts},
+                         {"min_clearance_mm", t.min_clearance_mm},
+                         {"max_loss_mm", t.max_loss_mm},
+                         {"max_fiber_offset_mm", t.max_fiber_offset_mm},
+                         {"fibers_beyond_tolerance", t.fibers_off},
+                         {"followed", t.followed}});
+  j["pairs"] = Json::array();
+  for (const PairRisk& p : mc.pairs)
+    j["pairs"].push_back({{"id_a", p.id_a},
+                          {"id_b", p.id_b},
+                          {"trials_in_contact", p.trials_in_contact},
+                          {"contact_probability", p.contact_probability},
+                          {"min_clearance_mm", p.min_clearance_mm},
+                          {"planned_min_clearance_mm", p.planned_min_clearance_mm},
+                          {"max_loss_mm", p.max_loss_mm}});
   return j.dump(1) + "\n";
 }
 

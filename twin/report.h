@@ -6,6 +6,7 @@
 #include <string>
 
 #include "twin/closed_loop.h"
+#include "twin/monte_carlo.h"
 #include "twin/twin.h"
 
 namespace fibertwin {
@@ -13,6 +14,16 @@ namespace fibertwin {
 /// `fibertwin validate`'s report.
 std::string replay_report_json(const Scene& scene, const ReplayResult& result,
                                const TwinOptions& options);
+
+/// `fibertwin validate --trials`'s report: the spread and seed drawn from, one row per trial,
+/// the pairs that touched or came near, the recommended guard clearance.
+std::string monte_carlo_report_json(const Scene& scene, const MonteCarloResult& result,
+                                    const TwinOptions& twin, const BuildSpread& spread,
+                                    const TrialOptions& options);
+
+/// The tightest neighbour pairs of an as-built replay (ReplayResult::margins), the least
+/// clearance first: at most `count`.
+std::vector<PairMargin> tightest_pairs(const ReplayResult& result, size_t count);
 
 /// `fibertwin twin`'s report.
 std::string closed_loop_report_json(const Problem& problem, const ClosedLoopResult& result,

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "scenes/as_built.h"
 #include "scenes/trajectory.h"
 
 namespace fibertwin {
@@ -102,6 +103,20 @@ struct FollowFault {
   double value = 0, limit = 0;  ///< deg, deg/s or mm
 };
 
+/// One neighbour pair's clearance as built against the plan, over a replay's samples (the
+/// reference envelope's capsules at the twin's measured poses on the built arms).
+struct PairMargin {
+  int id_a = 0, id_b = 0;               ///< layout ids, id_a < id_b
+  double min_clearance_mm = 0;          ///< the least as built
+  double planned_min_clearance_mm = 0;  ///< the least as planned (nominal arms and poses)
+  /// The most clearance the build lost (planned less built) at a sample where the plan had the
+  /// pair within kTightMm: a guard clearance of at least this keeps the pair apart as built.
+  double max_loss_mm = 0;
+};
+/// Where a pair's loss of clearance counts: far apart, a pair's closest points are not the ones
+/// a guard protects.
+constexpr double kTightMm = 1.0;
+
 /// The result of replaying a trajectory in the twin.
 struct ReplayResult {
   std::vector<ContactEpisode> contacts;       ///< distance < 0
@@ -115,6 +130,11 @@ struct ReplayResult {
   std::vector<double> final_error_mm;  ///< fiber to target (0 without a target)
   int substeps = 0;
   double simulated_s = 0;
+  /// Replayed on a build (not nominal): per unit, how far its fiber ends from where the plan
+  /// puts it (the build's zero errors, lengths and play together); per neighbour pair its
+  /// margin, in pair order. Both empty for a nominal replay.
+  std::vector<double> fiber_offset_mm;
+  std::vector<PairMargin> margins;
   bool followed() const { return follow_faults.empty(); }
   /// No contact, and the move was followed: a move the twin could not follow is not clean.
   bool clean() const { return contacts.empty() && follow_faults.empty(); }
@@ -128,5 +148,12 @@ struct ReplayResult {
 /// commanded the velocity that brings its joint from the measured angle to the interpolated one
 /// at the end of the substep (the velocity between samples, plus a correction of the lag).
 ReplayResult replay(const Scene& scene, const Trajectory& trajectory, const TwinOptions& options);
+
+/// The same on units built as `build` has them: the world's arms as built (built_arms), each
+/// joint commanded to the trajectory's angle through its play (the output lags a reversal by
+/// up to the backlash) plus its zero error. Tracking is measured against that, so a build's
+/// offsets are no following fault; where they take a fiber is `fiber_offset_mm`.
+ReplayResult replay(const Scene& scene, const Trajectory& trajectory, const TwinOptions& options,
+                    const Build& build);
 
 }  // namespace fibertwin

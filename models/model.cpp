@@ -145,6 +145,34 @@ BuildSpread read_as_built(const StrictReader& r) {
   return s;
 }
 
+// The drives' response: an acceleration limit and a time constant per joint, in (0, bound].
+DriveDynamics read_dynamics(const StrictReader& r) {
+  const json& d = r.root()["dynamics"];
+  if (!d.is_object()) r.fail("dynamics", "expected an object");
+  r.only_keys(d, "dynamics",
+              {"alpha_max_acceleration_deg_s2", "beta_max_acceleration_deg_s2",
+               "alpha_time_constant_s", "beta_time_constant_s"});
+  auto value = [&](const char* key, double bound, const char* range) {
+    if (!d.contains(key)) return 0.0;
+    const double v = r.number(d, "dynamics", key);
+    if (!(v >= 0 && v <= bound)) r.fail(std::string("dynamics.") + key, range);
+    return v;
+  };
+  DriveDynamics out;
+  // An acceleration under 1 deg/s² would take a joint minutes to reach its speed; a time
+  // constant over a second is not a drive a planner's 0.05 s steps could run.
+  const char* accel = "must be 0 (unlimited) or lie in [1, 1e6] deg/s^2";
+  out.alpha.max_acceleration = value("alpha_max_acceleration_deg_s2", 1e6, accel) * kRadPerDeg;
+  out.beta.max_acceleration = value("beta_max_acceleration_deg_s2", 1e6, accel) * kRadPerDeg;
+  for (const auto& [key, v] :
+       {std::pair{"alpha_max_acceleration_deg_s2", out.alpha.max_acceleration},
+        std::pair{"beta_max_acceleration_deg_s2", out.beta.max_acceleration}})
+    if (v > 0 && v < kRadPerDeg) r.fail(std::string("dynamics.") + key, accel);
+  out.alpha.time_constant_s = value("alpha_time_constant_s", 1, "must lie in [0, 1] s");
+  out.beta.time_constant_s = value("beta_time_constant_s", 1, "must lie in [0, 1] s");
+  return out;
+}
+
 // The driver's rule set; whole numbers where the driver counts (segments, steps).
 DriveRules read_drive(const StrictReader& r, const Model& m) {
   const json& d = r.root()["drive"];
@@ -232,12 +260,27 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
     throw InputError(origin, 0, std::string("not valid JSON: ") + e.what());
   }
   StrictReader r(root, origin);
-  r.only_keys(
-      root, "",
-      {"format", "name", "description", "sources", "alpha_length_mm", "beta_length_mm", "alpha",
-       "beta", "instrument_alpha_offset_deg", "instrument_beta_offset_deg", "instrument_alpha_sign",
-       "instrument_beta_sign", "max_relative_speed_change", "positioning_tolerance_mm",
-       "min_fiber_separation_mm", "pitch_mm", "envelope", "drive", "as_built"});
+  r.only_keys(root, "",
+              {"format",
+               "name",
+               "description",
+               "sources",
+               "alpha_length_mm",
+               "beta_length_mm",
+               "alpha",
+               "beta",
+               "instrument_alpha_offset_deg",
+               "instrument_beta_offset_deg",
+               "instrument_alpha_sign",
+               "instrument_beta_sign",
+               "max_relative_speed_change",
+               "positioning_tolerance_mm",
+               "min_fiber_separation_mm",
+               "pitch_mm",
+               "envelope",
+               "drive",
+               "as_built",
+               "dynamics"});
   if (r.text(root, "", "format") != "fibertwin-model/1")
     r.fail("format", "expected \"fibertwin-model/1\"");
 
@@ -293,6 +336,7 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
   }
   if (root.contains("drive")) m.drive = read_drive(r, m);
   if (root.contains("as_built")) m.as_built = read_as_built(r);
+  if (root.contains("dynamics")) m.dynamics = read_dynamics(r);
   return m;
 }
 

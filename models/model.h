@@ -38,6 +38,16 @@ struct BuildSpread {
   double alpha_backlash_max = 0, beta_backlash_max = 0;  ///< rad, the full play
 };
 
+/// How a joint's drive follows a change of its velocity command (issue 13, item 4): the
+/// twin's motors under `--dynamics`.
+struct JointDynamics {
+  double max_acceleration = 0;  ///< rad/s²; 0: unlimited
+  double time_constant_s = 0;   ///< of a first-order response; 0: immediate
+};
+struct DriveDynamics {
+  JointDynamics alpha, beta;
+};
+
 /// An instrument model. Angles follow design.md §1: alpha from the focal-plane x axis (plus the
 /// positioner's orient), beta relative to the alpha arm, 0 = extended, 180° = folded.
 struct Model {
@@ -60,6 +70,8 @@ struct Model {
   std::optional<DriveRules> drive;
   /// The spread of its units as built (`validate --trials`); empty when the model states none.
   std::optional<BuildSpread> as_built;
+  /// Its drives' response (`validate --dynamics`, `twin --dynamics`); empty when not stated.
+  std::optional<DriveDynamics> dynamics;
 
   /// Largest distance from the base that any envelope capsule can reach.
   double reach_mm() const;

@@ -74,6 +74,14 @@ std::string inputs_digest(const Problem& p, const ClosedLoopOptions& o) {
                    double(o.twin.solver_iterations), double(o.substeps_per_step), o.noise_deg,
                    double(o.seed), o.detect_deg, double(o.detect_steps), o.retry_s})
     add(v);
+  // The drives' response: a resume under other dynamics would continue another run.
+  if (o.twin.dynamics) {
+    const DriveDynamics& d = *o.twin.dynamics;
+    text += "dynamics:";
+    for (double v : {d.alpha.max_acceleration, d.alpha.time_constant_s, d.beta.max_acceleration,
+                     d.beta.time_constant_s})
+      add(v);
+  }
   for (const Fault& f : o.faults) {
     text += fault_kind_name(f.kind);
     for (double v : {double(f.id), double(f.joint), f.t_s, f.fraction, f.probability, f.delay_s})

@@ -127,12 +127,23 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
     start[i] = {target(i, 0, q.alpha), target(i, 1, q.beta)};
   }
   Twin twin(built, start, options);
+  // Ideal drives are commanded each substep from where the joint is to where it should be. A
+  // drive with a response gets, as a servo would, the move's velocity plus the error made up
+  // over `servo_s` (twice its slower time constant, at least two substeps): a gain of one
+  // substep would make it overshoot and ring against its acceleration limit.
+  const bool dynamic = options.dynamics.has_value();
+  const double servo_s =
+      dynamic ? 2 * std::max({options.substep_s, options.dynamics->alpha.time_constant_s,
+                              options.dynamics->beta.time_constant_s})
+              : 0;
+  std::vector<JointPose> aim = start;  // where each joint should be at the end of the substep
   std::optional<MarginTracker> margins;
   if (as_built) {
     margins.emplace(scene, built);
     margins->sample(tr, 0, twin);
   }
   ReplayResult r;
+  if (dynamic) r.max_lag_rad.assign(n, 0);
   // Each (unit, joint, kind) reported once, at its first occurrence.
   std::map<std::tuple<size_t, int, int>, bool> seen;
   auto fault = [&](size_t i, int joint, int kind, double t, double value, double limit) {
@@ -188,12 +199,16 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
       const double f = static_cast<double>(s) / substeps;
       // The velocity that takes each joint from where it is to where the interpolated
       // trajectory is at the end of this substep: the segment velocity plus the lag.
-      std::vector<JointPose> aim(n);
       for (size_t i = 0; i < n; ++i) {
         const JointPose a = tr.pose(k, i), b = tr.pose(k + 1, i), q = twin.pose(i);
+        const JointPose was = aim[i];
         aim[i] = {target(i, 0, a.alpha + f * (b.alpha - a.alpha)),
                   target(i, 1, a.beta + f * (b.beta - a.beta))};
-        twin.command(i, (aim[i].alpha - q.alpha) / h, (aim[i].beta - q.beta) / h);
+        if (dynamic)
+          twin.command(i, (aim[i].alpha - was.alpha) / h + (was.alpha - q.alpha) / servo_s,
+                       (aim[i].beta - was.beta) / h + (was.beta - q.beta) / servo_s);
+        else
+          twin.command(i, (aim[i].alpha - q.alpha) / h, (aim[i].beta - q.beta) / h);
       }
       twin.step(h);
       collect();
@@ -204,6 +219,12 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
         const double err = std::max(ea, eb);
         FIBERTWIN_DEMAND(std::isfinite(err), "twin: a joint angle became non-finite");
         r.max_tracking_error_rad = std::max(r.max_tracking_error_rad, err);
+        if (dynamic) {
+          // A lag on the way is the drive's nature: it counts where it makes a contact, or
+          // where the fiber does not end where it should.
+          r.max_lag_rad[i] = std::max(r.max_lag_rad[i], err);
+          continue;
+        }
         if (ea > lag_limit[2 * i])
           fault(i, 0, 2, twin.time(), ea * kDegPerRad, lag_limit[2 * i] * kDegPerRad);
         if (eb > lag_limit[2 * i + 1])
@@ -211,6 +232,25 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
       }
     }
     if (margins) margins->sample(tr, k + 1, twin);
+  }
+  if (dynamic) {
+    // The move ends when the drives have made up their lag: held at the last sample's angles
+    // until every joint is within a hundredth of its lag limit, for at most kSettleS.
+    constexpr double kSettleS = 1.0;
+    const double h = options.substep_s;
+    for (double t = 0; t < kSettleS; t += h) {
+      bool settled = true;
+      for (size_t i = 0; i < n; ++i) {
+        const JointPose q = twin.pose(i);
+        settled = settled && std::abs(q.alpha - aim[i].alpha) < 0.01 * lag_limit[2 * i] &&
+                  std::abs(q.beta - aim[i].beta) < 0.01 * lag_limit[2 * i + 1];
+        twin.command(i, (aim[i].alpha - q.alpha) / servo_s, (aim[i].beta - q.beta) / servo_s);
+      }
+      if (settled) break;
+      twin.step(h);
+      collect();
+      ++r.substeps;
+    }
   }
   twin.detect_now();  // the final poses
   collect();

@@ -114,6 +114,7 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
   j["model"] = scene.model.name;
   j["substep_s"] = options.substep_s;
   j["near_margin_mm"] = options.near_margin_mm;
+  j["drives"] = options.dynamics ? "dynamics" : "ideal";
   j["substeps"] = r.substeps;
   j["simulated_s"] = r.simulated_s;
   j["max_tracking_error_deg"] = r.max_tracking_error_rad * kDegPerRad;
@@ -144,6 +145,24 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
   }
   j["final"] = fin;
   j["max_final_error_mm"] = worst;
+  if (!r.max_lag_rad.empty()) {
+    // The drives' response: who lagged most where the trajectory had them.
+    const DriveDynamics& d = *options.dynamics;
+    Json dyn = {{"alpha_max_acceleration_deg_s2", d.alpha.max_acceleration * kDegPerRad},
+                {"beta_max_acceleration_deg_s2", d.beta.max_acceleration * kDegPerRad},
+                {"alpha_time_constant_s", d.alpha.time_constant_s},
+                {"beta_time_constant_s", d.beta.time_constant_s}};
+    std::vector<size_t> order(r.max_lag_rad.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return r.max_lag_rad[a] > r.max_lag_rad[b]; });
+    dyn["max_lag_deg"] = order.empty() ? 0.0 : r.max_lag_rad[order[0]] * kDegPerRad;
+    dyn["most_lagging"] = Json::array();
+    for (size_t k = 0; k < std::min<size_t>(10, order.size()); ++k)
+      dyn["most_lagging"].push_back({{"id", scene.layout.positioners[order[k]].id},
+                                     {"max_lag_deg", r.max_lag_rad[order[k]] * kDegPerRad}});
+    j["dynamics"] = dyn;
+  }
   if (!r.margins.empty()) {
     // Replayed as built: how the build changed the move's clearances and where fibers ended.
     Json a;

@@ -186,6 +186,7 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
   }
   faults_.assign(2 * n, MotorFault{});
   commanded_.assign(2 * n, 0.0);
+  running_.assign(2 * n, 0.0);  // the drives start from rest
 }
 
 Twin::~Twin() = default;
@@ -218,8 +219,19 @@ void Twin::step(double h) {
     const JointLimits* range[2] = {&arm.alpha, &arm.beta};
     for (int j = 0; j < 2; ++j) {
       const double q = w.bodies[i]->getJointPos(j == 0 ? kAlphaLink : kBetaLink);
-      const double v = std::clamp(commanded_[i * 2 + j], std::min(0.0, (range[j]->min - q) / h),
+      double want = commanded_[i * 2 + j];
+      if (options_.dynamics) {
+        // The drive's velocity moves towards the command through its lag, no faster than its
+        // acceleration allows.
+        const JointDynamics& d = j == 0 ? options_.dynamics->alpha : options_.dynamics->beta;
+        const double now = running_[i * 2 + j];
+        if (d.time_constant_s > 0) want = now + (want - now) * -std::expm1(-h / d.time_constant_s);
+        if (d.max_acceleration > 0)
+          want = std::clamp(want, now - d.max_acceleration * h, now + d.max_acceleration * h);
+      }
+      const double v = std::clamp(want, std::min(0.0, (range[j]->min - q) / h),
                                   std::max(0.0, (range[j]->max - q) / h));
+      running_[i * 2 + j] = v;  // at a hard stop the drive stops
       PositionerMotor& m = *w.motors[i * 2 + j];
       m.setVelocityTarget(v);
       m.setMaxAppliedImpulse(options_.motor_torque * h);

@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,10 @@ struct TwinOptions {
   double near_margin_mm = 0.1;  ///< clearances in [0, margin) are near-contacts
   double motor_torque = 1e7;    ///< per motor, g·mm²/s² (nominal masses): full speed in ~1 ms
   int solver_iterations = 4;    ///< the motors are the only constraints: few iterations suffice
+  /// The drives' response to a change of command (the model's `dynamics`): each joint's
+  /// velocity follows its command through a first-order lag and an acceleration limit. Empty:
+  /// ideal drives, at the commanded velocity within a substep.
+  std::optional<DriveDynamics> dynamics;
   /// Called by replay after each sample interval with (simulated s, trajectory s); for display.
   std::function<void(double, double)> progress;
 };
@@ -77,6 +82,7 @@ class Twin {
   std::unique_ptr<World> world_;
   std::vector<MotorFault> faults_;  ///< [index * 2 + joint]
   std::vector<double> commanded_;  ///< target velocities after caps and faults, [index * 2 + joint]
+  std::vector<double> running_;    ///< under dynamics: the velocities the drives run at now
   std::vector<ContactEvent> events_;
   double time_ = 0;
 };
@@ -135,6 +141,9 @@ struct ReplayResult {
   /// margin, in pair order. Both empty for a nominal replay.
   std::vector<double> fiber_offset_mm;
   std::vector<PairMargin> margins;
+  /// Under dynamics (TwinOptions::dynamics): per unit, the most a joint lagged where it should
+  /// be (rad); a lag is then no following fault. Empty with ideal drives.
+  std::vector<double> max_lag_rad;
   bool followed() const { return follow_faults.empty(); }
   /// No contact, and the move was followed: a move the twin could not follow is not clean.
   bool clean() const { return contacts.empty() && follow_faults.empty(); }
@@ -149,6 +158,10 @@ struct ReplayResult {
 /// at the end of the substep (the velocity between samples, plus a correction of the lag).
 ReplayResult replay(const Scene& scene, const Trajectory& trajectory, const TwinOptions& options);
 
+/// With `options.dynamics` each drive gets there through its response (lag and acceleration
+/// limit): the lag is reported per unit (max_lag_rad), and what it causes — a contact, a fiber
+/// not ending where it should — is what counts.
+///
 /// The same on units built as `build` has them: the world's arms as built (built_arms), each
 /// joint commanded to the trajectory's angle through its play (the output lags a reversal by
 /// up to the backlash) plus its zero error. Tracking is measured against that, so a build's

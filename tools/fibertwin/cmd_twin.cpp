@@ -26,11 +26,13 @@ struct TwinCommandOptions {
   PlannerParams params;
   bool sync_guard = false;
   bool quiet = false;
+  bool dynamics = false;
 };
 
 int run_twin(const TwinCommandOptions& o) {
   const Scene scene = load_scene(o.scene);
   ClosedLoopOptions loop = o.loop;
+  loop.twin.dynamics = drive_dynamics(scene.model, o.dynamics, "twin");
   if (!o.faults_file.empty()) loop.faults = read_faults(o.faults_file);
   const std::pair<Fault::Kind, const std::vector<std::string>*> flags[] = {
       {Fault::Kind::kStuck, &o.stuck},
@@ -98,6 +100,9 @@ void add_twin_command(CLI::App& app, int& exit_code) {
       "twin", "run the planner in closed loop with the Bullet twin, with faults");
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--out", o->out, "write the measured trajectory CSV");
+  cmd->add_flag("--dynamics", o->dynamics,
+                "drives with the model's response (acceleration limit, time constant); a "
+                "resumed run's drives start from rest, as the hardware's would");
   cmd->add_option("--report", o->report, "write the result as JSON");
   cmd->add_option("--faults", o->faults_file, "faults JSON file");
   cmd->add_option("--stuck", o->stuck, "ID:JOINT:T, a joint (alpha/beta) stuck from T s");

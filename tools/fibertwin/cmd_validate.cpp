@@ -26,6 +26,7 @@ struct ValidateOptions {
   long trials = 0;
   int64_t seed = 1;
   int threads = 1;
+  bool dynamics = false;
 };
 
 // The build the units have before any draw: from --as-built-layout, then --as-built on top.
@@ -93,8 +94,10 @@ int run_trials_command(const ValidateOptions& o, const Scene& scene, const Traje
   return mc.trials_in_contact == 0 ? 0 : static_cast<int>(ExitCode::kCollision);
 }
 
-int run_validate(const ValidateOptions& o) {
+int run_validate(const ValidateOptions& options) {
+  ValidateOptions o = options;
   const Scene scene = load_scene(o.scene);
+  o.twin.dynamics = drive_dynamics(scene.model, o.dynamics, "validate");
   const Trajectory tr = read_trajectory(o.traj, scene.layout);
   const Build build = base_build(o, scene);
   if (o.trials > 0) return run_trials_command(o, scene, tr, build);
@@ -115,6 +118,12 @@ int run_validate(const ValidateOptions& o) {
     std::printf("%s: %zu positioners, %.2f s simulated in %d substeps\n", o.traj.c_str(),
                 scene.arms.size(), r.simulated_s, r.substeps);
     std::printf("max tracking error %.6f deg\n", r.max_tracking_error_rad * kDegPerRad);
+    if (!r.max_lag_rad.empty()) {
+      const auto worst = std::max_element(r.max_lag_rad.begin(), r.max_lag_rad.end());
+      std::printf("drives with the model's dynamics: the largest lag %.4f deg (positioner %d)\n",
+                  *worst * kDegPerRad,
+                  scene.layout.positioners[static_cast<size_t>(worst - r.max_lag_rad.begin())].id);
+    }
     if (!r.margins.empty()) {
       double least = 1e300, planned = 1e300, loss = 0, offset = 0;
       for (const PairMargin& m : r.margins) {
@@ -183,6 +192,9 @@ void add_validate_command(CLI::App& app, int& exit_code) {
                   "the spread the trials draw from (fibertwin-build-spread/1 JSON)");
   cmd->add_option("--seed", o->seed, "the trials' seed")->check(CLI::NonNegativeNumber);
   add_threads_option(*cmd, o->threads, "trials run side by side (the same result for any count)");
+  cmd->add_flag("--dynamics", o->dynamics,
+                "drives with the model's response (acceleration limit, time constant), running "
+                "the trajectory's velocities open loop as a stepper driver runs a waveform");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
   cmd->callback(guarded(exit_code, [o] { return run_validate(*o); }));
 }

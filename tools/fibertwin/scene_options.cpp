@@ -119,4 +119,14 @@ int report_error(const std::exception& e) {
   return static_cast<int>(ExitCode::kInternal);
 }
 
+std::optional<DriveDynamics> drive_dynamics(const Model& model, bool wanted,
+                                            const std::string& command) {
+  if (!wanted) return std::nullopt;
+  if (!model.dynamics)
+    throw InputError(command + " --dynamics: the model '" + model.name +
+                         "' states no drive dynamics (a \"dynamics\" section, docs/formats.md)",
+                     ExitCode::kUsage);
+  return model.dynamics;
+}
+
 }  // namespace fibertwin::cli

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -39,6 +40,11 @@ void add_planner_options(CLI::App& app, PlannerParams& params, unsigned command)
 /// `--threads N` (1-256, or 0 for the cores that are free when the command starts), stored
 /// resolved in `threads`.
 CLI::Option* add_threads_option(CLI::App& app, int& threads, const std::string& help);
+
+/// The model's drive dynamics when `wanted` (--dynamics), else none; a usage InputError naming
+/// `command` when the model states none.
+std::optional<DriveDynamics> drive_dynamics(const Model& model, bool wanted,
+                                            const std::string& command);
 
 /// Prints the error and returns its exit code.
 int report_error(const std::exception& e);

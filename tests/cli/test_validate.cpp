@@ -1,4 +1,5 @@
-// `fibertwin validate` on units as built: a listed build, the Monte Carlo, bad input.
+// `fibertwin validate` on units as built (a listed build, the Monte Carlo, bad input) and on
+// drives with the model's dynamics.
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -99,6 +100,35 @@ TEST(CliAsBuilt, BadInputNamesTheFileAndWritesNoReport) {
                           &out),
             2);
   EXPECT_NE(out.find("states no as_built spread"), std::string::npos) << out;
+}
+
+TEST(CliDynamics, ValidatesOnTheModelsDrivesAndRefusesAModelWithout) {
+  const std::string dir = testing::temp_dir();
+  const std::string field = planned_field(dir);
+  std::string out;
+  const int code =
+      run_fibertwin("validate " + field + " --dynamics --report " + dir + "/d.json", &out);
+  EXPECT_TRUE(code == 0 || code == 1) << out;
+  EXPECT_NE(out.find("drives with the model's dynamics: the largest lag"), std::string::npos)
+      << out;
+  const auto j = nlohmann::json::parse(testing::read_text(dir + "/d.json"));
+  EXPECT_EQ(j["drives"], "dynamics");
+  EXPECT_GT(j["dynamics"]["max_lag_deg"].get<double>(), 0);
+  EXPECT_EQ(j["dynamics"]["most_lagging"].size(), 10u);
+  ASSERT_EQ(
+      run_fibertwin("plan --model sdssv --hex 7 --random-targets 1 --out " + dir + "/s.csv --quiet",
+                    &out),
+      0)
+      << out;
+  EXPECT_EQ(run_fibertwin("validate --model sdssv --hex 7 --random-targets 1 --traj " + dir +
+                              "/s.csv --dynamics",
+                          &out),
+            2);
+  EXPECT_NE(out.find("validate --dynamics: the model 'sdssv' states no drive dynamics"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(run_fibertwin("twin --model sdssv --hex 7 --random-targets 1 --dynamics", &out), 2);
+  EXPECT_NE(out.find("twin --dynamics"), std::string::npos) << out;
 }
 
 }  // namespace

@@ -52,12 +52,9 @@ TargetSet random_field(const Model& model, const Layout& layout, const FieldOpti
   std::vector<Arm> arms;
   std::vector<JointPose> start;
   for (const LayoutEntry& e : layout.positioners) {
-    arms.push_back(make_arm(model, e.base, e.orient));
-    arms.back().keep_out = e.keep_out;
-    if (e.obstacle_radius) {  // a fixed obstacle, as make_scene builds it
-      arms.back().l1 = arms.back().l2 = 0;
-      arms.back().fixed_radius = *e.obstacle_radius;
-    }
+    // As make_scene mounts it: a calibrated unit's own arms and ranges (DESI's differ from the
+    // model's by up to 0.9 mm), so its targets lie in its own annulus.
+    arms.push_back(layout_arm(model, e, layout.origin));
     start.push_back(e.start.value_or(JointPose{model.alpha.datum, model.beta.datum}));
   }
   std::vector<std::vector<int>> neighbours(arms.size());
@@ -122,11 +119,11 @@ TargetSet random_field(const Model& model, const Layout& layout, const FieldOpti
       place(it->second, spot, -1);
     }
   }
-  const double lo = model.patrol_inner_mm(), hi = model.patrol_outer_mm();
   for (size_t i = 0; i < arms.size(); ++i) {
     const bool wanted =
         options.parking.empty() ? unit_uniform(state) < options.fill_fraction : wants[i] != 0;
     if (!wanted || !layout.positioners[i].enabled) continue;
+    const double lo = std::abs(arms[i].l2 - arms[i].l1), hi = arms[i].l2 + arms[i].l1;
     for (int attempt = 0; attempt < options.attempts; ++attempt) {
       // Uniform in the annulus by area.
       const double r = std::sqrt(lo * lo + (hi * hi - lo * lo) * unit_uniform(state));

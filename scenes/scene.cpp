@@ -72,6 +72,17 @@ void apply_overrides(const std::string& origin, const LayoutEntry& e, const Mode
 }
 }  // namespace
 
+Arm layout_arm(const Model& model, const LayoutEntry& e, const std::string& origin) {
+  Arm arm = make_arm(model, e.base, e.orient);
+  apply_overrides(origin, e, model, arm);
+  arm.keep_out = e.keep_out;
+  if (e.obstacle_radius) {
+    arm.l1 = arm.l2 = 0;
+    arm.fixed_radius = *e.obstacle_radius;
+  }
+  return arm;
+}
+
 Layout read_layout(const std::string& path) {
   const csv::Table t = csv::Table::read(path);
   const int c_id = t.column("id", true), c_x = t.column("x_mm", true), c_y = t.column("y_mm", true);
@@ -247,14 +258,10 @@ Scene make_scene(Model model, Layout layout, TargetSet targets, std::string name
     LayoutEntry& e = layout.positioners[i];
     if (!index.emplace(e.id, static_cast<int>(i)).second)
       throw InputError(layout.origin, e.line, "duplicate id " + std::to_string(e.id));
-    Arm arm = make_arm(model, e.base, e.orient);
-    apply_overrides(layout.origin, e, model, arm);
-    arm.keep_out = e.keep_out;
+    const Arm arm = layout_arm(model, e, layout.origin);
     if (e.obstacle_radius) {
       e.enabled = false;
       e.start.reset();  // it has no joints to pose: it rests at the model's datum
-      arm.l1 = arm.l2 = 0;
-      arm.fixed_radius = *e.obstacle_radius;
     }
     JointPose start = e.start.value_or(JointPose{model.alpha.datum, model.beta.datum});
     const double tol = 1e-9;

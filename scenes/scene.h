@@ -76,6 +76,11 @@ struct Scene {
   std::vector<std::pair<int, int>> accepted_start_contacts;
 };
 
+/// The arm of layout entry `e` as make_scene mounts it: the model's arm at its base and orient,
+/// with its measured geometry (ArmOverrides), its keep-out, or as a fixed obstacle. Throws
+/// InputError naming `origin` and the entry's line on a non-positive length or an empty range.
+Arm layout_arm(const Model& model, const LayoutEntry& e, const std::string& origin);
+
 /// Reads a layout CSV (`id,x_mm,y_mm` and optional `alpha_deg,beta_deg,orient_deg,enabled`, the
 /// ArmOverrides columns, `obstacle_radius_mm` and the keep-out columns).
 Layout read_layout(const std::string& path);

@@ -76,6 +76,33 @@ TEST(Generate, RandomFieldsRespectSeparationAnnulusAndFinalClearance) {
     EXPECT_EQ(again.targets[k].position, t.targets[k].position);
 }
 
+TEST(Generate, ACalibratedUnitsTargetsLieInItsOwnAnnulus) {
+  // DESI's calibrated arms differ from the model's 3 mm by up to 0.9 mm: a target drawn in the
+  // model's annulus could lie outside the unit's (refused by make_scene).
+  const Model model = load_model("desi");
+  Layout l = hex_layout(61, model.pitch_mm);
+  for (size_t i = 0; i < l.positioners.size(); ++i) {
+    l.positioners[i].arm.alpha_length = i % 2 ? 3.4 : 2.6;
+    l.positioners[i].arm.beta_length = i % 3 ? 2.7 : 3.3;
+  }
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    FieldOptions o;
+    o.seed = seed;
+    const TargetSet t = random_field(model, l, o);
+    EXPECT_GT(t.targets.size(), 50u);
+    std::map<int, const LayoutEntry*> unit;
+    for (const LayoutEntry& e : l.positioners) unit[e.id] = &e;
+    for (const Target& target : t.targets) {
+      const LayoutEntry& e = *unit.at(target.id);
+      const double r = (target.position - e.base).norm();
+      EXPECT_GE(r, std::abs(*e.arm.beta_length - *e.arm.alpha_length) - 1e-9) << target.id;
+      EXPECT_LE(r, *e.arm.beta_length + *e.arm.alpha_length + 1e-9) << target.id;
+    }
+    // And the scene accepts every one of them.
+    EXPECT_NO_THROW(make_scene(model, l, t)) << seed;
+  }
+}
+
 TEST(Generate, UnitsNotDrawnParkOnTheirSpotsAndTheTargetsKeepClearOfThem) {
   const Model model = load_model("pfs");
   const Layout layout = hex_layout(200, model.pitch_mm);

@@ -76,6 +76,15 @@ class StrictReader {
     return v;
   }
 
+  // An optional number (0 when absent) that must lie in [lo, hi]; `range` says so when not.
+  double optional_in(const json& object, const std::string& path, const char* key, double lo,
+                     double hi, const char* range) const {
+    if (!object.contains(key)) return 0;
+    const double v = number(object, path, key);
+    if (!(v >= lo && v <= hi)) fail(join(path, key), range);
+    return v;
+  }
+
   std::string text(const json& object, const std::string& path, const char* key) const {
     if (!object.contains(key) || !object[key].is_string())
       fail(join(path, key), "missing or not a string");
@@ -127,12 +136,9 @@ BuildSpread read_as_built(const StrictReader& r) {
   // Bounds that catch a wrong unit (radians for degrees, micrometres for millimetres): a unit
   // built a millimetre or two degrees off nominal is not a unit the planner's model describes.
   auto value = [&](const char* key, bool angle) {
-    if (!a.contains(key)) return 0.0;
-    const double v = r.number(a, "as_built", key);
-    if (!(v >= 0 && v <= (angle ? 2.0 : 1.0)))
-      r.fail(std::string("as_built.") + key,
-             angle ? "must lie in [0, 2] degrees" : "must lie in [0, 1] mm");
-    return angle ? v * kRadPerDeg : v;
+    return angle
+               ? r.optional_in(a, "as_built", key, 0, 2, "must lie in [0, 2] degrees") * kRadPerDeg
+               : r.optional_in(a, "as_built", key, 0, 1, "must lie in [0, 1] mm");
   };
   BuildSpread s;
   s.alpha_length_sd_mm = value("alpha_length_sd_mm", false);
@@ -152,24 +158,22 @@ DriveDynamics read_dynamics(const StrictReader& r) {
   r.only_keys(d, "dynamics",
               {"alpha_max_acceleration_deg_s2", "beta_max_acceleration_deg_s2",
                "alpha_time_constant_s", "beta_time_constant_s"});
-  auto value = [&](const char* key, double bound, const char* range) {
-    if (!d.contains(key)) return 0.0;
-    const double v = r.number(d, "dynamics", key);
-    if (!(v >= 0 && v <= bound)) r.fail(std::string("dynamics.") + key, range);
-    return v;
-  };
-  DriveDynamics out;
   // An acceleration under 1 deg/s² would take a joint minutes to reach its speed; a time
   // constant over a second is not a drive a planner's 0.05 s steps could run.
-  const char* accel = "must be 0 (unlimited) or lie in [1, 1e6] deg/s^2";
-  out.alpha.max_acceleration = value("alpha_max_acceleration_deg_s2", 1e6, accel) * kRadPerDeg;
-  out.beta.max_acceleration = value("beta_max_acceleration_deg_s2", 1e6, accel) * kRadPerDeg;
-  for (const auto& [key, v] :
-       {std::pair{"alpha_max_acceleration_deg_s2", out.alpha.max_acceleration},
-        std::pair{"beta_max_acceleration_deg_s2", out.beta.max_acceleration}})
-    if (v > 0 && v < kRadPerDeg) r.fail(std::string("dynamics.") + key, accel);
-  out.alpha.time_constant_s = value("alpha_time_constant_s", 1, "must lie in [0, 1] s");
-  out.beta.time_constant_s = value("beta_time_constant_s", 1, "must lie in [0, 1] s");
+  auto acceleration = [&](const char* key) {
+    const char* range = "must be 0 (unlimited) or lie in [1, 1e6] deg/s^2";
+    const double v = r.optional_in(d, "dynamics", key, 0, 1e6, range);
+    if (v > 0 && v < 1) r.fail(std::string("dynamics.") + key, range);
+    return v * kRadPerDeg;
+  };
+  auto time_constant = [&](const char* key) {
+    return r.optional_in(d, "dynamics", key, 0, 1, "must lie in [0, 1] s");
+  };
+  DriveDynamics out;
+  out.alpha.max_acceleration = acceleration("alpha_max_acceleration_deg_s2");
+  out.beta.max_acceleration = acceleration("beta_max_acceleration_deg_s2");
+  out.alpha.time_constant_s = time_constant("alpha_time_constant_s");
+  out.beta.time_constant_s = time_constant("beta_time_constant_s");
   return out;
 }
 

@@ -23,6 +23,7 @@ MonteCarloResult run_trials(const Scene& scene, const Trajectory& tr, const Twin
     std::vector<PairMargin> margins;
     std::vector<std::pair<int, int>> touched;  // (id_a, id_b) of each contact episode
     std::vector<std::pair<int, int>> near;
+    double planned_min_clearance_mm = 0;  // the same in every trial with neighbour pairs
   };
   std::vector<Kept> kept(count);
   TwinOptions quiet = twin;
@@ -35,16 +36,12 @@ MonteCarloResult run_trials(const Scene& scene, const Trajectory& tr, const Twin
     out.trial = t;
     out.contacts = r.contacts.size();
     out.followed = r.followed();
-    out.min_clearance_mm = std::numeric_limits<double>::infinity();
-    for (const PairMargin& m : r.margins) {
-      out.min_clearance_mm = std::min(out.min_clearance_mm, m.min_clearance_mm);
-      out.max_loss_mm = std::max(out.max_loss_mm, m.max_loss_mm);
-    }
-    if (std::isinf(out.min_clearance_mm)) out.min_clearance_mm = 0;  // no neighbour pair at all
-    for (double f : r.fiber_offset_mm) {
-      out.max_fiber_offset_mm = std::max(out.max_fiber_offset_mm, f);
-      out.fibers_off += f > scene.model.positioning_tolerance_mm;
-    }
+    const BuildSummary b = summarise_build(r, scene.model.positioning_tolerance_mm);
+    out.min_clearance_mm = b.min_clearance_mm;
+    out.max_loss_mm = b.max_loss_mm;
+    out.max_fiber_offset_mm = b.max_fiber_offset_mm;
+    out.fibers_off = b.fibers_beyond_tolerance;
+    k.planned_min_clearance_mm = b.planned_min_clearance_mm;
     k.margins = r.margins;
     for (const ContactEpisode& e : r.contacts) k.touched.emplace_back(e.id_a, e.id_b);
     for (const ContactEpisode& e : r.near_contacts) k.near.emplace_back(e.id_a, e.id_b);
@@ -74,6 +71,9 @@ MonteCarloResult run_trials(const Scene& scene, const Trajectory& tr, const Twin
   for (Kept& k : kept) {
     result.trials.push_back(k.outcome);
     result.trials_in_contact += k.outcome.contacts > 0;
+    if (!k.margins.empty())
+      result.planned_min_clearance_mm =
+          std::min(result.planned_min_clearance_mm, k.planned_min_clearance_mm);
     worst_loss = std::max(worst_loss, k.outcome.max_loss_mm);
     std::sort(k.touched.begin(), k.touched.end());
     k.touched.erase(std::unique(k.touched.begin(), k.touched.end()), k.touched.end());
@@ -83,8 +83,6 @@ MonteCarloResult run_trials(const Scene& scene, const Trajectory& tr, const Twin
   // Every margin of a listed pair over all trials.
   for (const Kept& k : kept)
     for (const PairMargin& m : k.margins) {
-      result.planned_min_clearance_mm =
-          std::min(result.planned_min_clearance_mm, m.planned_min_clearance_mm);
       auto it = pairs.find({m.id_a, m.id_b});
       if (it == pairs.end()) continue;
       PairRisk& p = it->second;

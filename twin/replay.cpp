@@ -96,6 +96,22 @@ class MarginTracker {
 
 }  // namespace
 
+BuildSummary summarise_build(const ReplayResult& r, double tolerance_mm) {
+  BuildSummary b;
+  if (r.margins.empty()) return b;
+  b.min_clearance_mm = b.planned_min_clearance_mm = std::numeric_limits<double>::infinity();
+  for (const PairMargin& m : r.margins) {
+    b.min_clearance_mm = std::min(b.min_clearance_mm, m.min_clearance_mm);
+    b.planned_min_clearance_mm = std::min(b.planned_min_clearance_mm, m.planned_min_clearance_mm);
+    b.max_loss_mm = std::max(b.max_loss_mm, m.max_loss_mm);
+  }
+  for (double f : r.fiber_offset_mm) {
+    b.max_fiber_offset_mm = std::max(b.max_fiber_offset_mm, f);
+    b.fibers_beyond_tolerance += f > tolerance_mm;
+  }
+  return b;
+}
+
 ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions& options) {
   return replay(scene, tr, options, nominal_build(scene));
 }

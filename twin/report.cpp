@@ -14,6 +14,16 @@ namespace {
 
 using Json = nlohmann::json;
 
+// The tightest neighbour pairs of an as-built replay, the least clearance first: at most `count`.
+std::vector<PairMargin> tightest_pairs(const ReplayResult& r, size_t count) {
+  std::vector<PairMargin> out = r.margins;
+  std::stable_sort(out.begin(), out.end(), [](const PairMargin& a, const PairMargin& b) {
+    return a.min_clearance_mm < b.min_clearance_mm;
+  });
+  if (out.size() > count) out.resize(count);
+  return out;
+}
+
 Json episode_json(const Scene& scene, const ContactEpisode& ep, bool contact) {
   Json j = {{"id_a", ep.id_a},
             {"id_b", ep.id_b},
@@ -165,24 +175,14 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
   }
   if (!r.margins.empty()) {
     // Replayed as built: how the build changed the move's clearances and where fibers ended.
+    const BuildSummary b = summarise_build(r, scene.model.positioning_tolerance_mm);
     Json a;
-    double least = 1e300, planned = 1e300, loss = 0, offset = 0;
-    size_t off = 0;
-    for (const PairMargin& m : r.margins) {
-      least = std::min(least, m.min_clearance_mm);
-      planned = std::min(planned, m.planned_min_clearance_mm);
-      loss = std::max(loss, m.max_loss_mm);
-    }
-    for (double f : r.fiber_offset_mm) {
-      offset = std::max(offset, f);
-      off += f > scene.model.positioning_tolerance_mm;
-    }
-    a["min_clearance_mm"] = least;
-    a["planned_min_clearance_mm"] = planned;
-    a["max_loss_mm"] = loss;
+    a["min_clearance_mm"] = b.min_clearance_mm;
+    a["planned_min_clearance_mm"] = b.planned_min_clearance_mm;
+    a["max_loss_mm"] = b.max_loss_mm;
     a["tight_mm"] = kTightMm;
-    a["max_fiber_offset_mm"] = offset;
-    a["fibers_beyond_tolerance"] = off;
+    a["max_fiber_offset_mm"] = b.max_fiber_offset_mm;
+    a["fibers_beyond_tolerance"] = b.fibers_beyond_tolerance;
     a["tightest_pairs"] = Json::array();
     for (const PairMargin& m : tightest_pairs(r, 20))
       a["tightest_pairs"].push_back({{"id_a", m.id_a},
@@ -193,15 +193,6 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
     j["as_built"] = a;
   }
   return j.dump(1) + "\n";
-}
-
-std::vector<PairMargin> tightest_pairs(const ReplayResult& r, size_t count) {
-  std::vector<PairMargin> out = r.margins;
-  std::stable_sort(out.begin(), out.end(), [](const PairMargin& a, const PairMargin& b) {
-    return a.min_clearance_mm < b.min_clearance_mm;
-  });
-  if (out.size() > count) out.resize(count);
-  return out;
 }
 
 std::string monte_carlo_report_json(const Scene& scene, const MonteCarloResult& mc,

@@ -21,10 +21,6 @@ std::string monte_carlo_report_json(const Scene& scene, const MonteCarloResult& 
                                     const TwinOptions& twin, const BuildSpread& spread,
                                     const TrialOptions& options);
 
-/// The tightest neighbour pairs of an as-built replay (ReplayResult::margins), the least
-/// clearance first: at most `count`.
-std::vector<PairMargin> tightest_pairs(const ReplayResult& result, size_t count);
-
 /// `fibertwin twin`'s report.
 std::string closed_loop_report_json(const Problem& problem, const ClosedLoopResult& result,
                                     const ClosedLoopOptions& options);

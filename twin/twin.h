@@ -153,6 +153,17 @@ struct ReplayResult {
   }
 };
 
+/// An as-built replay in a few numbers, over every neighbour pair and unit (all 0 for a nominal
+/// replay, which has no margins).
+struct BuildSummary {
+  double min_clearance_mm = 0;          ///< the least as built
+  double planned_min_clearance_mm = 0;  ///< the least as planned
+  double max_loss_mm = 0;               ///< the most any pair lost where it was tight
+  double max_fiber_offset_mm = 0;       ///< the fiber furthest from where the plan puts it
+  size_t fibers_beyond_tolerance = 0;   ///< fibers further than `tolerance_mm` from it
+};
+BuildSummary summarise_build(const ReplayResult& result, double tolerance_mm);
+
 /// Replays `trajectory` (design.md §2 linear interpolation): in every substep each motor is
 /// commanded the velocity that brings its joint from the measured angle to the interpolated one
 /// at the end of the substep (the velocity between samples, plus a correction of the lag).

@@ -10,8 +10,7 @@ namespace fibertwin {
 
 bool all_at_goal(const Problem& p, const std::vector<JointPose>& pose) {
   for (size_t i = 0; i < pose.size(); ++i)
-    if (p.movable(i) && !(pose[i].alpha == p.goal[i].alpha && pose[i].beta == p.goal[i].beta))
-      return false;
+    if (p.movable(i) && !(pose[i] == p.goal[i])) return false;
   return true;
 }
 

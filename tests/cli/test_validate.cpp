@@ -12,12 +12,20 @@ namespace {
 
 using testing::run_fibertwin;
 
-// A planned 19-unit field in `dir`: scene flags and the trajectory.
-std::string planned_field(const std::string& dir) {
-  const std::string scene = "--hex 19 --random-targets 2";
+// A field of `scene` planned into `dir`/`name`: the scene flags and the trajectory's, for
+// validate.
+std::string planned_field(const std::string& dir,
+                          const std::string& scene = "--hex 19 --random-targets 2",
+                          const std::string& name = "t.csv") {
   std::string out;
-  EXPECT_EQ(run_fibertwin("plan " + scene + " --out " + dir + "/t.csv --quiet", &out), 0) << out;
-  return scene + " --traj " + dir + "/t.csv";
+  EXPECT_EQ(run_fibertwin("plan " + scene + " --out " + dir + "/" + name + " --quiet", &out), 0)
+      << out;
+  return scene + " --traj " + dir + "/" + name;
+}
+
+// An SDSS-V field: its model states neither an as-built spread nor drive dynamics.
+std::string planned_sdssv_field(const std::string& dir) {
+  return planned_field(dir, "--model sdssv --hex 7 --random-targets 1", "s.csv");
 }
 
 TEST(CliAsBuilt, ReplaysAListedBuildAndReportsItsMargins) {
@@ -90,15 +98,7 @@ TEST(CliAsBuilt, BadInputNamesTheFileAndWritesNoReport) {
   EXPECT_EQ(run_fibertwin("validate " + field + " --build-spread " + dir + "/s.json", &out), 2);
   EXPECT_NE(out.find("give --trials"), std::string::npos) << out;
   // A model that states no spread.
-  ASSERT_EQ(
-      run_fibertwin("plan --model sdssv --hex 7 --random-targets 1 --out " + dir + "/s.csv --quiet",
-                    &out),
-      0)
-      << out;
-  EXPECT_EQ(run_fibertwin("validate --model sdssv --hex 7 --random-targets 1 --traj " + dir +
-                              "/s.csv --trials 2",
-                          &out),
-            2);
+  EXPECT_EQ(run_fibertwin("validate " + planned_sdssv_field(dir) + " --trials 2", &out), 2);
   EXPECT_NE(out.find("states no as_built spread"), std::string::npos) << out;
 }
 
@@ -115,15 +115,7 @@ TEST(CliDynamics, ValidatesOnTheModelsDrivesAndRefusesAModelWithout) {
   EXPECT_EQ(j["drives"], "dynamics");
   EXPECT_GT(j["dynamics"]["max_lag_deg"].get<double>(), 0);
   EXPECT_EQ(j["dynamics"]["most_lagging"].size(), 10u);
-  ASSERT_EQ(
-      run_fibertwin("plan --model sdssv --hex 7 --random-targets 1 --out " + dir + "/s.csv --quiet",
-                    &out),
-      0)
-      << out;
-  EXPECT_EQ(run_fibertwin("validate --model sdssv --hex 7 --random-targets 1 --traj " + dir +
-                              "/s.csv --dynamics",
-                          &out),
-            2);
+  EXPECT_EQ(run_fibertwin("validate " + planned_sdssv_field(dir) + " --dynamics", &out), 2);
   EXPECT_NE(out.find("validate --dynamics: the model 'sdssv' states no drive dynamics"),
             std::string::npos)
       << out;

@@ -86,6 +86,31 @@ TEST(ModelFiles, UnknownKeysAreRejectedWithTheirPath) {
                                   "m.json: key 'alpha.max_sped_deg_s': unknown key");
 }
 
+TEST(ModelFiles, DriveDynamicsAreReadAndBounded) {
+  const Model moons = parse_model(moons_json().dump(), "m.json");
+  ASSERT_TRUE(moons.dynamics);
+  EXPECT_NEAR(moons.dynamics->alpha.max_acceleration, 500 * std::numbers::pi / 180, 1e-12);
+  EXPECT_DOUBLE_EQ(moons.dynamics->beta.time_constant_s, 0.005);
+  json j = moons_json();
+  j["dynamics"] = {{"beta_max_acceleration_deg_s2", 0.5}};
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(
+      parse_model(j.dump(), "m.json"), InputError,
+      "m.json: key 'dynamics.beta_max_acceleration_deg_s2': must be 0 (unlimited) or lie in [1, "
+      "1e6] deg/s^2");
+  j["dynamics"] = {{"alpha_max_acceleration_deg_s2", 2e6}};
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError,
+                                  "key 'dynamics.alpha_max_acceleration_deg_s2': must be 0");
+  j["dynamics"] = {{"alpha_time_constant_s", 3}};
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(j.dump(), "m.json"), InputError,
+                                  "key 'dynamics.alpha_time_constant_s': must lie in [0, 1] s");
+  // Absent keys: an immediate, unlimited drive.
+  j["dynamics"] = {{"alpha_max_acceleration_deg_s2", 0}};
+  const Model m = parse_model(j.dump(), "m.json");
+  ASSERT_TRUE(m.dynamics);
+  EXPECT_EQ(m.dynamics->beta.max_acceleration, 0);
+  EXPECT_EQ(m.dynamics->alpha.time_constant_s, 0);
+}
+
 TEST(ModelFiles, MissingAndBadNumbersAreRejected) {
   json j = moons_json();
   j.erase("beta_length_mm");

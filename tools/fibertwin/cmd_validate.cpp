@@ -125,17 +125,11 @@ int run_validate(const ValidateOptions& options) {
                   scene.layout.positioners[static_cast<size_t>(worst - r.max_lag_rad.begin())].id);
     }
     if (!r.margins.empty()) {
-      double least = 1e300, planned = 1e300, loss = 0, offset = 0;
-      for (const PairMargin& m : r.margins) {
-        least = std::min(least, m.min_clearance_mm);
-        planned = std::min(planned, m.planned_min_clearance_mm);
-        loss = std::max(loss, m.max_loss_mm);
-      }
-      for (double f : r.fiber_offset_mm) offset = std::max(offset, f);
+      const BuildSummary b = summarise_build(r, scene.model.positioning_tolerance_mm);
       std::printf(
           "as built: min clearance %.4f mm (planned %.4f mm, largest loss %.4f mm), "
           "largest fiber offset %.4f mm\n",
-          least, planned, loss, offset);
+          b.min_clearance_mm, b.planned_min_clearance_mm, b.max_loss_mm, b.max_fiber_offset_mm);
     }
     std::printf("contacts: %zu, near contacts (< %.3f mm): %zu\n", r.contacts.size(),
                 o.twin.near_margin_mm, r.near_contacts.size());

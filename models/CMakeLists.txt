@@ -10,7 +10,7 @@ set(FIBERTWIN_BUILTIN_ENTRIES "${entries}")
 configure_file(internal/builtin_models.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_models.cpp @ONLY)
 
 add_library(fibertwin_models STATIC
-  drive.cpp error.cpp input_file.cpp model.cpp kinematics.cpp envelope.cpp
+  bodies.cpp drive.cpp error.cpp input_file.cpp model.cpp kinematics.cpp envelope.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_models.cpp)
 target_link_libraries(fibertwin_models PUBLIC fibertwin_flags Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "models/error.h"
@@ -64,16 +65,20 @@ class StrictReader {
       if (!item.contains("value")) fail(where, "missing 'value'");
       if (!item.contains("source") || !item["source"].is_string())
         fail(where, "missing 'source' (every number cites where it comes from)");
-      const std::string source = item["source"].get<std::string>();
-      const std::string first = source.substr(0, source.find_first_of(" ("));
-      if (sources_.count(first) == 0)
-        fail(where, "source '" + first + "' is not declared in \"sources\"");
+      cited(item["source"].get<std::string>(), where);
       value = &item["value"];
     }
     if (!value->is_number()) fail(where, "expected a number");
     const double v = value->get<double>();
     if (!std::isfinite(v)) fail(where, "expected a finite number");
     return v;
+  }
+
+  // A source's first word must name a declared source.
+  void cited(const std::string& source, const std::string& where) const {
+    const std::string first = source.substr(0, source.find_first_of(" ("));
+    if (sources_.count(first) == 0)
+      fail(where, "source '" + first + "' is not declared in \"sources\"");
   }
 
   // An optional number (0 when absent) that must lie in [lo, hi]; `range` says so when not.
@@ -178,6 +183,93 @@ DriveDynamics read_dynamics(const StrictReader& r) {
 }
 
 // The driver's rule set; whole numbers where the driver counts (segments, steps).
+// "bodies": [{"link", "frame", "source", "shapes": [{"box": [x0, x1, y0, y1, z0, z1]} |
+// {"cylinder": [x, y, radius, z0, z1]} | {"hull": [[x, y, z], ...]}]}], mm in the link's frame.
+std::vector<BodyLink> read_bodies(const StrictReader& r) {
+  const json& all = r.root()["bodies"];
+  if (!all.is_array() || all.empty() || all.size() > 16)
+    r.fail("bodies", "expected an array of 1 to 16 links");
+  std::vector<BodyLink> links;
+  std::set<std::string> names;
+  for (size_t k = 0; k < all.size(); ++k) {
+    const json& item = all[k];
+    const std::string path = "bodies[" + std::to_string(k) + "]";
+    if (!item.is_object()) r.fail(path, "expected an object");
+    r.only_keys(item, path, {"link", "frame", "source", "shapes"});
+    BodyLink link;
+    link.name = r.text(item, path, "link");
+    if (link.name.empty() || !names.insert(link.name).second)
+      r.fail(path + ".link", "empty or repeated link name '" + link.name + "'");
+    const std::string frame = r.text(item, path, "frame");
+    if (frame == "base")
+      link.frame = BodyFrame::kBase;
+    else if (frame == "alpha")
+      link.frame = BodyFrame::kAlpha;
+    else if (frame == "beta")
+      link.frame = BodyFrame::kBeta;
+    else
+      r.fail(path + ".frame", "expected \"base\", \"alpha\" or \"beta\"");
+    link.source = r.text(item, path, "source");
+    r.cited(link.source, path + ".source");
+    const json& shapes = item.contains("shapes") ? item["shapes"] : json();
+    if (!shapes.is_array() || shapes.empty() || shapes.size() > 64)
+      r.fail(path + ".shapes", "expected an array of 1 to 64 shapes");
+    for (size_t s = 0; s < shapes.size(); ++s) {
+      const std::string at = path + ".shapes[" + std::to_string(s) + "]";
+      const json& shape = shapes[s];
+      if (!shape.is_object() || shape.size() != 1)
+        r.fail(at, "expected one of {\"box\": [...]}, {\"cylinder\": [...]}, {\"hull\": [...]}");
+      r.only_keys(shape, at, {"box", "cylinder", "hull"});
+      const auto numbers = [&](const json& a, size_t count, const std::string& where) {
+        if (!a.is_array() || a.size() != count)
+          r.fail(where, "expected " + std::to_string(count) + " numbers");
+        std::vector<double> v;
+        for (const json& x : a) {
+          if (!x.is_number() || !std::isfinite(x.get<double>()) || std::abs(x.get<double>()) > 1000)
+            r.fail(where, "expected finite numbers of at most 1000 mm");
+          v.push_back(x.get<double>());
+        }
+        return v;
+      };
+      BodyShape b;
+      if (shape.contains("box")) {
+        const std::vector<double> v = numbers(shape["box"], 6, at + ".box");
+        if (!(v[0] < v[1] && v[2] < v[3] && v[4] < v[5]))
+          r.fail(at + ".box", "expected [x0, x1, y0, y1, z0, z1] with x0 < x1, y0 < y1, z0 < z1");
+        for (int c = 0; c < 8; ++c)
+          b.points.emplace_back(v[c & 1], v[2 + ((c >> 1) & 1)], v[4 + ((c >> 2) & 1)]);
+      } else if (shape.contains("cylinder")) {
+        const std::vector<double> v = numbers(shape["cylinder"], 5, at + ".cylinder");
+        if (!(v[2] > 0 && v[3] < v[4]))
+          r.fail(at + ".cylinder", "expected [x, y, radius, z0, z1] with radius > 0, z0 < z1");
+        b.kind = BodyShape::Kind::kCylinder;
+        b.center = {v[0], v[1]};
+        b.radius = v[2], b.z_min = v[3], b.z_max = v[4];
+      } else {
+        const json& pts = shape["hull"];
+        if (!pts.is_array() || pts.size() < 4 || pts.size() > 256)
+          r.fail(at + ".hull", "expected 4 to 256 points [x, y, z]");
+        for (size_t p = 0; p < pts.size(); ++p) {
+          const std::vector<double> v = numbers(pts[p], 3, at + ".hull[" + std::to_string(p) + "]");
+          b.points.emplace_back(v[0], v[1], v[2]);
+        }
+        // A hull with no volume is no body: some four points must span space.
+        double volume = 0;
+        const Eigen::Vector3d& o = b.points[0];
+        for (size_t i = 1; i < b.points.size(); ++i)
+          for (size_t j = i + 1; j < b.points.size(); ++j)
+            for (size_t q = j + 1; q < b.points.size(); ++q)
+              volume = std::max(
+                  volume, std::abs((b.points[i] - o).cross(b.points[j] - o).dot(b.points[q] - o)));
+        if (!(volume > 1e-9)) r.fail(at + ".hull", "its points lie in one plane: no volume");
+      }
+      link.shapes.push_back(std::move(b));
+    }
+    links.push_back(std::move(link));
+  }
+  return links;
+}
+
 DriveRules read_drive(const StrictReader& r, const Model& m) {
   const json& d = r.root()["drive"];
   if (!d.is_object()) r.fail("drive", "expected an object");
@@ -284,7 +376,8 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
                "envelope",
                "drive",
                "as_built",
-               "dynamics"});
+               "dynamics",
+               "bodies"});
   if (r.text(root, "", "format") != "fibertwin-model/1")
     r.fail("format", "expected \"fibertwin-model/1\"");
 
@@ -341,6 +434,7 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
   if (root.contains("drive")) m.drive = read_drive(r, m);
   if (root.contains("as_built")) m.as_built = read_as_built(r);
   if (root.contains("dynamics")) m.dynamics = read_dynamics(r);
+  if (root.contains("bodies")) m.bodies = read_bodies(r);
   return m;
 }
 

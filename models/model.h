@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "models/bodies.h"
 #include "models/drive.h"
 
 namespace fibertwin {
@@ -72,6 +73,8 @@ struct Model {
   std::optional<BuildSpread> as_built;
   /// Its drives' response (`validate --dynamics`, `twin --dynamics`); empty when not stated.
   std::optional<DriveDynamics> dynamics;
+  /// Its 3-D bodies (`validate --bodies`); empty when the model states none.
+  std::vector<BodyLink> bodies;
 
   /// Largest distance from the base that any envelope capsule can reach.
   double reach_mm() const;

@@ -54,8 +54,8 @@ std::vector<Contact> read_contacts(const std::string& path) {
     if (!std::isfinite(c.first_s) || !std::isfinite(c.last_s)) continue;
     if (c.last_s < c.first_s) std::swap(c.first_s, c.last_s);
     if (t && t != first && std::isfinite(t->get<double>())) c.deepest_s = t->get<double>();
-    if (auto it = e.find("layer"); it != e.end() && it->is_string())
-      c.layer = it->get<std::string>();
+    for (const char* key : {"layer", "links"})  // envelope layer, or the 3-D bodies' links
+      if (auto it = e.find(key); it != e.end() && it->is_string()) c.layer = it->get<std::string>();
     if (auto it = e.find("ids"); it != e.end() && it->is_array()) {
       for (const auto& id : *it)
         if (id.is_number_integer()) c.ids.push_back(json_integer<int>(id, "contacts: ids"));

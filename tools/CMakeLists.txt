@@ -2,7 +2,7 @@
 # fibertwin_cli is the whole command line as a library: the executable and the Python module
 # (python -m fibertwin) run the same code.
 add_library(fibertwin_cli STATIC fibertwin/run.cpp fibertwin/scene_options.cpp
-  fibertwin/cmd_plan.cpp fibertwin/cmd_check.cpp fibertwin/cmd_scene.cpp fibertwin/cmd_bench.cpp
+  fibertwin/cmd_plan.cpp fibertwin/cmd_check.cpp fibertwin/cmd_scene.cpp fibertwin/cmd_model.cpp fibertwin/cmd_bench.cpp
   fibertwin/cmd_decollide.cpp fibertwin/cmd_export.cpp fibertwin/progress.cpp)
 target_link_libraries(fibertwin_cli PUBLIC fibertwin_planner CLI11::CLI11
   PRIVATE nlohmann_json::nlohmann_json)

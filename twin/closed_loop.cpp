@@ -30,10 +30,10 @@ double speed_margin(double max_step) {
 // Keeps per (pair, layer) the first, the last and the (first) deepest event: all merge_events
 // reads, so the episodes are the same and the list stays bounded over a long run.
 void compact_events(std::vector<ContactEvent>& events) {
-  std::map<std::tuple<int, int, int>, std::tuple<size_t, size_t, size_t>> keep;
+  std::map<std::tuple<int, int, int, int, int>, std::tuple<size_t, size_t, size_t>> keep;
   for (size_t k = 0; k < events.size(); ++k) {
     const ContactEvent& e = events[k];
-    auto [it, fresh] = keep.try_emplace({e.id_a, e.id_b, e.layer}, k, k, k);
+    auto [it, fresh] = keep.try_emplace({e.id_a, e.id_b, e.layer, e.link_a, e.link_b}, k, k, k);
     if (fresh) continue;
     auto& [first, last, deepest] = it->second;
     if (e.t_s < events[first].t_s) first = k;
@@ -438,6 +438,10 @@ ClosedLoopResult run_closed_loop(const Problem& p, const ClosedLoopOptions& o) {
         ExitCode::kUsage);
   if (o.resume && o.checkpoint.empty())
     throw InputError("twin: resuming needs a checkpoint file", ExitCode::kUsage);
+  // Its checkpoints and contact rules are the envelope's: the 3-D bodies are validate's.
+  if (o.twin.bodies)
+    throw InputError("twin: the closed loop runs on the envelope, not the 3-D bodies",
+                     ExitCode::kUsage);
   return ClosedLoop(p, o).run();
 }
 

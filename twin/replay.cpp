@@ -17,12 +17,13 @@ namespace fibertwin {
 
 void merge_events(const std::vector<ContactEvent>& events, std::vector<ContactEpisode>& contacts,
                   std::vector<ContactEpisode>& near) {
-  std::map<std::tuple<int, int, int>, ContactEpisode> merged;
+  std::map<std::tuple<int, int, int, int, int>, ContactEpisode> merged;
   for (const ContactEvent& e : events) {
-    auto [it, fresh] = merged.try_emplace({e.id_a, e.id_b, e.layer});
+    auto [it, fresh] = merged.try_emplace({e.id_a, e.id_b, e.layer, e.link_a, e.link_b});
     ContactEpisode& ep = it->second;
     if (fresh) {
       ep.id_a = e.id_a, ep.id_b = e.id_b, ep.layer = e.layer;
+      ep.link_a = e.link_a, ep.link_b = e.link_b;
       ep.first_s = ep.last_s = e.t_s;
       ep.deepest = e;
       continue;
@@ -35,11 +36,21 @@ void merge_events(const std::vector<ContactEvent>& events, std::vector<ContactEp
   near.clear();
   for (const auto& [key, ep] : merged) (ep.deepest.distance_mm < 0 ? contacts : near).push_back(ep);
   auto order = [](const ContactEpisode& x, const ContactEpisode& y) {
-    return std::tie(x.first_s, x.id_a, x.id_b, x.layer) <
-           std::tie(y.first_s, y.id_a, y.id_b, y.layer);
+    return std::tie(x.first_s, x.id_a, x.id_b, x.layer, x.link_a, x.link_b) <
+           std::tie(y.first_s, y.id_a, y.id_b, y.layer, y.link_a, y.link_b);
   };
   std::sort(contacts.begin(), contacts.end(), order);
   std::sort(near.begin(), near.end(), order);
+}
+
+std::string contact_surfaces(const Model& model, const ContactEpisode& episode) {
+  if (episode.layer >= 0) return model.layers[static_cast<size_t>(episode.layer)].name;
+  const auto name = [&](int link) -> std::string {
+    return link >= 0 && static_cast<size_t>(link) < model.bodies.size()
+               ? model.bodies[static_cast<size_t>(link)].name
+               : "obstacle";
+  };
+  return name(episode.link_a) + "/" + name(episode.link_b);
 }
 
 namespace {

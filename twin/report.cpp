@@ -27,7 +27,7 @@ std::vector<PairMargin> tightest_pairs(const ReplayResult& r, size_t count) {
 Json episode_json(const Scene& scene, const ContactEpisode& ep, bool contact) {
   Json j = {{"id_a", ep.id_a},
             {"id_b", ep.id_b},
-            {"layer", scene.model.layers[ep.layer].name},
+            {ep.layer >= 0 ? "layer" : "links", contact_surfaces(scene.model, ep)},
             {"first_s", ep.first_s},
             {"last_s", ep.last_s},
             {"t_s", ep.deepest.t_s},
@@ -125,6 +125,21 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
   j["substep_s"] = options.substep_s;
   j["near_margin_mm"] = options.near_margin_mm;
   j["drives"] = options.dynamics ? "dynamics" : "ideal";
+  j["surfaces"] = options.bodies ? "bodies" : "envelope";
+  if (options.bodies) {
+    // The true 3-D clearance where it is known: the least over the pairs within the margin.
+    const ContactEpisode* least = nullptr;
+    for (const auto* list : {&r.contacts, &r.near_contacts})
+      for (const ContactEpisode& ep : *list)
+        if (!least || ep.deepest.distance_mm < least->deepest.distance_mm) least = &ep;
+    j["bodies"] =
+        least ? Json{{"min_distance_mm", least->deepest.distance_mm},
+                     {"id_a", least->id_a},
+                     {"id_b", least->id_b},
+                     {"links", contact_surfaces(scene.model, *least)},
+                     {"t_s", least->deepest.t_s}}
+              : Json{{"min_distance_mm", nullptr}, {"note", "no pair came within the near margin"}};
+  }
   j["substeps"] = r.substeps;
   j["simulated_s"] = r.simulated_s;
   j["max_tracking_error_deg"] = r.max_tracking_error_rad * kDegPerRad;

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
+#include <utility>
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <LinearMath/btConvexHullComputer.h>
 #include <btBulletDynamicsCommon.h>
 
 #include "models/error.h"
@@ -20,19 +23,22 @@ namespace fibertwin {
 
 namespace {
 
-// A capsule along the body's x axis (the beta arm) that reports near-contacts. Bullet's capsule
-// keeps its radius as the collision margin, so its surface is exactly the reference capsule and
-// the distance Bullet computes (capsuleCapsuleDistance, analytic) is the reference clearance; no
-// margin has to be subtracted. Two overrides, both local to this shape (no global threshold):
-// the contact breaking threshold is the near margin, so pairs closer than it keep manifold
-// points, and the AABB grows by half the margin so that such pairs reach the narrow phase.
-class NearCapsule : public btCapsuleShapeX {
+// A shape that reports near-contacts: the envelope's capsule along the body's x axis, or one of
+// the 3-D bodies' hulls and cylinders. Two overrides, both local to the shape (no global
+// threshold): the contact breaking threshold is the near margin, so pairs closer than it keep
+// manifold points, and the AABB grows by half the margin so that such pairs reach the narrow
+// phase. Bullet's capsule keeps its radius as the collision margin, so its surface is exactly the
+// reference capsule and the distance Bullet computes (capsuleCapsuleDistance, analytic) is the
+// reference clearance; no margin has to be subtracted.
+template <class Shape>
+class Near : public Shape {
  public:
-  NearCapsule(btScalar radius, btScalar length, btScalar near_margin)
-      : btCapsuleShapeX(radius, length), near_margin_(near_margin) {}
+  template <class... Args>
+  explicit Near(btScalar near_margin, Args&&... args)
+      : Shape(std::forward<Args>(args)...), near_margin_(near_margin) {}
   btScalar getContactBreakingThreshold(btScalar) const override { return near_margin_; }
   void getAabb(const btTransform& t, btVector3& aabb_min, btVector3& aabb_max) const override {
-    btCapsuleShapeX::getAabb(t, aabb_min, aabb_max);
+    Shape::getAabb(t, aabb_min, aabb_max);
     const btVector3 grow(near_margin_ / 2, near_margin_ / 2, near_margin_ / 2);
     aabb_min -= grow;
     aabb_max += grow;
@@ -41,8 +47,42 @@ class NearCapsule : public btCapsuleShapeX {
  private:
   btScalar near_margin_;
 };
+using NearCapsule = Near<btCapsuleShapeX>;
 
-constexpr int kAlphaLink = 0, kBetaLink = 1, kFirstLayerLink = 2;
+// GJK needs a margin on a hull; Bullet adds it outside the hull. The hull is shrunk by the margin
+// first, so its surface with the margin lies within the stated hull and on it but at the edges
+// and corners, rounded inwards by at most the margin: one micrometre.
+constexpr double kBodyMarginMm = 1e-3;
+
+std::unique_ptr<btConvexShape> body_shape(const BodyShape& b, double near_margin) {
+  if (b.kind == BodyShape::Kind::kCylinder) {
+    const double half = (b.z_max - b.z_min) / 2;
+    // The cylinder keeps its margin inside its dimensions (btCylinderShape).
+    auto c =
+        std::make_unique<Near<btCylinderShapeZ>>(near_margin, btVector3(b.radius, b.radius, half));
+    c->setMargin(kBodyMarginMm);
+    return c;
+  }
+  std::vector<double> coords;
+  for (const Eigen::Vector3d& p : b.points) coords.insert(coords.end(), {p.x(), p.y(), p.z()});
+  btConvexHullComputer hull;
+  hull.compute(coords.data(), 3 * static_cast<int>(sizeof(double)),
+               static_cast<int>(b.points.size()), kBodyMarginMm, 0);
+  auto h = std::make_unique<Near<btConvexHullShape>>(near_margin);
+  for (int k = 0; k < hull.vertices.size(); ++k) h->addPoint(hull.vertices[k], false);
+  h->recalcLocalAabb();
+  h->setMargin(kBodyMarginMm);
+  return h;
+}
+
+// Where a shape's collider sits in its link's frame: a hull's points are in the link's frame, a
+// cylinder is centred on its own.
+btVector3 body_offset(const BodyShape& b) {
+  if (b.kind == BodyShape::Kind::kHull) return btVector3(0, 0, 0);
+  return btVector3(b.center.x(), b.center.y(), (b.z_min + b.z_max) / 2);
+}
+
+constexpr int kAlphaLink = 0, kBetaLink = 1, kFirstPartLink = 2;
 
 // A velocity motor with a simulation island. Bullet's joint motor takes the island of its own
 // link's collider and returns -1 for a link without one; the island solver never matches -1, so
@@ -58,7 +98,7 @@ class PositionerMotor : public btMultiBodyJointMotor {
   PositionerMotor(btMultiBody* body, int link, btScalar max_impulse, const btCollisionObject* hub)
       : btMultiBodyJointMotor(body, link, 0.0, max_impulse), hub_(hub) {}
   int getIslandIdA() const override {
-    const btMultiBodyLinkCollider* c = m_bodyA->getLink(kFirstLayerLink).m_collider;
+    const btMultiBodyLinkCollider* c = m_bodyA->getLink(kFirstPartLink).m_collider;
     return c ? c->getIslandTag() : -1;
   }
   int getIslandIdB() const override { return hub_ ? hub_->getIslandTag() : getIslandIdA(); }
@@ -82,7 +122,7 @@ struct Twin::World {
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
   btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
-  std::vector<std::unique_ptr<NearCapsule>> shapes;  ///< per layer (shared), then per obstacle
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;  ///< shared, then per obstacle
   std::vector<std::unique_ptr<btMultiBody>> bodies;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<std::unique_ptr<PositionerMotor>> motors;  ///< [index * 2 + joint]
@@ -93,6 +133,20 @@ struct Twin::World {
     for (auto& b : bodies) world.removeMultiBody(b.get());
   }
 };
+
+namespace {
+
+// One collider of a unit: a shape fixed to a link (-1 the base, else kAlphaLink or kBetaLink) at
+// `at` in that link's frame, in the filter group `bit`; `part` is its layer or body link.
+struct Part {
+  const btCollisionShape* shape;
+  int parent;
+  btVector3 at;
+  int bit;
+  int part;
+};
+
+}  // namespace
 
 Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOptions& options)
     : scene_(scene), options_(options), world_(std::make_unique<World>()) {
@@ -107,17 +161,79 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
   if (layers == 0 || layers > 30)
     throw InputError("twin: expected 1 to 30 envelope layers (one filter bit each), got " +
                      std::to_string(layers));
+  if (options.bodies && std::none_of(model.bodies.begin(), model.bodies.end(),
+                                     [](const BodyLink& l) { return l.frame != BodyFrame::kBase; }))
+    throw InputError("twin: the model '" + model.name + "' states no 3-D bodies on its arms",
+                     ExitCode::kUsage);
   World& w = *world_;
   w.world.setGravity(btVector3(0, 0, 0));  // the arms are carried by their bearings
   w.world.getSolverInfo().m_numIterations = options.solver_iterations;
-  for (const EnvelopeLayer& layer : model.layers)
-    w.shapes.push_back(std::make_unique<NearCapsule>(layer.radius_mm, layer.s1_mm - layer.s0_mm,
-                                                     options.near_margin_mm));
+  const double margin = options.near_margin_mm;
+  // The shapes every unit shares: the layers' capsules, or the bodies' shapes (by link, shape).
+  std::vector<std::vector<const btCollisionShape*>> shared;
+  double z_lo = 1e300, z_hi = -1e300;  // the bodies' heights, for an obstacle among them
+  if (options.bodies) {
+    for (const BodyLink& link : model.bodies) {
+      shared.emplace_back();
+      if (link.frame == BodyFrame::kBase) continue;  // not collided: see below
+      for (const BodyShape& b : link.shapes) {
+        w.shapes.push_back(body_shape(b, margin));
+        shared.back().push_back(w.shapes.back().get());
+        for (const Eigen::Vector3d& p : shape_points(b, 4))
+          z_lo = std::min(z_lo, p.z()), z_hi = std::max(z_hi, p.z());
+      }
+    }
+  } else {
+    for (const EnvelopeLayer& layer : model.layers) {
+      w.shapes.push_back(
+          std::make_unique<NearCapsule>(margin, layer.radius_mm, layer.s1_mm - layer.s0_mm));
+      shared.push_back({w.shapes.back().get()});
+    }
+  }
 
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_v;
+  std::vector<Part> parts;
   for (size_t i = 0; i < n; ++i) {
     const Arm& arm = scene.arms[i];
+    parts.clear();
+    if (arm.fixed()) {
+      // Its own disc: the same on every layer, or one cylinder through the bodies' heights.
+      if (options.bodies) {
+        w.shapes.push_back(std::make_unique<Near<btCylinderShapeZ>>(
+            margin, btVector3(arm.fixed_radius, arm.fixed_radius, (z_hi - z_lo) / 2)));
+        parts.push_back({w.shapes.back().get(), kBetaLink, btVector3(0, 0, (z_lo + z_hi) / 2), 1,
+                         static_cast<int>(model.bodies.size())});
+      } else {
+        w.shapes.push_back(std::make_unique<NearCapsule>(margin, arm.fixed_radius, 0.0));
+        for (size_t l = 0; l < layers; ++l) {
+          const EnvelopeLayer& layer = model.layers[l];
+          parts.push_back({w.shapes.back().get(), kBetaLink,
+                           btVector3(0, 0, (layer.z_min_mm + layer.z_max_mm) / 2), 1 << l,
+                           static_cast<int>(l)});
+        }
+      }
+    } else if (options.bodies) {
+      for (size_t l = 0; l < model.bodies.size(); ++l) {
+        const BodyLink& link = model.bodies[l];
+        // A base sits in its bore under the focal plate, where nothing moves: it can meet only
+        // another base, and a layout that packs bases closer than their width is not a move's
+        // fault. It is drawn, not collided.
+        if (link.frame == BodyFrame::kBase) continue;
+        const int parent = link.frame == BodyFrame::kAlpha ? kAlphaLink : kBetaLink;
+        for (size_t k = 0; k < link.shapes.size(); ++k)
+          parts.push_back(
+              {shared[l][k], parent, body_offset(link.shapes[k]), 1, static_cast<int>(l)});
+      }
+    } else {
+      for (size_t l = 0; l < layers; ++l) {
+        const EnvelopeLayer& layer = model.layers[l];
+        parts.push_back(
+            {shared[l][0], kBetaLink,
+             btVector3((layer.s0_mm + layer.s1_mm) / 2, 0, (layer.z_min_mm + layer.z_max_mm) / 2),
+             1 << l, static_cast<int>(l)});
+      }
+    }
     const btVector3 z(0, 0, 1);
     const btQuaternion none = btQuaternion::getIdentity();
     // Masses are nominal (grams): only the motors act on the arms, so they set how fast a motor
@@ -130,7 +246,7 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     // so every index of the scene has a body; its arms have no length, so a nominal lever keeps
     // the joints' inertia positive.
     const double lever = arm.fixed() ? 1.0 : arm.l2;
-    auto mb = std::make_unique<btMultiBody>(static_cast<int>(kFirstLayerLink + layers), 0.0,
+    auto mb = std::make_unique<btMultiBody>(static_cast<int>(kFirstPartLink + parts.size()), 0.0,
                                             btVector3(0, 0, 0), true, false);
     mb->setBaseWorldTransform(
         btTransform(btQuaternion(z, arm.orient), btVector3(arm.base.x(), arm.base.y(), 0)));
@@ -138,12 +254,16 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
                       btVector3(0, 0, 0), btVector3(arm.l1 / 2, 0, 0), true);
     mb->setupRevolute(kBetaLink, m, btVector3(1, 1, m * lever * lever / 3), kAlphaLink, none, z,
                       btVector3(arm.l1 / 2, 0, 0), btVector3(arm.l2 / 2, 0, 0), true);
-    for (size_t l = 0; l < layers; ++l) {
-      const EnvelopeLayer& layer = model.layers[l];
-      const double mid_s = arm.fixed() ? 0.0 : (layer.s0_mm + layer.s1_mm) / 2;
-      const double mid_z = (layer.z_min_mm + layer.z_max_mm) / 2;
-      mb->setupFixed(static_cast<int>(kFirstLayerLink + l), 0.01, btVector3(0.01, 0.01, 0.01),
-                     kBetaLink, none, btVector3(mid_s - arm.l2 / 2, 0, mid_z), btVector3(0, 0, 0));
+    // Each part a fixed link of its own, so that it has its own collider and filter group; its
+    // offset is from the parent's centre of mass (the base's origin, mid-arm on the arms).
+    for (size_t k = 0; k < parts.size(); ++k) {
+      const Part& part = parts[k];
+      const double com = part.parent == kAlphaLink  ? arm.l1 / 2
+                         : part.parent == kBetaLink ? arm.l2 / 2
+                                                    : 0.0;
+      mb->setupFixed(static_cast<int>(kFirstPartLink + k), 0.01, btVector3(0.01, 0.01, 0.01),
+                     part.parent, none, part.at - btVector3(arm.fixed() ? 0 : com, 0, 0),
+                     btVector3(0, 0, 0));
     }
     mb->finalizeMultiDof();
     mb->setLinearDamping(0);
@@ -155,22 +275,18 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     mb->setJointPos(kAlphaLink, start[i].alpha);
     mb->setJointPos(kBetaLink, start[i].beta);
     w.world.addMultiBody(mb.get());
-    // One collider per layer; filter group and mask are the same single bit, so a layer only
-    // meets the same layer, and (setHasSelfCollision above) only of other positioners.
-    for (size_t l = 0; l < layers; ++l) {
-      const int link = static_cast<int>(kFirstLayerLink + l);
+    // Filter group and mask are the same bit: on the envelope, a layer only meets the same layer
+    // (and, setHasSelfCollision above, only of other positioners); the bodies all meet in 3-D.
+    for (size_t k = 0; k < parts.size(); ++k) {
+      const int link = static_cast<int>(kFirstPartLink + k);
       auto col = std::make_unique<btMultiBodyLinkCollider>(mb.get(), link);
-      if (arm.fixed() && l == 0)  // its own disc, the same on every layer
-        w.shapes.push_back(
-            std::make_unique<NearCapsule>(arm.fixed_radius, 0.0, options.near_margin_mm));
-      col->setCollisionShape(arm.fixed() ? w.shapes.back().get() : w.shapes[l].get());
+      col->setCollisionShape(const_cast<btCollisionShape*>(parts[k].shape));
       // Contacts are reported, not resolved: a collision must not deflect the replay.
       col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
       col->setUserIndex(static_cast<int>(i));
-      col->setUserIndex2(static_cast<int>(l));
+      col->setUserIndex2(parts[k].part);
       col->setActivationState(DISABLE_DEACTIVATION);
-      const int bit = 1 << l;
-      w.world.addCollisionObject(col.get(), bit, bit);
+      w.world.addCollisionObject(col.get(), parts[k].bit, parts[k].bit);
       mb->getLink(link).m_collider = col.get();
       w.colliders.push_back(std::move(col));
     }
@@ -274,16 +390,22 @@ void Twin::read_contacts(double t) {
     }
     const btManifoldPoint& pt = m->getContactPoint(best);
     if (pt.getDistance() >= options_.near_margin_mm) continue;
-    int a = m->getBody0()->getUserIndex(), b = m->getBody1()->getUserIndex();
-    if (a == b) continue;  // cannot happen (self-collision is off); never report it
-    if (a > b) std::swap(a, b);
+    const btCollisionObject *body_a = m->getBody0(), *body_b = m->getBody1();
+    if (body_a->getUserIndex() == body_b->getUserIndex()) continue;  // self-collision is off
+    if (scene_.layout.positioners[static_cast<size_t>(body_a->getUserIndex())].id >
+        scene_.layout.positioners[static_cast<size_t>(body_b->getUserIndex())].id)
+      std::swap(body_a, body_b);
     const btVector3 at = pt.getPositionWorldOnB();
     ContactEvent e;
     e.t_s = t;
-    e.id_a = scene_.layout.positioners[a].id;
-    e.id_b = scene_.layout.positioners[b].id;
-    if (e.id_a > e.id_b) std::swap(e.id_a, e.id_b);
-    e.layer = m->getBody0()->getUserIndex2();
+    e.id_a = scene_.layout.positioners[static_cast<size_t>(body_a->getUserIndex())].id;
+    e.id_b = scene_.layout.positioners[static_cast<size_t>(body_b->getUserIndex())].id;
+    if (options_.bodies) {
+      e.layer = -1;
+      e.link_a = body_a->getUserIndex2(), e.link_b = body_b->getUserIndex2();
+    } else {
+      e.layer = body_a->getUserIndex2();
+    }
     e.distance_mm = pt.getDistance();
     e.x_mm = at.x(), e.y_mm = at.y(), e.z_mm = at.z();
     events_.push_back(e);
@@ -291,7 +413,7 @@ void Twin::read_contacts(double t) {
   std::sort(events_.begin(), events_.end(), [](const ContactEvent& x, const ContactEvent& y) {
     if (x.id_a != y.id_a) return x.id_a < y.id_a;
     if (x.id_b != y.id_b) return x.id_b < y.id_b;
-    return x.layer < y.layer;
+    return std::tie(x.layer, x.link_a, x.link_b) < std::tie(y.layer, y.link_a, y.link_b);
   });
 }
 

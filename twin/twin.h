@@ -25,6 +25,9 @@ struct TwinOptions {
   /// velocity follows its command through a first-order lag and an acceleration limit. Empty:
   /// ideal drives, at the commanded velocity within a substep.
   std::optional<DriveDynamics> dynamics;
+  /// Build each unit from the model's 3-D bodies (Model::bodies) instead of the envelope's
+  /// capsules: every link meets every other unit's links in 3-D, and a contact names the two.
+  bool bodies = false;
   /// Called by replay after each sample interval with (simulated s, trajectory s); for display.
   std::function<void(double, double)> progress;
 };
@@ -33,8 +36,11 @@ struct TwinOptions {
 /// one layer at one substep.
 struct ContactEvent {
   double t_s = 0;
-  int id_a = 0, id_b = 0;               ///< layout ids, id_a < id_b
-  int layer = 0;                        ///< index into model.layers
+  int id_a = 0, id_b = 0;  ///< layout ids, id_a < id_b
+  int layer = 0;           ///< index into model.layers; -1 between 3-D bodies
+  /// Between 3-D bodies (TwinOptions::bodies): the links of id_a's and id_b's unit, indices
+  /// into model.bodies (model.bodies.size(): a fixed obstacle); -1 on the envelope.
+  int link_a = -1, link_b = -1;
   double distance_mm = 0;               ///< signed: < 0 is a penetration of -distance
   double x_mm = 0, y_mm = 0, z_mm = 0;  ///< world point (on b's surface)
 };
@@ -91,12 +97,18 @@ class Twin {
 /// deepest (smallest distance) event.
 struct ContactEpisode {
   int id_a = 0, id_b = 0, layer = 0;
+  int link_a = -1, link_b = -1;
   double first_s = 0, last_s = 0;
   ContactEvent deepest;
 };
 
-/// Merges events into one episode per (pair, layer) and kind, sorted by (first_s, a, b, layer).
-/// `contacts` gets the pairs with a distance < 0; `near` those that only came within the margin.
+/// What touched: the envelope layer's name ("upper"), or between 3-D bodies the two links in id
+/// order ("fiber_holder/beta_arm").
+std::string contact_surfaces(const Model& model, const ContactEpisode& episode);
+
+/// Merges events into one episode per (pair, layer or links) and kind, sorted by (first_s, a, b,
+/// layer). `contacts` gets the pairs with a distance < 0; `near` those that only came within the
+/// margin.
 void merge_events(const std::vector<ContactEvent>& events, std::vector<ContactEpisode>& contacts,
                   std::vector<ContactEpisode>& near);
 

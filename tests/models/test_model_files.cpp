@@ -27,6 +27,10 @@ TEST(ModelFiles, EveryBuiltinNumberCitesADeclaredSource) {
     const json root = json::parse(b.json);
     std::function<void(const json&, const std::string&)> visit = [&](const json& j,
                                                                      const std::string& path) {
+      if (path == "bodies") {  // plain numbers in mm, cited link by link
+        for (const json& link : j) EXPECT_TRUE(link.contains("source")) << b.name << ": " << link;
+        return;
+      }
       if (j.is_number()) ADD_FAILURE() << b.name << ": " << path << " has no source";
       if (j.is_object() && j.contains("value")) {
         EXPECT_TRUE(j.contains("source")) << b.name << ": " << path;

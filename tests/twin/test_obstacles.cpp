@@ -81,6 +81,14 @@ TEST(Obstacles, ThePlannerGoesAroundADiscOnItsWayAndTheCheckerAndTwinSeeIt) {
   ASSERT_FALSE(twin_hit.contacts.empty());
   EXPECT_EQ(twin_hit.contacts[0].id_a, 1);
   EXPECT_EQ(twin_hit.contacts[0].id_b, 50);
+  // On the 3-D bodies too, between an arm's link and the obstacle.
+  TwinOptions bodies;
+  bodies.bodies = true;
+  const ReplayResult bodies_hit = replay(s, through, bodies);
+  ASSERT_FALSE(bodies_hit.contacts.empty());
+  EXPECT_EQ(bodies_hit.contacts[0].id_b, 50);
+  const std::string links = contact_surfaces(s.model, bodies_hit.contacts[0]);
+  EXPECT_EQ(links.substr(links.find('/')), "/obstacle") << links;
 
   // Planned with the obstacle: it arrives, never closer than the guard clearance, and the
   // obstacle never moves.
@@ -95,6 +103,7 @@ TEST(Obstacles, ThePlannerGoesAroundADiscOnItsWayAndTheCheckerAndTwinSeeIt) {
   EXPECT_EQ(c.converged, 1);
   const ReplayResult r = replay(s, around.trajectory, TwinOptions{});
   EXPECT_TRUE(r.contacts.empty());
+  EXPECT_TRUE(replay(s, around.trajectory, bodies).contacts.empty());
 }
 
 TEST(Obstacles, AGoalOnADiscIsNotPlannedIntoIt) {

@@ -134,9 +134,9 @@ int run_validate(const ValidateOptions& options) {
     std::printf("contacts: %zu, near contacts (< %.3f mm): %zu\n", r.contacts.size(),
                 o.twin.near_margin_mm, r.near_contacts.size());
     for (const auto& c : r.contacts)
-      std::printf("  positioners %d and %d, layer %s, from t = %.3f s, depth %.4f mm\n", c.id_a,
-                  c.id_b, scene.model.layers[c.layer].name.c_str(), c.first_s,
-                  -c.deepest.distance_mm);
+      std::printf("  positioners %d and %d, %s %s, from t = %.3f s, depth %.4f mm\n", c.id_a,
+                  c.id_b, c.layer >= 0 ? "layer" : "links",
+                  contact_surfaces(scene.model, c).c_str(), c.first_s, -c.deepest.distance_mm);
     for (const FollowFault& f : r.follow_faults) {
       if (f.joint == "fiber")
         std::printf(
@@ -189,6 +189,9 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--dynamics", o->dynamics,
                 "drives with the model's response (acceleration limit, time constant), running "
                 "the trajectory's velocities open loop as a stepper driver runs a waveform");
+  cmd->add_flag("--bodies", o->twin.bodies,
+                "replay on the model's 3-D bodies (its links at their heights, all meeting in "
+                "3-D) instead of the envelope's capsules: contacts name the two links");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
   cmd->callback(guarded(exit_code, [o] { return run_validate(*o); }));
 }

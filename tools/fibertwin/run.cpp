@@ -13,6 +13,7 @@ int run_cli(int argc, const char* const* argv) {
   add_check_command(app, exit_code);
   add_decollide_command(app, exit_code);
   add_export_command(app, exit_code);
+  add_model_command(app, exit_code);
   add_scene_command(app, exit_code);
   add_bench_command(app, exit_code);
   add_render_command(app, exit_code);

@@ -177,10 +177,14 @@ LoopState read_checkpoint(const std::string& path, const std::string& inputs, si
     for (const Json& e : j.at("events")) {
       if (!e.is_array() || e.size() != 8) throw InputError(path, 0, "events: expected 8 values");
       const std::string where = path + ": events";
-      s.events.push_back({e[0].get<double>(), json_integer<int>(e[1], where),
-                          json_integer<int>(e[2], where), json_integer<int>(e[3], where),
-                          e[4].get<double>(), e[5].get<double>(), e[6].get<double>(),
-                          e[7].get<double>()});
+      ContactEvent ev;  // the closed loop's: on the envelope, so no links
+      ev.t_s = e[0].get<double>();
+      ev.id_a = json_integer<int>(e[1], where);
+      ev.id_b = json_integer<int>(e[2], where);
+      ev.layer = json_integer<int>(e[3], where);
+      ev.distance_mm = e[4].get<double>();
+      ev.x_mm = e[5].get<double>(), ev.y_mm = e[6].get<double>(), ev.z_mm = e[7].get<double>();
+      s.events.push_back(ev);
     }
   } catch (const Json::exception& e) {
     throw InputError(path, 0, std::string("malformed checkpoint: ") + e.what());

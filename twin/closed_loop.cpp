@@ -70,9 +70,8 @@ std::string inputs_digest(const Problem& p, const ClosedLoopOptions& o) {
   }
   // Every planner parameter: one that changes between the runs changes the plan.
   for (const ParamEntry& e : planner_param_table()) add(planner_param_value(p.params, e));
-  for (double v : {o.twin.substep_s, o.twin.near_margin_mm, o.twin.motor_torque,
-                   double(o.twin.solver_iterations), double(o.substeps_per_step), o.noise_deg,
-                   double(o.seed), o.detect_deg, double(o.detect_steps), o.retry_s})
+  for (double v : {o.twin.substep_s, o.twin.near_margin_mm, double(o.substeps_per_step),
+                   o.noise_deg, double(o.seed), o.detect_deg, double(o.detect_steps), o.retry_s})
     add(v);
   // The drives' response: a resume under other dynamics would continue another run.
   if (o.twin.dynamics) {

@@ -6,9 +6,6 @@
 #include <utility>
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
-#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
-#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
-#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <LinearMath/btConvexHullComputer.h>
 #include <btBulletDynamicsCommon.h>
@@ -84,53 +81,30 @@ btVector3 body_offset(const BodyShape& b) {
 
 constexpr int kAlphaLink = 0, kBetaLink = 1, kFirstPartLink = 2;
 
-// A velocity motor with a simulation island. Bullet's joint motor takes the island of its own
-// link's collider and returns -1 for a link without one; the island solver never matches -1, so
-// such a motor is silently dropped (the arms do not move). The alpha and beta links carry no
-// collider here (only the layer links do), so side A is the island of the positioner's first
-// layer collider (btMultiBodyDynamicsWorld unites all colliders of one multibody). Side B is the
-// island of one `hub` collider shared by every motor, which unites the whole focal plane into
-// one island: Bullet's island callback scans every constraint once per island, O(islands x
-// constraints), which with one island per positioner was most of the step at 1051 positioners
-// (callgrind). Nothing else depends on islands here: nothing sleeps and contacts have no response.
-class PositionerMotor : public btMultiBodyJointMotor {
- public:
-  PositionerMotor(btMultiBody* body, int link, btScalar max_impulse, const btCollisionObject* hub)
-      : btMultiBodyJointMotor(body, link, 0.0, max_impulse), hub_(hub) {}
-  int getIslandIdA() const override {
-    const btMultiBodyLinkCollider* c = m_bodyA->getLink(kFirstPartLink).m_collider;
-    return c ? c->getIslandTag() : -1;
-  }
-  int getIslandIdB() const override { return hub_ ? hub_->getIslandTag() : getIslandIdA(); }
-
- private:
-  const btCollisionObject* hub_;
-};
-
 }  // namespace
 
-// Why btMultiBody and not btRigidBody + btHingeConstraint: in reduced (joint) coordinates the
-// joint angle is a state variable, integrated from the joint velocity the motor sets, so a
-// velocity command is tracked exactly whenever the impulse limit allows, the hinge cannot drift
-// apart (there is no positional joint error for a solver to fight), and the encoder reading is
-// the joint coordinate itself, continuous through ±180° without unwrapping. A maximal-coordinate
-// hinge chain tracks the same command only to within the solver's joint error. Each layer's
-// capsule is a fixed link on the beta link, so that it has its own collider and filter group.
+// Why btMultiBody: in reduced (joint) coordinates the joint angle is the state, so the hinge
+// cannot drift apart and the encoder reading is the joint coordinate itself, continuous through
+// ±180° without unwrapping. Each part (a layer's capsule, a body's shape) is a fixed link of its
+// own, so that it has its own collider and filter group.
+//
+// Why no dynamics: the twin drives each hinge at a velocity (the controller's command, through
+// the drive's response when the model states one) and integrates its angle, then lets Bullet find
+// the contacts. Bullet's joint motors did the same at 80 % of the step (its articulated-body
+// dynamics and constraint solver, perf at 1051 positioners) and tracked the command to within
+// 0.00005° at best: with no contact response and no gravity there is nothing for dynamics to
+// add. So the world is a collision world, and the multibodies only carry the kinematic chain.
 struct Twin::World {
   btDefaultCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
-  btMultiBodyConstraintSolver solver;
-  btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  btCollisionWorld world{&dispatcher, &broadphase, &config};
   std::vector<std::unique_ptr<btCollisionShape>> shapes;  ///< shared, then per obstacle
   std::vector<std::unique_ptr<btMultiBody>> bodies;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
-  std::vector<std::unique_ptr<PositionerMotor>> motors;  ///< [index * 2 + joint]
 
   ~World() {
-    for (auto& m : motors) world.removeMultiBodyConstraint(m.get());
     for (auto& c : colliders) world.removeCollisionObject(c.get());
-    for (auto& b : bodies) world.removeMultiBody(b.get());
   }
 };
 
@@ -155,9 +129,8 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
   if (start.size() != n)
     throw InputError("twin: expected " + std::to_string(n) + " start poses, got " +
                      std::to_string(start.size()));
-  if (!(options.substep_s > 0) || !(options.near_margin_mm >= 0) || !(options.motor_torque > 0))
-    throw InputError("twin: the substep and the motor torque must be positive, the margin >= 0",
-                     ExitCode::kUsage);
+  if (!(options.substep_s > 0) || !(options.near_margin_mm >= 0))
+    throw InputError("twin: the substep must be positive, the margin >= 0", ExitCode::kUsage);
   if (layers == 0 || layers > 30)
     throw InputError("twin: expected 1 to 30 envelope layers (one filter bit each), got " +
                      std::to_string(layers));
@@ -166,8 +139,6 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     throw InputError("twin: the model '" + model.name + "' states no 3-D bodies on its arms",
                      ExitCode::kUsage);
   World& w = *world_;
-  w.world.setGravity(btVector3(0, 0, 0));  // the arms are carried by their bearings
-  w.world.getSolverInfo().m_numIterations = options.solver_iterations;
   const double margin = options.near_margin_mm;
   // The shapes every unit shares: the layers' capsules, or the bodies' shapes (by link, shape).
   std::vector<std::vector<const btCollisionShape*>> shared;
@@ -236,15 +207,10 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     }
     const btVector3 z(0, 0, 1);
     const btQuaternion none = btQuaternion::getIdentity();
-    // Masses are nominal (grams): only the motors act on the arms, so they set how fast a motor
-    // reaches its target velocity, not where the arm goes. The alpha arm carries the beta motor
-    // and is far heavier than the beta arm: the reaction of the beta motor then hardly disturbs
-    // alpha, and a few solver iterations make both motors converge (measured: with equal masses
-    // four iterations left 1.5 degrees of tracking error).
+    // Masses and inertias are nominal: nothing integrates forces (see World), they only have to
+    // be valid. A fixed obstacle is built like a positioner that never moves, so every index of
+    // the scene has a body.
     const double m = 1.0;
-    // A fixed obstacle is built like a positioner that never moves (its motors hold it at rest),
-    // so every index of the scene has a body; its arms have no length, so a nominal lever keeps
-    // the joints' inertia positive.
     const double lever = arm.fixed() ? 1.0 : arm.l2;
     auto mb = std::make_unique<btMultiBody>(static_cast<int>(kFirstPartLink + parts.size()), 0.0,
                                             btVector3(0, 0, 0), true, false);
@@ -266,15 +232,9 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
                      btVector3(0, 0, 0));
     }
     mb->finalizeMultiDof();
-    mb->setLinearDamping(0);
-    mb->setAngularDamping(0);
     mb->setHasSelfCollision(false);  // nothing of a positioner touches itself
-    // A multibody at rest for 2 s goes to sleep, and a sleeping island ignores its motors: an
-    // arm that waits for its neighbours must still start when commanded.
-    mb->setCanSleep(false);
     mb->setJointPos(kAlphaLink, start[i].alpha);
     mb->setJointPos(kBetaLink, start[i].beta);
-    w.world.addMultiBody(mb.get());
     // Filter group and mask are the same bit: on the envelope, a layer only meets the same layer
     // (and, setHasSelfCollision above, only of other positioners); the bodies all meet in 3-D.
     for (size_t k = 0; k < parts.size(); ++k) {
@@ -292,12 +252,6 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     }
     mb->forwardKinematics(scratch_q, scratch_v);
     mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
-    for (int joint : {kAlphaLink, kBetaLink}) {
-      auto motor = std::make_unique<PositionerMotor>(
-          mb.get(), joint, options.motor_torque * options.substep_s, w.colliders.front().get());
-      w.world.addMultiBodyConstraint(motor.get());
-      w.motors.push_back(std::move(motor));
-    }
     w.bodies.push_back(std::move(mb));
   }
   faults_.assign(2 * n, MotorFault{});
@@ -328,8 +282,8 @@ void Twin::command(size_t index, double alpha_speed, double beta_speed) {
 void Twin::step(double h) {
   FIBERTWIN_DEMAND(h > 0 && std::isfinite(h), "twin: the step must be positive");
   World& w = *world_;
-  // The motor controllers stop at the ends of travel: no command takes a joint past its range
-  // within this step, whatever the planner measured (noise) or asked for.
+  // The controllers stop at the ends of travel: no command takes a joint past its range within
+  // this step, whatever the planner measured (noise) or asked for.
   for (size_t i = 0; i < w.bodies.size(); ++i) {
     const Arm& arm = scene_.arms[i];
     const JointLimits* range[2] = {&arm.alpha, &arm.beta};
@@ -348,17 +302,23 @@ void Twin::step(double h) {
       const double v = std::clamp(want, std::min(0.0, (range[j]->min - q) / h),
                                   std::max(0.0, (range[j]->max - q) / h));
       running_[i * 2 + j] = v;  // at a hard stop the drive stops
-      PositionerMotor& m = *w.motors[i * 2 + j];
-      m.setVelocityTarget(v);
-      m.setMaxAppliedImpulse(options_.motor_torque * h);
     }
   }
   const double t = time_;
-  // maxSubSteps = 0: exactly one internal step of h. Bullet finds the contacts of the poses at
-  // the start of the step, then solves and integrates, so the manifolds read below belong to t.
-  w.world.stepSimulation(h, 0, h);
-  time_ += h;
+  w.world.performDiscreteCollisionDetection();  // the contacts of the poses at t
   read_contacts(t);
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_v;
+  for (size_t i = 0; i < w.bodies.size(); ++i) {
+    btMultiBody& mb = *w.bodies[i];
+    for (int j = 0; j < 2; ++j) {
+      const int link = j == 0 ? kAlphaLink : kBetaLink;
+      mb.setJointPos(link, mb.getJointPos(link) + running_[i * 2 + j] * h);
+    }
+    mb.forwardKinematics(scratch_q, scratch_v);
+    mb.updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
+  }
+  time_ += h;
 }
 
 void Twin::detect_now() {

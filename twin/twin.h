@@ -1,8 +1,8 @@
 // The digital twin: a Bullet world with one articulated body per positioner (fixed base, alpha
-// and beta on revolute joints about z, velocity-controlled motors) and the beta arm's envelope as
-// real 3-D capsules at the heights of the model's layers. It steps at a fixed substep and hands
-// back, after each step, the joint angles it measures and an array of contact events (style.md:
-// events after the step, nothing global).
+// and beta on revolute joints about z, each driven at a velocity) and the beta arm's envelope as
+// real 3-D capsules at the heights of the model's layers, or the model's 3-D bodies. It steps at
+// a fixed substep and hands back, after each step, the joint angles it measures and an array of
+// contact events (style.md: events after the step, nothing global).
 #pragma once
 
 #include <functional>
@@ -19,8 +19,6 @@ namespace fibertwin {
 struct TwinOptions {
   double substep_s = 0.01;      ///< fixed physics substep (sample intervals are split evenly)
   double near_margin_mm = 0.1;  ///< clearances in [0, margin) are near-contacts
-  double motor_torque = 1e7;    ///< per motor, g·mm²/s² (nominal masses): full speed in ~1 ms
-  int solver_iterations = 4;    ///< the motors are the only constraints: few iterations suffice
   /// The drives' response to a change of command (the model's `dynamics`): each joint's
   /// velocity follows its command through a first-order lag and an acceleration limit. Empty:
   /// ideal drives, at the commanded velocity within a substep.
@@ -88,7 +86,7 @@ class Twin {
   std::unique_ptr<World> world_;
   std::vector<MotorFault> faults_;  ///< [index * 2 + joint]
   std::vector<double> commanded_;  ///< target velocities after caps and faults, [index * 2 + joint]
-  std::vector<double> running_;    ///< under dynamics: the velocities the drives run at now
+  std::vector<double> running_;    ///< the velocities the drives run at now
   std::vector<ContactEvent> events_;
   double time_ = 0;
 };

@@ -161,7 +161,7 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ValidateOptions>();
   CLI::App* cmd =
       app.add_subcommand("validate",
-                         "replay a trajectory in the Bullet twin (velocity-driven motors) "
+                         "replay a trajectory in the Bullet twin (velocity-driven hinges) "
                          "and report rigid-body contacts");
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--traj", o->traj, "trajectory CSV to replay")->required();

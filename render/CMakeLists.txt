@@ -29,7 +29,7 @@ fibertwin_soname(swscale soname_swscale)
 add_library(fibertwin_render STATIC
   image.cpp state.cpp renderer.cpp video.cpp movie.cpp report.cpp
   internal/gl_context.cpp internal/ffmpeg_api.cpp internal/font.cpp internal/plots.cpp
-  internal/shared_library.cpp)
+  internal/shared_library.cpp internal/body_mesh.cpp)
 target_link_libraries(fibertwin_render PUBLIC fibertwin_scenes
   PRIVATE PkgConfig::FIBERTWIN_RENDER_PNG nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(fibertwin_render PRIVATE

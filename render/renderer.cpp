@@ -12,6 +12,7 @@
 #include "models/envelope.h"
 #include "models/error.h"
 #include "models/units.h"
+#include "render/internal/body_mesh.h"
 #include "render/internal/font.h"
 #include "render/internal/gl_context.h"
 
@@ -70,6 +71,24 @@ void main() {
   float k = 1.0;
   if (lit > 0.5) k = ambient + (1.0 - ambient) * max(dot(normalize(normal), light), 0.0);
   frag = vec4(base_colour * k, 1.0);
+}
+)";
+
+// The 3-D bodies: world-space triangles with a colour each, lit like the capsules.
+const char* kMeshVertexShader = R"(#version 450 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 surface_normal;
+layout(location = 2) in vec3 colour;
+uniform mat4 mvp;
+uniform float z_scale;
+out vec3 normal;
+out vec3 base_colour;
+flat out float lit;
+void main() {
+  gl_Position = mvp * vec4(position.xy, position.z * z_scale, 1.0);
+  normal = surface_normal;
+  base_colour = colour;
+  lit = 1.0;
 }
 )";
 
@@ -149,6 +168,10 @@ struct Renderer::Impl {
   int ss_width, ss_height;
   internal::GlContext context;
   GLuint program = 0, vao = 0, shape_vbo = 0, index_vbo = 0, instance_vbo = 0;
+  GLuint mesh_program = 0, mesh_vao = 0, mesh_vbo = 0;
+  // Per body link, its shapes' triangles in the link's frame; the frame's vertices this frame.
+  std::vector<std::vector<internal::MeshVertex>> link_meshes;
+  std::vector<float> mesh;  ///< x, y, z, nx, ny, nz, r, g, b per vertex
   GLuint ss_fbo = 0, ss_colour = 0, ss_depth = 0, out_fbo = 0, out_colour = 0;
   GLsizei cap_indices = 0, all_indices = 0;
   Mat4 mvp = Mat4::Identity();
@@ -168,7 +191,14 @@ struct Renderer::Impl {
         ss_width(v.width * std::max(1, v.supersample)),
         ss_height(v.height * std::max(1, v.supersample)),
         context(v.width, v.height) {
+    if (v.bodies && v.kind != ViewKind::kPerspective)
+      throw InputError("render --bodies: the 3-D bodies are drawn in the perspective view",
+                       ExitCode::kUsage);
+    if (v.bodies && s.model.bodies.empty())
+      throw InputError("render --bodies: the model '" + s.model.name + "' states no 3-D bodies",
+                       ExitCode::kUsage);
     setup_geometry();
+    if (v.bodies) setup_bodies();
     setup_framebuffers();
     setup_camera();
     std::unordered_set<int> ids(view.highlight.begin(), view.highlight.end());
@@ -182,10 +212,58 @@ struct Renderer::Impl {
     glDeleteFramebuffers(1, &out_fbo);
     GLuint rbs[] = {ss_colour, ss_depth, out_colour};
     glDeleteRenderbuffers(3, rbs);
-    GLuint buffers[] = {shape_vbo, index_vbo, instance_vbo};
-    glDeleteBuffers(3, buffers);
+    GLuint buffers[] = {shape_vbo, index_vbo, instance_vbo, mesh_vbo};
+    glDeleteBuffers(mesh_vbo ? 4 : 3, buffers);
     glDeleteVertexArrays(1, &vao);
+    if (mesh_vao) glDeleteVertexArrays(1, &mesh_vao);
     glDeleteProgram(program);
+    if (mesh_program) glDeleteProgram(mesh_program);
+  }
+
+  void setup_bodies() {
+    mesh_program = internal::link_program(kMeshVertexShader, kFragmentShader);
+    for (const BodyLink& link : scene.model.bodies) {
+      link_meshes.emplace_back();
+      for (const BodyShape& shape : link.shapes) {
+        const std::vector<internal::MeshVertex> t = internal::shape_triangles(shape);
+        link_meshes.back().insert(link_meshes.back().end(), t.begin(), t.end());
+      }
+    }
+    glGenVertexArrays(1, &mesh_vao);
+    glBindVertexArray(mesh_vao);
+    glGenBuffers(1, &mesh_vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, mesh_vbo);
+    for (GLuint a = 0; a < 3; ++a) {
+      glEnableVertexAttribArray(a);
+      glVertexAttribPointer(
+          a, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float),
+          reinterpret_cast<const void*>(static_cast<uintptr_t>(a * 3 * sizeof(float))));
+    }
+    glBindVertexArray(0);
+  }
+
+  // One unit's bodies at `pose` in the colour of its state: each link in its frame (the base's,
+  // the alpha arm's from the base, the beta arm's from the elbow), alpha darker than beta.
+  void add_bodies(const Arm& arm, const JointPose& pose, Rgb c, Rgb base_c) {
+    const Vec2 elbow = elbow_position(arm, pose.alpha);
+    for (size_t l = 0; l < link_meshes.size(); ++l) {
+      const BodyLink& link = scene.model.bodies[l];
+      double angle = arm.orient;
+      Vec2 origin = arm.base;
+      Rgb colour = base_c;
+      if (link.frame == BodyFrame::kAlpha) angle += pose.alpha, colour = scaled(c, 0.55);
+      if (link.frame == BodyFrame::kBeta) {
+        angle += pose.alpha + pose.beta, origin = elbow;
+        colour = link.name == "fiber_holder" ? c : scaled(c, 0.75);
+      }
+      const float cs = static_cast<float>(std::cos(angle)),
+                  sn = static_cast<float>(std::sin(angle));
+      const float ox = static_cast<float>(origin.x()), oy = static_cast<float>(origin.y());
+      const float r = colour.r / 255.0f, g = colour.g / 255.0f, b = colour.b / 255.0f;
+      for (const internal::MeshVertex& v : link_meshes[l])
+        mesh.insert(mesh.end(), {ox + cs * v.x - sn * v.y, oy + sn * v.x + cs * v.y, v.z,
+                                 cs * v.nx - sn * v.ny, sn * v.nx + cs * v.ny, v.nz, r, g, b});
+    }
   }
 
   void setup_geometry() {
@@ -360,6 +438,7 @@ struct Renderer::Impl {
 
   void build_instances(const Snapshot& s) {
     for (auto& b : buckets) b.clear();
+    mesh.clear();
     const double px = mm_per_pixel;
     const double fiber_r = std::max(0.5, 1.5 * px), target_r = std::max(0.8, 2.0 * px);
     const double z_low = lower ? lower->z_min_mm : 2, z_low_top = lower ? lower->z_max_mm : 5;
@@ -385,6 +464,11 @@ struct Renderer::Impl {
       }
       const Vec2 elbow = elbow_position(arm, pose.alpha);
       const Vec2 fiber = fiber_position(arm, pose);
+      if (view.bodies) {  // the bodies instead of the envelope, the fiber's marker on top
+        add_bodies(arm, pose, c, base_c);
+        add(kFiber, fiber, fiber, fiber_r, z_top, z_top + 0.3, fiber_colour(), false);
+        continue;
+      }
       add(kAlphaArm, arm.base, elbow, alpha_radius, 0.2, z_low, scaled(c, 0.55), true);
       // The beta arm: a thin link at the lower height rising to the upper one, and the
       // envelope capsule of each layer at its height band.
@@ -432,6 +516,18 @@ struct Renderer::Impl {
     // Seen from straight above only the top caps are visible.
     glDrawElementsInstanced(GL_TRIANGLES, top ? cap_indices : all_indices, GL_UNSIGNED_SHORT,
                             nullptr, static_cast<GLsizei>(instances.size()));
+    if (!mesh.empty()) {
+      glUseProgram(mesh_program);
+      glUniformMatrix4fv(glGetUniformLocation(mesh_program, "mvp"), 1, GL_FALSE, mvp.data());
+      glUniform1f(glGetUniformLocation(mesh_program, "z_scale"), z_scale);
+      glUniform3f(glGetUniformLocation(mesh_program, "light"), light.x(), light.y(), light.z());
+      glUniform1f(glGetUniformLocation(mesh_program, "ambient"), 0.35f);
+      glBindVertexArray(mesh_vao);
+      glBindBuffer(GL_ARRAY_BUFFER, mesh_vbo);
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.size() * sizeof(float)),
+                   mesh.data(), GL_STREAM_DRAW);
+      glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(mesh.size() / 9));
+    }
     // Downsample: a linear blit at half size averages each 2x2 block.
     glBindFramebuffer(GL_READ_FRAMEBUFFER, ss_fbo);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, out_fbo);

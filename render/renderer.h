@@ -25,6 +25,9 @@ struct ViewOptions {
   int msaa = 1;                ///< multisample anti-aliasing samples (1 = none; slower than
                                ///< supersampling on llvmpipe)
   bool overlay = true;         ///< time, counts and scene name
+  /// The perspective view draws the arms as the model's 3-D bodies (Model::bodies) instead of
+  /// the envelope's capsules; the top view does not (InputError, usage).
+  bool bodies = false;
 };
 
 /// The colours of the states and parts, so that tests and legends agree with the frames.

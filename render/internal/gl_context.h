@@ -23,7 +23,7 @@
   X(glClear) X(glClearColor) X(glClearDepth) X(glCompileShader) X(glCreateProgram)               \
   X(glCreateShader) X(glDeleteBuffers) X(glDeleteFramebuffers) X(glDeleteProgram)                \
   X(glDeleteRenderbuffers) X(glDeleteShader) X(glDeleteVertexArrays) X(glDepthFunc) X(glDisable) \
-  X(glDrawElementsInstanced) X(glEnable) X(glEnableVertexAttribArray)                            \
+  X(glDrawArrays) X(glDrawElementsInstanced) X(glEnable) X(glEnableVertexAttribArray)        \
   X(glFramebufferRenderbuffer) X(glGenBuffers) X(glGenFramebuffers) X(glGenRenderbuffers)        \
   X(glGenVertexArrays) X(glGetError) X(glGetIntegerv) X(glGetProgramInfoLog) X(glGetProgramiv)   \
   X(glGetShaderInfoLog) X(glGetShaderiv) X(glGetUniformLocation) X(glLinkProgram)                \

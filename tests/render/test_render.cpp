@@ -172,6 +172,43 @@ TEST(Render, PerspectiveViewDrawsTheScene) {
   EXPECT_GT(drawn, static_cast<size_t>(image.width * image.height / 50));
 }
 
+TEST(Render, TheBodiesAreDrawnInThePerspectiveViewInTheUnitsColours) {
+  const SevenScene s;
+  ViewOptions v = top_view(320, 240);
+  v.kind = ViewKind::kPerspective;
+  Renderer envelope(s.scene, v);
+  const Image capsules = envelope.render(snapshot_at(s.scene, s.trajectory, 1));
+  v.bodies = true;
+  Renderer renderer(s.scene, v);
+  const Image bodies = renderer.render(snapshot_at(s.scene, s.trajectory, 1));
+  size_t drawn = 0, differ = 0;
+  for (int y = 0; y < bodies.height; ++y)
+    for (int x = 0; x < bodies.width; ++x) {
+      drawn += !(bodies.at(x, y) == background_colour());
+      differ += !(bodies.at(x, y) == capsules.at(x, y));
+    }
+  EXPECT_GT(drawn, static_cast<size_t>(bodies.width * bodies.height / 50));
+  EXPECT_GT(differ, static_cast<size_t>(bodies.width * bodies.height / 100));
+  // The top of unit 1's fiber holder (converged: green), 15 mm along its beta arm, 11 mm high:
+  // lit, so a shade of the state's colour, green above red and blue.
+  const Arm& arm = s.scene.arms[0];
+  const JointPose q = s.converged_pose;
+  const Vec2 elbow = elbow_position(arm, q.alpha);
+  const double phi = arm.orient + q.alpha + q.beta;
+  const Rgb top =
+      pixel_at(renderer, bodies, elbow + 15.0 * Vec2(std::cos(phi), std::sin(phi)), 11.0);
+  EXPECT_GT(top.g, top.r) << int(top.r) << "," << int(top.g) << "," << int(top.b);
+  EXPECT_GT(top.g, top.b) << int(top.r) << "," << int(top.g) << "," << int(top.b);
+  // Only in perspective, and only for a model that states them.
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(Renderer(s.scene,
+                                           [] {
+                                             ViewOptions t = top_view();
+                                             t.bodies = true;
+                                             return t;
+                                           }()),
+                                  InputError, "perspective view");
+}
+
 TEST(Render, RenderingLeavesTheTrajectoryUnchanged) {
   const SevenScene s;
   const Trajectory before = s.trajectory;

@@ -21,6 +21,7 @@ struct RenderCommandOptions {
   double fps = 0, video_fps = 25;
   int supersample = 2, msaa = 1;
   bool quiet = false;
+  bool bodies = false;
 };
 
 // "WxH" -> width, height.
@@ -62,6 +63,7 @@ int run_render(const RenderCommandOptions& o) {
   m.view.kind = render::parse_view(o.view);
   m.view.supersample = o.supersample;
   m.view.msaa = o.msaa;
+  m.view.bodies = o.bodies;
   if (!o.region.empty()) {
     const std::vector<double> r = parse_numbers(o.region, "--region");
     if (r.size() != 3)
@@ -141,6 +143,9 @@ void add_render_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--msaa", o->msaa, "multisample anti-aliasing samples (1 = none)")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
+  cmd->add_flag("--bodies", o->bodies,
+                "perspective view: draw the arms as the model's 3-D bodies (what validate "
+                "--bodies collides) instead of the envelope's capsules");
   cmd->add_flag("--quiet", o->quiet, "print nothing but errors");
   cmd->callback(guarded(exit_code, [o] { return run_render(*o); }));
 }

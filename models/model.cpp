@@ -247,8 +247,8 @@ std::vector<BodyLink> read_bodies(const StrictReader& r) {
         b.radius = v[2], b.z_min = v[3], b.z_max = v[4];
       } else {
         const json& pts = shape["hull"];
-        if (!pts.is_array() || pts.size() < 4 || pts.size() > 256)
-          r.fail(at + ".hull", "expected 4 to 256 points [x, y, z]");
+        if (!pts.is_array() || pts.size() < 4 || pts.size() > 64)
+          r.fail(at + ".hull", "expected 4 to 64 points [x, y, z]");
         for (size_t p = 0; p < pts.size(); ++p) {
           const std::vector<double> v = numbers(pts[p], 3, at + ".hull[" + std::to_string(p) + "]");
           b.points.emplace_back(v[0], v[1], v[2]);

@@ -173,6 +173,7 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
       if (options.bodies) {
         w.shapes.push_back(std::make_unique<Near<btCylinderShapeZ>>(
             margin, btVector3(arm.fixed_radius, arm.fixed_radius, (z_hi - z_lo) / 2)));
+        w.shapes.back()->setMargin(kBodyMarginMm);
         parts.push_back({w.shapes.back().get(), kBetaLink, btVector3(0, 0, (z_lo + z_hi) / 2), 1,
                          static_cast<int>(model.bodies.size())});
       } else {

@@ -10,6 +10,7 @@
 #include "models/error.h"
 #include "planner/check.h"
 #include "tests/testing/helpers.h"
+#include "tests/twin/pair_moves.h"
 #include "twin/twin.h"
 
 namespace fibertwin {
@@ -18,29 +19,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180;
 
-Scene pair_scene(const Model& model, Vec2 a, Vec2 b) {
-  Layout layout;
-  layout.origin = "test";
-  layout.positioners.push_back(testing::layout_entry(1, a, std::nullopt, true, 0, 1));
-  layout.positioners.push_back(testing::layout_entry(2, b, std::nullopt, true, 0, 2));
-  return make_scene(model, layout, TargetSet{"test", {}}, "pair");
-}
-
-Trajectory linear_move(const std::vector<JointPose>& from, const std::vector<JointPose>& to,
-                       double duration, double dt) {
-  Trajectory tr;
-  tr.positioners = from.size();
-  const int samples = std::max(1, static_cast<int>(std::round(duration / dt)));
-  for (int k = 0; k <= samples + 4; ++k) {
-    const double f = std::min(1.0, static_cast<double>(k) / samples);
-    tr.times.push_back(k * dt);
-    for (size_t i = 0; i < from.size(); ++i) {
-      tr.alpha.push_back(quantize_angle(from[i].alpha + f * (to[i].alpha - from[i].alpha)));
-      tr.beta.push_back(quantize_angle(from[i].beta + f * (to[i].beta - from[i].beta)));
-    }
-  }
-  return tr;
-}
+using testing::linear_move;
+using testing::pair_scene;
 
 TwinOptions on_bodies() {
   TwinOptions o;
@@ -49,7 +29,7 @@ TwinOptions on_bodies() {
 }
 
 TEST(TwinBodies, HeadOnFiberHoldersTouchAsFiberHoldersNoEarlierThanTheirEnvelope) {
-  const Scene s = pair_scene(load_model("moons"), {0, 0}, {46, 0});
+  const Scene s = pair_scene({0, 0}, {46, 0});
   const Trajectory tr =
       linear_move({{0, kPi}, {kPi, kPi}}, {{0, 2 * kPi}, {kPi, 2 * kPi}}, 180 / 20.0, 0.05);
   const ReplayResult envelope = replay(s, tr, TwinOptions{});
@@ -74,7 +54,7 @@ TEST(TwinBodies, HeadOnFiberHoldersTouchAsFiberHoldersNoEarlierThanTheirEnvelope
 }
 
 TEST(TwinBodies, AFiberHolderPassesOverItsNeighboursLowerArmInThreeDToo) {
-  const Scene s = pair_scene(load_model("moons"), {0, 0}, {16, -10.5});
+  const Scene s = pair_scene({0, 0}, {16, -10.5});
   const Trajectory tr =
       linear_move({{0, kPi}, {kPi, kPi / 2}}, {{0, 2 * kPi}, {kPi, kPi / 2}}, 9.0, 0.05);
   const ReplayResult r = replay(s, tr, on_bodies());
@@ -88,7 +68,7 @@ TEST(TwinBodies, AFiberHolderPassesOverItsNeighboursLowerArmInThreeDToo) {
 // layers' capsules are 0.69 mm apart, so the planner and `check` call the pair clear, but the
 // two curves are one height there and touch. Found by a search over the joint angles.
 TEST(TwinBodies, CurvesCrossingMidArmTouchWhereTheEnvelopeSeesNothing) {
-  const Scene s = pair_scene(load_model("moons"), {0, 0}, {25.2587, 0});
+  const Scene s = pair_scene({0, 0}, {25.2587, 0});
   const JointPose a{330 * kDeg - 2 * kPi, 46 * kDeg}, b{107.2922 * kDeg, 128.7078 * kDeg};
   const Trajectory hold = linear_move({a, b}, {a, b}, 0.2, 0.05);
   for (const EnvelopeLayer& l : s.model.layers)
@@ -110,7 +90,7 @@ TEST(TwinBodies, CurvesCrossingMidArmTouchWhereTheEnvelopeSeesNothing) {
 TEST(TwinBodies, AModelWithoutBodiesIsRefused) {
   Model m = load_model("moons");
   m.bodies.clear();
-  const Scene s = pair_scene(m, {0, 0}, {46, 0});
+  const Scene s = pair_scene({0, 0}, {46, 0}, m);
   const Trajectory tr = linear_move({{0, kPi}, {kPi, kPi}}, {{0, kPi}, {kPi, kPi}}, 0.1, 0.05);
   FIBERTWIN_EXPECT_THROWS_MESSAGE(replay(s, tr, on_bodies()), InputError,
                                   "states no 3-D bodies on its arms");

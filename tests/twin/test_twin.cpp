@@ -13,6 +13,7 @@
 #include "planner/planner.h"
 #include "scenes/generate.h"
 #include "tests/testing/helpers.h"
+#include "tests/twin/pair_moves.h"
 #include "twin/closed_loop.h"
 #include "twin/report.h"
 #include "twin/twin.h"
@@ -23,32 +24,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180;
 
-// A two-positioner MOONS scene without targets, bases at `a` and `b` (start poses come from the
-// trajectories below).
-Scene pair_scene(Vec2 a, Vec2 b) {
-  Layout layout;
-  layout.origin = "test";
-  layout.positioners.push_back(testing::layout_entry(1, a, std::nullopt, true, 0, 1));
-  layout.positioners.push_back(testing::layout_entry(2, b, std::nullopt, true, 0, 2));
-  return make_scene(load_model("moons"), layout, TargetSet{"test", {}}, "pair");
-}
-
-// Joints move linearly from `from` to `to` in `duration` s, sampled every `dt`, then hold 0.5 s.
-Trajectory linear_move(const std::vector<JointPose>& from, const std::vector<JointPose>& to,
-                       double duration, double dt) {
-  Trajectory tr;
-  tr.positioners = from.size();
-  const int samples = static_cast<int>(std::round(duration / dt));
-  for (int k = 0; k <= samples + 10; ++k) {
-    const double f = std::min(1.0, static_cast<double>(k) / samples);
-    tr.times.push_back(k * dt);
-    for (size_t i = 0; i < from.size(); ++i) {
-      tr.alpha.push_back(quantize_angle(from[i].alpha + f * (to[i].alpha - from[i].alpha)));
-      tr.beta.push_back(quantize_angle(from[i].beta + f * (to[i].beta - from[i].beta)));
-    }
-  }
-  return tr;
-}
+using testing::linear_move;
+using testing::pair_scene;
 
 // The first time (scanning finely) at which the reference capsules of `layer` overlap.
 double first_overlap(const Scene& s, const Trajectory& tr, size_t layer) {

@@ -164,8 +164,9 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
                               options.dynamics->beta.time_constant_s})
               : 0;
   std::vector<JointPose> aim = start;  // where each joint should be at the end of the substep
+  // On the bodies, the envelope's clearance at the same poses is reported beside the bodies'.
   std::optional<MarginTracker> margins;
-  if (as_built) {
+  if (as_built || options.bodies) {
     margins.emplace(scene, built);
     margins->sample(tr, 0, twin);
   }
@@ -299,7 +300,13 @@ ReplayResult replay(const Scene& scene, const Trajectory& tr, const TwinOptions&
     const int t = scene.target_of[i];
     if (t >= 0) r.final_error_mm[i] = (fiber - scene.targets.targets[t].position).norm();
   }
-  if (margins) r.margins = margins->take();
+  if (margins) {
+    std::vector<PairMargin> pairs = margins->take();
+    r.envelope_min_clearance_mm = std::numeric_limits<double>::infinity();
+    for (const PairMargin& m : pairs)
+      r.envelope_min_clearance_mm = std::min(r.envelope_min_clearance_mm, m.min_clearance_mm);
+    if (as_built) r.margins = std::move(pairs);
+  }
   return r;
 }
 

@@ -1,6 +1,7 @@
 #include "twin/report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -139,6 +140,10 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
                      {"links", contact_surfaces(scene.model, *least)},
                      {"t_s", least->deepest.t_s}}
               : Json{{"min_distance_mm", nullptr}, {"note", "no pair came within the near margin"}};
+    // Beside it, what the envelope says of the same poses.
+    j["bodies"]["envelope_min_clearance_mm"] = std::isfinite(r.envelope_min_clearance_mm)
+                                                   ? Json(r.envelope_min_clearance_mm)
+                                                   : Json(nullptr);
   }
   j["substeps"] = r.substeps;
   j["simulated_s"] = r.simulated_s;

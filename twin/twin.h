@@ -151,6 +151,9 @@ struct ReplayResult {
   /// margin, in pair order. Both empty for a nominal replay.
   std::vector<double> fiber_offset_mm;
   std::vector<PairMargin> margins;
+  /// As built or on the bodies: the least clearance of the envelope's capsules at the twin's
+  /// measured poses (on the built arms) over the samples, of any neighbour pair; 0 otherwise.
+  double envelope_min_clearance_mm = 0;
   /// Under dynamics (TwinOptions::dynamics): per unit, the most a joint lagged where it should
   /// be (rad); a lag is then no following fault. Empty with ideal drives.
   std::vector<double> max_lag_rad;

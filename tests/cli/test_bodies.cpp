@@ -38,6 +38,11 @@ TEST(CliBodies, ValidateOnTheBodiesNamesTheLinksOfEveryContact) {
   const auto j = nlohmann::json::parse(testing::read_text(dir + "/v.json"));
   EXPECT_EQ(j["surfaces"], "bodies");
   ASSERT_TRUE(j.contains("bodies"));
+  // The envelope's least clearance at the same poses, beside the bodies': a plan keeps it at
+  // least its guard clearance (0.02 mm), less the substeps' interpolation.
+  EXPECT_GT(j["bodies"]["envelope_min_clearance_mm"].get<double>(), 0.0);
+  EXPECT_NE(out.find("3-D bodies: "), std::string::npos) << out;
+  EXPECT_FALSE(j.contains("as_built"));
   for (const char* kind : {"contacts", "near_contacts"})
     for (const auto& c : j[kind]) {
       EXPECT_FALSE(c.contains("layer")) << c;

@@ -79,6 +79,8 @@ TEST(TwinBodies, CurvesCrossingMidArmTouchWhereTheEnvelopeSeesNothing) {
   EXPECT_TRUE(replay(s, hold, TwinOptions{}).contacts.empty());
   const ReplayResult r = replay(s, hold, on_bodies());
   ASSERT_FALSE(r.contacts.empty());
+  // The twin says so beside the contact: the envelope at the same poses is 0.69 mm clear.
+  EXPECT_GT(r.envelope_min_clearance_mm, 0.6);
   for (const ContactEpisode& c : r.contacts) {
     // Where the curves are: between the lower layer's top and the upper's bottom.
     EXPECT_GT(c.deepest.z_mm, 6.0 - 1e-6) << contact_surfaces(s.model, c);

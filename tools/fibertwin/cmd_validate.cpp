@@ -131,6 +131,20 @@ int run_validate(const ValidateOptions& options) {
           "largest fiber offset %.4f mm\n",
           b.min_clearance_mm, b.planned_min_clearance_mm, b.max_loss_mm, b.max_fiber_offset_mm);
     }
+    if (o.twin.bodies) {
+      // The bodies' least distance is known where a pair came within the near margin.
+      double least = o.twin.near_margin_mm;
+      bool near = false;
+      for (const auto* list : {&r.contacts, &r.near_contacts})
+        for (const ContactEpisode& c : *list)
+          if (c.deepest.distance_mm < least) least = c.deepest.distance_mm, near = true;
+      if (near)
+        std::printf("3-D bodies: least distance %.4f mm; the envelope at the same poses: %.4f mm\n",
+                    least, r.envelope_min_clearance_mm);
+      else
+        std::printf("3-D bodies: no pair within %.3f mm; the envelope at the same poses: %.4f mm\n",
+                    o.twin.near_margin_mm, r.envelope_min_clearance_mm);
+    }
     std::printf("contacts: %zu, near contacts (< %.3f mm): %zu\n", r.contacts.size(),
                 o.twin.near_margin_mm, r.near_contacts.size());
     for (const auto& c : r.contacts)

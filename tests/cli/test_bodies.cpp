@@ -75,6 +75,8 @@ TEST(CliBodies, BadBodiesInAModelFileAreNamedAndAModelWithoutBodiesIsRefused) {
   j = nlohmann::json::parse(model);
   j.erase("bodies");
   testing::write_text(dir + "/plain.json", j.dump());
+  EXPECT_EQ(run_fibertwin("model --model " + dir + "/plain.json", &out), 0) << out;
+  EXPECT_NE(out.find("no 3-D bodies"), std::string::npos) << out;
   const std::string field = "--model " + dir + "/plain.json --hex 7 --random-targets 1";
   ASSERT_EQ(run_fibertwin("plan " + field + " --out " + dir + "/t.csv --quiet", &out), 0) << out;
   EXPECT_EQ(run_fibertwin("validate " + field + " --traj " + dir + "/t.csv --bodies --report " +

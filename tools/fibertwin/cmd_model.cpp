@@ -38,7 +38,7 @@ int run_model(const ModelCommandOptions& o) {
                         {"pitch_mm", m.pitch_mm},
                         {"layers", nlohmann::json::array()},
                         {"bodies", nlohmann::json::array()},
-                        {"contained", outside == 0 && !cover.empty()}};
+                        {"contained", outside == 0}};
     for (const EnvelopeLayer& l : m.layers)
       j["layers"].push_back({{"layer", l.name},
                              {"s0_mm", l.s0_mm},
@@ -61,7 +61,8 @@ int run_model(const ModelCommandOptions& o) {
     for (const EnvelopeLayer& l : m.layers)
       std::printf("  layer %-8s capsule s %.4g..%.4g mm, radius %.4g mm, z %.4g..%.4g mm\n",
                   l.name.c_str(), l.s0_mm, l.s1_mm, l.radius_mm, l.z_min_mm, l.z_max_mm);
-    if (cover.empty()) std::printf("no 3-D bodies\n");
+    if (cover.empty())
+      std::printf("no 3-D bodies: nothing to contain (validate --bodies needs them)\n");
     for (const ShapeCover& c : cover) {
       const BodyLink& link = m.bodies[c.link];
       if (c.contained())
@@ -79,7 +80,7 @@ int run_model(const ModelCommandOptions& o) {
                                        : "NOT CONTAINED: check cannot see every body; "
                                          "validate --bodies can");
   }
-  return outside == 0 && !cover.empty() ? 0 : static_cast<int>(ExitCode::kCollision);
+  return outside == 0 ? 0 : static_cast<int>(ExitCode::kCollision);
 }
 
 }  // namespace

@@ -16,6 +16,9 @@ namespace fibertwin {
 /// the beta arm towards the fiber. z up from the focal plate; all in mm.
 enum class BodyFrame { kBase, kAlpha, kBeta };
 
+/// "base", "alpha" or "beta", as model files name the frames.
+const char* body_frame_name(BodyFrame frame);
+
 struct BodyShape {
   enum class Kind { kHull, kCylinder } kind = Kind::kHull;
   std::vector<Eigen::Vector3d> points;  ///< kHull: the hull's points (a box is its 8 corners)

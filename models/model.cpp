@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -201,14 +202,12 @@ std::vector<BodyLink> read_bodies(const StrictReader& r) {
     if (link.name.empty() || !names.insert(link.name).second)
       r.fail(path + ".link", "empty or repeated link name '" + link.name + "'");
     const std::string frame = r.text(item, path, "frame");
-    if (frame == "base")
-      link.frame = BodyFrame::kBase;
-    else if (frame == "alpha")
-      link.frame = BodyFrame::kAlpha;
-    else if (frame == "beta")
-      link.frame = BodyFrame::kBeta;
-    else
+    const BodyFrame frames[] = {BodyFrame::kBase, BodyFrame::kAlpha, BodyFrame::kBeta};
+    const auto named = std::find_if(std::begin(frames), std::end(frames),
+                                    [&](BodyFrame f) { return frame == body_frame_name(f); });
+    if (named == std::end(frames))
       r.fail(path + ".frame", "expected \"base\", \"alpha\" or \"beta\"");
+    link.frame = *named;
     link.source = r.text(item, path, "source");
     r.cited(link.source, path + ".source");
     const json& shapes = item.contains("shapes") ? item["shapes"] : json();

@@ -53,6 +53,14 @@ std::string contact_surfaces(const Model& model, const ContactEpisode& episode) 
   return name(episode.link_a) + "/" + name(episode.link_b);
 }
 
+const ContactEpisode* closest_episode(const ReplayResult& r) {
+  const ContactEpisode* least = nullptr;
+  for (const auto* list : {&r.contacts, &r.near_contacts})
+    for (const ContactEpisode& ep : *list)
+      if (!least || ep.deepest.distance_mm < least->deepest.distance_mm) least = &ep;
+  return least;
+}
+
 namespace {
 
 // The margins of every neighbour pair of the built arms at one sample: the planned clearance

@@ -129,10 +129,7 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
   j["surfaces"] = options.bodies ? "bodies" : "envelope";
   if (options.bodies) {
     // The true 3-D clearance where it is known: the least over the pairs within the margin.
-    const ContactEpisode* least = nullptr;
-    for (const auto* list : {&r.contacts, &r.near_contacts})
-      for (const ContactEpisode& ep : *list)
-        if (!least || ep.deepest.distance_mm < least->deepest.distance_mm) least = &ep;
+    const ContactEpisode* least = closest_episode(r);
     j["bodies"] =
         least ? Json{{"min_distance_mm", least->deepest.distance_mm},
                      {"id_a", least->id_a},

@@ -102,6 +102,8 @@ struct Twin::World {
   std::vector<std::unique_ptr<btCollisionShape>> shapes;  ///< shared, then per obstacle
   std::vector<std::unique_ptr<btMultiBody>> bodies;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  btAlignedObjectArray<btQuaternion> scratch_q;  ///< forward kinematics' working space
+  btAlignedObjectArray<btVector3> scratch_v;
 
   ~World() {
     for (auto& c : colliders) world.removeCollisionObject(c.get());
@@ -162,8 +164,6 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
     }
   }
 
-  btAlignedObjectArray<btQuaternion> scratch_q;
-  btAlignedObjectArray<btVector3> scratch_v;
   std::vector<Part> parts;
   for (size_t i = 0; i < n; ++i) {
     const Arm& arm = scene.arms[i];
@@ -229,8 +229,7 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
                          : part.parent == kBetaLink ? arm.l2 / 2
                                                     : 0.0;
       mb->setupFixed(static_cast<int>(kFirstPartLink + k), 0.01, btVector3(0.01, 0.01, 0.01),
-                     part.parent, none, part.at - btVector3(arm.fixed() ? 0 : com, 0, 0),
-                     btVector3(0, 0, 0));
+                     part.parent, none, part.at - btVector3(com, 0, 0), btVector3(0, 0, 0));
     }
     mb->finalizeMultiDof();
     mb->setHasSelfCollision(false);  // nothing of a positioner touches itself
@@ -251,8 +250,8 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
       mb->getLink(link).m_collider = col.get();
       w.colliders.push_back(std::move(col));
     }
-    mb->forwardKinematics(scratch_q, scratch_v);
-    mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
+    mb->forwardKinematics(w.scratch_q, w.scratch_v);
+    mb->updateCollisionObjectWorldTransforms(w.scratch_q, w.scratch_v);
     w.bodies.push_back(std::move(mb));
   }
   faults_.assign(2 * n, MotorFault{});
@@ -283,13 +282,18 @@ void Twin::command(size_t index, double alpha_speed, double beta_speed) {
 void Twin::step(double h) {
   FIBERTWIN_DEMAND(h > 0 && std::isfinite(h), "twin: the step must be positive");
   World& w = *world_;
+  const double t = time_;
+  w.world.performDiscreteCollisionDetection();  // the contacts of the poses at t
+  read_contacts(t);
   // The controllers stop at the ends of travel: no command takes a joint past its range within
   // this step, whatever the planner measured (noise) or asked for.
   for (size_t i = 0; i < w.bodies.size(); ++i) {
+    btMultiBody& mb = *w.bodies[i];
     const Arm& arm = scene_.arms[i];
     const JointLimits* range[2] = {&arm.alpha, &arm.beta};
     for (int j = 0; j < 2; ++j) {
-      const double q = w.bodies[i]->getJointPos(j == 0 ? kAlphaLink : kBetaLink);
+      const int link = j == 0 ? kAlphaLink : kBetaLink;
+      const double q = mb.getJointPos(link);
       double want = commanded_[i * 2 + j];
       if (options_.dynamics) {
         // The drive's velocity moves towards the command through its lag, no faster than its
@@ -303,21 +307,10 @@ void Twin::step(double h) {
       const double v = std::clamp(want, std::min(0.0, (range[j]->min - q) / h),
                                   std::max(0.0, (range[j]->max - q) / h));
       running_[i * 2 + j] = v;  // at a hard stop the drive stops
+      mb.setJointPos(link, q + v * h);
     }
-  }
-  const double t = time_;
-  w.world.performDiscreteCollisionDetection();  // the contacts of the poses at t
-  read_contacts(t);
-  btAlignedObjectArray<btQuaternion> scratch_q;
-  btAlignedObjectArray<btVector3> scratch_v;
-  for (size_t i = 0; i < w.bodies.size(); ++i) {
-    btMultiBody& mb = *w.bodies[i];
-    for (int j = 0; j < 2; ++j) {
-      const int link = j == 0 ? kAlphaLink : kBetaLink;
-      mb.setJointPos(link, mb.getJointPos(link) + running_[i * 2 + j] * h);
-    }
-    mb.forwardKinematics(scratch_q, scratch_v);
-    mb.updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
+    mb.forwardKinematics(w.scratch_q, w.scratch_v);
+    mb.updateCollisionObjectWorldTransforms(w.scratch_q, w.scratch_v);
   }
   time_ += h;
 }

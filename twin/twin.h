@@ -104,6 +104,11 @@ struct ContactEpisode {
 /// order ("fiber_holder/beta_arm").
 std::string contact_surfaces(const Model& model, const ContactEpisode& episode);
 
+struct ReplayResult;
+/// The episode of the least distance over contacts and near contacts (the deepest contact, or
+/// the closest near contact); null when no pair came within the near margin.
+const ContactEpisode* closest_episode(const ReplayResult& result);
+
 /// Merges events into one episode per (pair, layer or links) and kind, sorted by (first_s, a, b,
 /// layer). `contacts` gets the pairs with a distance < 0; `near` those that only came within the
 /// margin.

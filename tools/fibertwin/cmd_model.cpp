@@ -22,10 +22,6 @@ struct ModelCommandOptions {
   bool quiet = false;
 };
 
-const char* frame_name(BodyFrame f) {
-  return f == BodyFrame::kBase ? "base" : f == BodyFrame::kAlpha ? "alpha" : "beta";
-}
-
 int run_model(const ModelCommandOptions& o) {
   const Model m = load_model(o.model);
   const std::vector<ShapeCover> cover = body_cover(m);
@@ -48,7 +44,7 @@ int run_model(const ModelCommandOptions& o) {
                              {"z_max_mm", l.z_max_mm}});
     for (const ShapeCover& c : cover)
       j["bodies"].push_back({{"link", m.bodies[c.link].name},
-                             {"frame", frame_name(m.bodies[c.link].frame)},
+                             {"frame", body_frame_name(m.bodies[c.link].frame)},
                              {"shape", c.shape},
                              {"zone", c.zone},
                              {"excess_mm", c.excess_mm},

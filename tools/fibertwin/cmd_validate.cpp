@@ -133,14 +133,9 @@ int run_validate(const ValidateOptions& options) {
     }
     if (o.twin.bodies) {
       // The bodies' least distance is known where a pair came within the near margin.
-      double least = o.twin.near_margin_mm;
-      bool near = false;
-      for (const auto* list : {&r.contacts, &r.near_contacts})
-        for (const ContactEpisode& c : *list)
-          if (c.deepest.distance_mm < least) least = c.deepest.distance_mm, near = true;
-      if (near)
+      if (const ContactEpisode* least = closest_episode(r))
         std::printf("3-D bodies: least distance %.4f mm; the envelope at the same poses: %.4f mm\n",
-                    least, r.envelope_min_clearance_mm);
+                    least->deepest.distance_mm, r.envelope_min_clearance_mm);
       else
         std::printf("3-D bodies: no pair within %.3f mm; the envelope at the same poses: %.4f mm\n",
                     o.twin.near_margin_mm, r.envelope_min_clearance_mm);

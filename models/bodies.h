@@ -60,4 +60,13 @@ struct ShapeCover {
 /// vertex, so hulls are exact and cylinders are bounded by their sampled rims.
 std::vector<ShapeCover> body_cover(const Model& model);
 
+/// The model with one more layer for each gap between its layers' height bands that its
+/// beta-frame shapes span (MOONS's curve from the lower layer's height to the upper's): a capsule
+/// on the arm's axis holding every such shape's part at those heights, `margin_mm` wider than
+/// they are, in the gap's band, named after the link ("beta_arm_z6_7"). Planned and checked with
+/// it, a move is clear of every body, which body_cover then proves (`--guard-bodies`). Throws
+/// InputError when a shape would still lie outside: a part beyond its own band's capsule, or of
+/// a base or alpha link, cannot be held by a layer on the beta arm.
+Model with_body_layers(const Model& model, double margin_mm = 0.05);
+
 }  // namespace fibertwin

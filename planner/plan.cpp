@@ -67,7 +67,10 @@ size_t left_short(const Descent& d, const std::vector<JointPose>& goal) {
 }
 
 // Ways back planned at most: each later one leaves out, or promotes, those the last left short.
-constexpr int kMaxRounds = 8;
+// Past it the forward plan takes every positioner: with MOONS's curve guarded (--guard-bodies)
+// the default field's way back needed 9 rounds, and at 8 it lost 13 targets; no full MOONS
+// field of the hundred of docs/performance.md needs more than 8.
+constexpr int kMaxRounds = 16;
 
 // The forward plan is tried beside the way back only where the way back leaves at least this
 // share of its targets short (see plan()).

@@ -57,6 +57,42 @@ TEST(CliBodies, ValidateOnTheBodiesNamesTheLinksOfEveryContact) {
   EXPECT_EQ(nlohmann::json::parse(testing::read_text(dir + "/e.json"))["surfaces"], "envelope");
 }
 
+// --guard-bodies: the planner and check see a layer over MOONS's curve, so a field whose plain
+// plan crosses two curves in 3-D is planned clear of every body.
+TEST(CliBodies, GuardBodiesPlansAMoveTheBodiesSurvive) {
+  const std::string dir = testing::temp_dir();
+  std::string out;
+  ASSERT_EQ(run_fibertwin("model --guard-bodies", &out), 0) << out;
+  EXPECT_NE(out.find("layer beta_arm_z6_7"), std::string::npos) << out;
+  EXPECT_NE(out.find("contained: the envelope holds every body"), std::string::npos) << out;
+  const std::string field = "--hex 37 --random-targets 3";
+  ASSERT_EQ(run_fibertwin("plan " + field + " --out " + dir + "/plain.csv --quiet", &out), 0);
+  EXPECT_EQ(run_fibertwin("validate " + field + " --traj " + dir + "/plain.csv --bodies", &out), 1)
+      << out;
+  EXPECT_NE(out.find("beta_arm/beta_arm"), std::string::npos) << out;
+  EXPECT_EQ(run_fibertwin("check --guard-bodies " + field + " --traj " + dir + "/plain.csv", &out),
+            1)
+      << out;
+  EXPECT_NE(out.find("layer beta_arm_z6_7"), std::string::npos) << out;
+  ASSERT_EQ(run_fibertwin("plan --guard-bodies " + field + " --out " + dir +
+                              "/guarded.csv --quiet --report " + dir + "/guarded.json",
+                          &out),
+            0)
+      << out;
+  const auto plan = nlohmann::json::parse(testing::read_text(dir + "/guarded.json"));
+  EXPECT_EQ(plan["converged"], plan["feasible_targets"]);
+  EXPECT_TRUE(plan["min_clearance_mm"].contains("beta_arm_z6_7")) << plan["min_clearance_mm"];
+  EXPECT_EQ(
+      run_fibertwin("check --guard-bodies " + field + " --traj " + dir + "/guarded.csv", &out), 0)
+      << out;
+  EXPECT_EQ(run_fibertwin("validate " + field + " --traj " + dir +
+                              "/guarded.csv --bodies --report " + dir + "/v.json",
+                          &out),
+            0)
+      << out;
+  EXPECT_TRUE(nlohmann::json::parse(testing::read_text(dir + "/v.json"))["contacts"].empty());
+}
+
 TEST(CliBodies, BadBodiesInAModelFileAreNamedAndAModelWithoutBodiesIsRefused) {
   const std::string dir = testing::temp_dir();
   std::string out;
@@ -85,6 +121,9 @@ TEST(CliBodies, BadBodiesInAModelFileAreNamedAndAModelWithoutBodiesIsRefused) {
             2);
   EXPECT_NE(out.find("states no 3-D bodies"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/v.json"));
+  EXPECT_EQ(run_fibertwin("plan --guard-bodies " + field + " --out " + dir + "/g.csv", &out), 2);
+  EXPECT_NE(out.find("states no bodies"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/g.csv"));
 }
 
 }  // namespace

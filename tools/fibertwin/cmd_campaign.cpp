@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "models/bodies.h"
 #include "models/error.h"
 #include "planner/check.h"
 #include "planner/parallel.h"
@@ -34,6 +35,7 @@ CampaignRanks& ranks_storage() {
 
 struct CampaignOptions {
   std::string model = "moons";
+  bool guard_bodies = false;
   int hex = 1051;
   std::vector<int64_t> seeds{1, 10};  ///< first and last seed; none with --no-generated
   double fill = 1.0;
@@ -106,7 +108,8 @@ int run_campaign(const CampaignOptions& o) {
   if (o.generated && o.seeds.size() == 2)
     for (int64_t seed = o.seeds[0]; seed <= o.seeds[1]; ++seed)
       fields.push_back([&o, seed] {
-        const Model model = load_model(o.model);
+        const Model model =
+            o.guard_bodies ? with_body_layers(load_model(o.model)) : load_model(o.model);
         Layout layout = hex_layout(o.hex, model.pitch_mm);
         FieldOptions f;
         f.seed = static_cast<uint64_t>(seed);
@@ -206,6 +209,7 @@ void add_campaign_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "campaign", "plan many fields (a seed range, recorded fields), check each, print the totals");
   cmd->add_option("--model", o->model, "model of the generated fields")->capture_default_str();
+  cmd->add_flag("--guard-bodies", o->guard_bodies, kGuardBodiesHelp);
   cmd->add_option("--hex", o->hex, "positioners of the generated fields")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();

@@ -1,6 +1,7 @@
 // `fibertwin model`: a model's geometry, and whether its reference envelope contains its 3-D
 // bodies (a plan `check` finds clear is then clear of them; what it does not contain only the
 // twin's `validate --bodies` checks).
+#include <algorithm>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -18,12 +19,13 @@ namespace {
 
 struct ModelCommandOptions {
   std::string model = "moons";
+  bool guard_bodies = false;
   std::string report;
   bool quiet = false;
 };
 
 int run_model(const ModelCommandOptions& o) {
-  const Model m = load_model(o.model);
+  const Model m = o.guard_bodies ? with_body_layers(load_model(o.model)) : load_model(o.model);
   const std::vector<ShapeCover> cover = body_cover(m);
   size_t outside = 0;
   for (const ShapeCover& c : cover) outside += !c.contained();
@@ -54,8 +56,11 @@ int run_model(const ModelCommandOptions& o) {
   if (!o.quiet) {
     std::printf("%s: alpha %.4g mm, beta %.4g mm, pitch %.4g mm\n", m.name.c_str(),
                 m.alpha_length_mm, m.beta_length_mm, m.pitch_mm);
+    int width = 8;
     for (const EnvelopeLayer& l : m.layers)
-      std::printf("  layer %-8s capsule s %.4g..%.4g mm, radius %.4g mm, z %.4g..%.4g mm\n",
+      width = std::max(width, static_cast<int>(l.name.size()));
+    for (const EnvelopeLayer& l : m.layers)
+      std::printf("  layer %-*s capsule s %.4g..%.4g mm, radius %.4g mm, z %.4g..%.4g mm\n", width,
                   l.name.c_str(), l.s0_mm, l.s1_mm, l.radius_mm, l.z_min_mm, l.z_max_mm);
     if (cover.empty())
       std::printf("no 3-D bodies: nothing to contain (validate --bodies needs them)\n");
@@ -72,9 +77,12 @@ int run_model(const ModelCommandOptions& o) {
                     c.excess_mm, c.zone.c_str());
     }
     if (!cover.empty())
-      std::printf("%s\n", outside == 0 ? "contained: the envelope holds every body"
-                                       : "NOT CONTAINED: check cannot see every body; "
-                                         "validate --bodies can");
+      std::printf("%s\n", outside == 0     ? "contained: the envelope holds every body"
+                          : o.guard_bodies ? "NOT CONTAINED: check cannot see every body; "
+                                             "validate --bodies can"
+                                           : "NOT CONTAINED: check cannot see every body; "
+                                             "validate --bodies can, and plan and check "
+                                             "--guard-bodies guard a part between the bands");
   }
   return outside == 0 ? 0 : static_cast<int>(ExitCode::kCollision);
 }
@@ -89,6 +97,7 @@ void add_model_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--model", o->model,
                   "built-in model name (moons, desi, pfs, sdssv) or a model JSON file")
       ->capture_default_str();
+  cmd->add_flag("--guard-bodies", o->guard_bodies, kGuardBodiesHelp);
   cmd->add_option("--report", o->report, "write the same as JSON");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
   cmd->callback(guarded(exit_code, [o] { return run_model(*o); }));

@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "models/bodies.h"
 #include "models/error.h"
 #include "planner/parallel.h"
 #include "planner/param_table.h"
@@ -50,6 +51,7 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
   app.add_option("--model", o.model,
                  "built-in model name (moons, desi, pfs, sdssv) or a model JSON file")
       ->capture_default_str();
+  app.add_flag("--guard-bodies", o.guard_bodies, kGuardBodiesHelp);
   app.add_option("--layout", o.layout,
                  "layout: CSV (id,x_mm,y_mm,...) or a MOONS PAF configuration (.cfg)");
   app.add_option("--targets", o.targets, "targets: CSV (id,x_mm,y_mm,...) or a MOONS target list");
@@ -69,7 +71,7 @@ void add_scene_options(CLI::App& app, SceneOptions& o) {
 }
 
 Scene load_scene(const SceneOptions& o) {
-  Model model = load_model(o.model);
+  Model model = o.guard_bodies ? with_body_layers(load_model(o.model)) : load_model(o.model);
   if (!o.layout.empty() && o.hex > 0)
     throw InputError("--layout and --hex are exclusive: give one", ExitCode::kUsage);
   if (!o.targets.empty() && o.random_targets >= 0)

@@ -13,6 +13,12 @@
 
 namespace fibertwin::cli {
 
+/// --guard-bodies, for every command that loads a model.
+inline constexpr const char* kGuardBodiesHelp =
+    "add a layer for each gap between the model's height bands that its 3-D bodies span "
+    "(MOONS's curve between its layers), so the plan and check guard every body "
+    "(fibertwin model --guard-bodies shows them)";
+
 struct SceneOptions {
   std::string model = "moons";
   std::string layout;           ///< CSV or MOONS .cfg
@@ -23,10 +29,11 @@ struct SceneOptions {
   bool open_parities = false;
   std::string black_dots;     ///< PFS: the cobras without a target park behind their dots
   bool skip_invalid = false;  ///< plan what can be planned, list the rest (plan only)
+  bool guard_bodies = false;  ///< the model's layers and one per gap its bodies span
 };
 
-/// Adds --model, --layout, --targets, --hex, --random-targets, --fill, --open-parities,
-/// --black-dots.
+/// Adds --model, --guard-bodies, --layout, --targets, --hex, --random-targets, --fill,
+/// --open-parities, --black-dots.
 void add_scene_options(CLI::App& app, SceneOptions& options);
 
 /// Builds the scene; with no layout and no --hex, the built-in default scene (the model's hex

@@ -26,6 +26,10 @@ constexpr long kTimedBudgetPerPositioner = 400;
 constexpr int kMinTimedNodes = 1000;
 // Neighbours asked to step aside for one positioner.
 constexpr size_t kMaxAsked = 3;
+// Places aside a neighbour tries, each with a search back of at most kReturnNodes cells, before
+// it takes the nearest one whatever its way back.
+constexpr int kParkTries = 8;
+constexpr int kReturnNodes = 5000;
 
 // One positioner's part of an action: a path from where it stands, started at sample `at` (a
 // timed path) or when schedule() decides (-1).
@@ -56,7 +60,8 @@ std::vector<uint8_t> movable_neighbours(const Problem& p, size_t i) {
 // How `i` gets to its goal with everyone else where they are: alone, or with the neighbours in
 // its way stepping aside first, one after another, and returning after in the opposite order (to
 // their own goals if they are short of them too, else to where they were; one without a target
-// that cannot return stays aside).
+// that cannot return stays aside). Where one cannot come back past `i` arrived, the same again
+// with each stepping aside to a place it can come back from.
 std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& tr, long since,
                                   long max_steps, int timed_nodes, int& spent,
                                   const std::vector<JointPose>& poses,
@@ -74,32 +79,50 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
   if (!mine) return std::nullopt;
   const std::vector<size_t> helpers = through.touched(*mine);
   if (helpers.empty() || helpers.size() > kMaxAsked) return std::nullopt;
-  Action action{{}, static_cast<int>(helpers.size())};
-  std::vector<JointPose> now = poses;
-  for (size_t j : helpers) {
-    auto aside = LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes);
-    if (!aside) return std::nullopt;
-    now[j] = aside->back();
-    action.parts.push_back(Part{j, std::move(*aside)});
-  }
-  now[i] = goal[i];
-  action.parts.push_back(Part{i, std::move(*mine), -1, true});
-  for (size_t h = helpers.size(); h-- > 0;) {
-    const size_t j = helpers[h];
-    const LatticeSearch back(p, j, now);
-    std::optional<StepPath> ret;
-    if (short_of[j]) ret = back.path(now[j], goal[j], kMaxNodes);
-    if (!ret) ret = back.path(now[j], poses[j], kMaxNodes);
-    if (!ret) {
-      // One without a target of its own, or short of it anyway, may stay where it stepped aside
-      // to (and is tried again from there).
-      if (p.kind[j] != GoalKind::kTarget || short_of[j]) continue;
-      return std::nullopt;
+  // Aside one after another and back in the opposite order; `careful`: each to a place it can
+  // come back from once `i` has arrived (those asked before it still aside, those after it
+  // back), the nearest such of the first kParkTries clear of i's path, else to the nearest place.
+  const auto in_turn = [&](bool careful) -> std::optional<Action> {
+    Action action{{}, static_cast<int>(helpers.size())};
+    std::vector<JointPose> now = poses;
+    for (size_t j : helpers) {
+      int tries = 0;
+      const auto returns = [&](const JointPose& here) {
+        if (++tries >= kParkTries) return true;
+        std::vector<JointPose> then = now;
+        then[j] = here;
+        then[i] = goal[i];
+        const LatticeSearch back(p, j, then);
+        return (short_of[j] && back.path(here, goal[j], kReturnNodes)) ||
+               back.path(here, poses[j], kReturnNodes).has_value();
+      };
+      auto aside = careful ? LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes, returns)
+                           : LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes);
+      if (!aside) return std::nullopt;
+      now[j] = aside->back();
+      action.parts.push_back(Part{j, std::move(*aside)});
     }
-    now[j] = ret->back();
-    action.parts.push_back(Part{j, std::move(*ret)});
-  }
-  return action;
+    now[i] = goal[i];
+    action.parts.push_back(Part{i, *mine, -1, true});
+    for (size_t h = helpers.size(); h-- > 0;) {
+      const size_t j = helpers[h];
+      const LatticeSearch back(p, j, now);
+      std::optional<StepPath> ret;
+      if (short_of[j]) ret = back.path(now[j], goal[j], kMaxNodes);
+      if (!ret) ret = back.path(now[j], poses[j], kMaxNodes);
+      if (!ret) {
+        // One without a target of its own, or short of it anyway, may stay where it stepped
+        // aside to (and is tried again from there).
+        if (p.kind[j] != GoalKind::kTarget || short_of[j]) continue;
+        return std::nullopt;
+      }
+      now[j] = ret->back();
+      action.parts.push_back(Part{j, std::move(*ret)});
+    }
+    return action;
+  };
+  if (auto a = in_turn(false)) return a;
+  return in_turn(true);
 }
 
 // Samples between the candidates `rewind` tries.

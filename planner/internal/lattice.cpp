@@ -263,8 +263,9 @@ std::optional<StepPath> LatticeSearch::path(const JointPose& from, const JointPo
   return search(from, &to, done, max_nodes);
 }
 
-std::optional<StepPath> LatticeSearch::park(const JointPose& from, size_t other,
-                                            const StepPath& path, int max_nodes) const {
+std::optional<StepPath> LatticeSearch::park(
+    const JointPose& from, size_t other, const StepPath& path, int max_nodes,
+    const std::function<bool(const JointPose&)>& accept) const {
   const Scene& s = *problem_.scene;
   const double threshold = problem_.params.guard_clearance_mm;
   auto done = [&](Units u) -> std::optional<StepPath> {
@@ -278,6 +279,7 @@ std::optional<StepPath> LatticeSearch::park(const JointPose& from, size_t other,
           return std::nullopt;
       }
     }
+    if (accept && !accept(here)) return std::nullopt;
     return StepPath{};
   };
   return search(from, nullptr, done, max_nodes);

@@ -9,6 +9,7 @@
 #endif
 
 #include <cstdlib>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -76,9 +77,11 @@ class LatticeSearch {
   std::optional<StepPath> path(const JointPose& from, const JointPose& to, int max_nodes) const;
 
   /// The nearest pose (by move time) reachable from `from` that is clear of every pose and step
-  /// of `other`'s `path`, and the path there; none within `max_nodes`.
+  /// of `other`'s `path` and that `accept` takes (when given), and the path there; none within
+  /// `max_nodes`.
   std::optional<StepPath> park(const JointPose& from, size_t other, const StepPath& path,
-                               int max_nodes) const;
+                               int max_nodes,
+                               const std::function<bool(const JointPose&)>& accept = {}) const;
 
   /// Is the step from `a` to `b` swept clear of every obstacle but the soft ones?
   bool clear(const JointPose& a, const JointPose& b) const;

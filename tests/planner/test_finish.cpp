@@ -76,6 +76,39 @@ TEST(Lattice, APathAroundAFixedNeighbourKeepsTheLimitsAndTheClearance) {
   EXPECT_GE(c.min_clearance_mm[0], p.params.guard_clearance_mm - 1e-4);
 }
 
+// A place aside is the nearest clear of the other's path that `accept` takes: refusing the
+// nearest gives another, no nearer, and as clear.
+TEST(Lattice, APlaceAsideIsTheNearestTheCallerAccepts) {
+  Layout l;
+  l.origin = "test layout";
+  l.positioners = {
+      testing::layout_entry(1, {0, 0}),
+      testing::layout_entry(2, {kPitch, 0}, JointPose{std::numbers::pi, 0.5 * std::numbers::pi})};
+  const Scene s = make_scene(load_model("moons"), l, TargetSet{}, "two units");
+  const Problem p = make_problem(s, PlannerParams{});
+  std::vector<JointPose> poses(2);
+  for (size_t i = 0; i < 2; ++i)
+    poses[i] = {quantize_angle(s.start[i].alpha), quantize_angle(s.start[i].beta)};
+  // The other's path: its fiber swept through where this one's arm is.
+  const StepPath path = {poses[0], {quantize_angle(0.1), poses[0].beta}};
+  const LatticeSearch search(p, 1, poses);
+  const auto nearest = search.park(poses[1], 0, path, 100000);
+  ASSERT_TRUE(nearest.has_value());
+  int asked = 0;
+  const auto other = search.park(poses[1], 0, path, 100000, [&](const JointPose& q) {
+    ++asked;
+    return !(q == nearest->back());
+  });
+  ASSERT_TRUE(other.has_value());
+  EXPECT_GE(asked, 2);
+  EXPECT_FALSE(other->back() == nearest->back());
+  EXPECT_GE(other->size(), nearest->size());
+  for (const JointPose& q : path)
+    EXPECT_GE(pose_clearance(s, 1, other->back(), 0, q), p.params.guard_clearance_mm);
+  // Refusing every place: none.
+  EXPECT_FALSE(search.park(poses[1], 0, path, 2000, [](const JointPose&) { return false; }));
+}
+
 TEST(Lattice, NoPathToAPoseInsideTheNeighbour) {
   const Scene s = two_units(JointPose{std::numbers::pi, 0.5 * std::numbers::pi});
   const Problem p = make_problem(s, PlannerParams{});

@@ -75,6 +75,17 @@ TEST(Reverse, MoonsSoftwareTestCasesReachMoreThanForward) {
   EXPECT_GT(reverse_complete, forward_complete);
 }
 
+// The last positioner of this field left short (of the hundred fields of docs/performance.md)
+// needed a neighbour to step aside to a place from which it can come back once the first has
+// arrived: the nearest place aside was walled in by the arrival, and the field ended one short.
+TEST(Finish, OnAFullFieldTheNeighbourStepsAsideWhereItCanComeBack) {
+  const Scene s = testing::hex_scene(1051, 11);
+  const PlanResult r = plan(make_problem(s, PlannerParams{}));
+  EXPECT_TRUE(r.deadlocks.empty()) << r.deadlocks.size() << " left short";
+  EXPECT_GE(r.finished, 1);
+  EXPECT_TRUE(check_trajectory(s, r.trajectory).ok());
+}
+
 TEST(Diagnose, EveryPositionerLeftShortOnAFullFieldHasAKindAndNeighboursAsBlockers) {
   const Scene s = testing::hex_scene(397, 2);
   const Problem p = make_problem(s, PlannerParams{});

@@ -433,6 +433,12 @@ Model parse_model(const std::string& json_text, const std::string& origin) {
   if (root.contains("drive")) m.drive = read_drive(r, m);
   if (root.contains("as_built")) m.as_built = read_as_built(r);
   if (root.contains("dynamics")) m.dynamics = read_dynamics(r);
+  // A stepper's drive stands on whole motor steps: those of the driver's rule set, where it has
+  // one in steps.
+  if (m.dynamics && m.drive && m.drive->kind == DriveRules::Kind::kSegments) {
+    m.dynamics->alpha.step = 2 * std::numbers::pi / m.drive->alpha_steps_per_rev;
+    m.dynamics->beta.step = 2 * std::numbers::pi / m.drive->beta_steps_per_rev;
+  }
   if (root.contains("bodies")) m.bodies = read_bodies(r);
   return m;
 }

@@ -44,6 +44,9 @@ struct BuildSpread {
 struct JointDynamics {
   double max_acceleration = 0;  ///< rad/s²; 0: unlimited
   double time_constant_s = 0;   ///< of a first-order response; 0: immediate
+  /// rad: the motor's step, from the driver's steps per turn (a `segments` drive rule set): the
+  /// joint stands on whole steps from where it started. 0: it moves continuously.
+  double step = 0;
 };
 struct DriveDynamics {
   JointDynamics alpha, beta;

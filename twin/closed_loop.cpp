@@ -77,8 +77,8 @@ std::string inputs_digest(const Problem& p, const ClosedLoopOptions& o) {
   if (o.twin.dynamics) {
     const DriveDynamics& d = *o.twin.dynamics;
     text += "dynamics:";
-    for (double v : {d.alpha.max_acceleration, d.alpha.time_constant_s, d.beta.max_acceleration,
-                     d.beta.time_constant_s})
+    for (double v : {d.alpha.max_acceleration, d.alpha.time_constant_s, d.alpha.step,
+                     d.beta.max_acceleration, d.beta.time_constant_s, d.beta.step})
       add(v);
   }
   for (const Fault& f : o.faults) {

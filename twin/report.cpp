@@ -178,7 +178,9 @@ std::string replay_report_json(const Scene& scene, const ReplayResult& r,
     Json dyn = {{"alpha_max_acceleration_deg_s2", d.alpha.max_acceleration * kDegPerRad},
                 {"beta_max_acceleration_deg_s2", d.beta.max_acceleration * kDegPerRad},
                 {"alpha_time_constant_s", d.alpha.time_constant_s},
-                {"beta_time_constant_s", d.beta.time_constant_s}};
+                {"beta_time_constant_s", d.beta.time_constant_s},
+                {"alpha_step_deg", d.alpha.step * kDegPerRad},
+                {"beta_step_deg", d.beta.step * kDegPerRad}};
     std::vector<size_t> order(r.max_lag_rad.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(),

@@ -257,6 +257,8 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
   faults_.assign(2 * n, MotorFault{});
   commanded_.assign(2 * n, 0.0);
   running_.assign(2 * n, 0.0);  // the drives start from rest
+  for (size_t i = 0; i < n; ++i) origin_.insert(origin_.end(), {start[i].alpha, start[i].beta});
+  counted_ = origin_;
 }
 
 Twin::~Twin() = default;
@@ -293,7 +295,8 @@ void Twin::step(double h) {
     const JointLimits* range[2] = {&arm.alpha, &arm.beta};
     for (int j = 0; j < 2; ++j) {
       const int link = j == 0 ? kAlphaLink : kBetaLink;
-      const double q = mb.getJointPos(link);
+      double& counted = counted_[i * 2 + j];
+      const double q = counted;
       double want = commanded_[i * 2 + j];
       if (options_.dynamics) {
         // The drive's velocity moves towards the command through its lag, no faster than its
@@ -307,7 +310,16 @@ void Twin::step(double h) {
       const double v = std::clamp(want, std::min(0.0, (range[j]->min - q) / h),
                                   std::max(0.0, (range[j]->max - q) / h));
       running_[i * 2 + j] = v;  // at a hard stop the drive stops
-      mb.setJointPos(link, q + v * h);
+      counted = q + v * h;
+      const double step = options_.dynamics ? (j == 0 ? options_.dynamics->alpha.step
+                                                      : options_.dynamics->beta.step)
+                                            : 0.0;
+      const double origin = origin_[i * 2 + j];
+      const double stands =
+          step > 0 ? std::clamp(origin + std::round((counted - origin) / step) * step,
+                                std::min(range[j]->min, origin), std::max(range[j]->max, origin))
+                   : counted;
+      mb.setJointPos(link, stands);
     }
     mb.forwardKinematics(w.scratch_q, w.scratch_v);
     mb.updateCollisionObjectWorldTransforms(w.scratch_q, w.scratch_v);

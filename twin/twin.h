@@ -87,6 +87,9 @@ class Twin {
   std::vector<MotorFault> faults_;  ///< [index * 2 + joint]
   std::vector<double> commanded_;  ///< target velocities after caps and faults, [index * 2 + joint]
   std::vector<double> running_;    ///< the velocities the drives run at now
+  /// Where each drive has counted its joint to (continuous); under motor steps the joint stands
+  /// on the whole step nearest it, counted from `origin_`.
+  std::vector<double> counted_, origin_;
   std::vector<ContactEvent> events_;
   double time_ = 0;
 };

@@ -80,6 +80,37 @@ TEST(TwinDynamics, IdealDrivesAreUnchanged) {
   EXPECT_EQ(ideal.pose(0), zero.pose(0));
 }
 
+// A stepper's joint stands on whole motor steps from where it started, while the drive counts
+// the commanded motion: a slow command moves it a step at a time, never between two.
+TEST(TwinDynamics, AJointStandsOnWholeMotorSteps) {
+  const Scene s = lone_unit();
+  DriveDynamics d;
+  d.alpha.step = 0.1 * kDeg;
+  TwinOptions o;
+  o.dynamics = d;
+  const double start = 0.0123;  // not on any step from 0: steps count from here
+  Twin twin(s, {JointPose{start, kPi}}, o);
+  const double v = 0.93 * kDeg, h = 0.01;  // a step about every 11 substeps
+  int moves = 0;
+  double last = start;
+  for (int k = 1; k <= 95; ++k) {
+    twin.command(0, v, 0);
+    twin.step(h);
+    const double a = twin.pose(0).alpha, steps = (a - start) / d.alpha.step;
+    EXPECT_NEAR(steps, std::round(steps), 1e-9) << k;
+    // The nearest step to what it has counted.
+    EXPECT_NEAR(a, start + std::round(v * h * k / d.alpha.step) * d.alpha.step, 1e-12) << k;
+    moves += a != last;
+    last = a;
+  }
+  EXPECT_EQ(moves, 9);  // 0.8835 deg counted: 9 whole steps, each taken once
+  // The model's drive gives the steps: MOONS's 43200 and 32000 steps per turn.
+  const Model m = load_model("moons");
+  ASSERT_TRUE(m.dynamics.has_value());
+  EXPECT_NEAR(m.dynamics->alpha.step, 2 * kPi / 43200, 1e-15);
+  EXPECT_NEAR(m.dynamics->beta.step, 2 * kPi / 32000, 1e-15);
+}
+
 // Alpha 0 -> 30 deg at full speed from the first sample: no ramp in the trajectory.
 Trajectory abrupt_move() {
   Trajectory tr;
@@ -120,7 +151,9 @@ TEST(TwinDynamics, TheReplayReportsTheLagAndEndsWhereItShould) {
   // A lag is the drive's nature, not a following fault, and the move ends where it should: a
   // ramp up and a ramp down lose and win back the same angle.
   EXPECT_TRUE(r.followed()) << r.follow_faults.size();
-  EXPECT_NEAR(r.final_pose[0].alpha, tr.pose(tr.samples() - 1, 0).alpha, 1e-3 * kDeg);
+  // (Within half a motor step: the model's drive stands on whole ones.)
+  EXPECT_NEAR(r.final_pose[0].alpha, tr.pose(tr.samples() - 1, 0).alpha,
+              0.5 * o.dynamics->alpha.step + 1e-3 * kDeg);
 }
 
 TEST(TwinDynamics, TheClosedLoopRunsOnThem) {

@@ -40,6 +40,15 @@ def test_a_plan_is_the_command_lines_bit_for_bit(tmp_path, run_cli):
     assert np.array_equal(two.trajectory.beta, plan.trajectory.beta)
 
 
+def test_guarding_the_bodies_plans_as_the_command_line_does(tmp_path, run_cli):
+    field = ["--hex", "37", "--random-targets", "3", "--guard-bodies"]
+    run_cli("plan", *field, "--out", str(tmp_path / "cli.csv"), "--quiet")
+    plan = fibertwin.plan(fibertwin.load_scene(hex=37, random_targets=3, guard_bodies=True))
+    plan.write(str(tmp_path / "py.csv"))
+    assert read(tmp_path / "py.csv") == read(tmp_path / "cli.csv")
+    assert "beta_arm_z6_7" in plan.report["min_clearance_mm"]
+
+
 def test_parameters_by_their_report_names_match_the_flags(tmp_path, run_cli):
     run_cli("plan", *FIELD, "--strategy", "forward", "--repulsion-gain", "0.05", "--out",
             str(tmp_path / "cli.csv"), "--quiet")

@@ -209,7 +209,9 @@ void add_campaign_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "campaign", "plan many fields (a seed range, recorded fields), check each, print the totals");
   cmd->add_option("--model", o->model, "model of the generated fields")->capture_default_str();
-  cmd->add_flag("--guard-bodies", o->guard_bodies, kGuardBodiesHelp);
+  cmd->add_flag("--guard-bodies", o->guard_bodies,
+                std::string(kGuardBodiesHelp) +
+                    "; for the generated fields (recorded ones keep their own model)");
   cmd->add_option("--hex", o->hex, "positioners of the generated fields")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();

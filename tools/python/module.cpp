@@ -75,9 +75,10 @@ PlannerParams planner_params(const py::dict& values, int threads) {
 std::shared_ptr<Scene> load(const std::string& model, const std::string& layout,
                             const std::string& targets, int hex, std::optional<int64_t> seed,
                             double fill, bool open_parities, bool skip_invalid,
-                            const std::string& black_dots) {
+                            const std::string& black_dots, bool guard_bodies) {
   cli::SceneOptions o;
   o.model = model;
+  o.guard_bodies = guard_bodies;
   o.layout = layout;
   o.targets = targets;
   o.hex = hex;
@@ -471,10 +472,10 @@ PYBIND11_MODULE(_core, m) {
   m.def("load_scene", &load, py::kw_only(), py::arg("model") = "moons", py::arg("layout") = "",
         py::arg("targets") = "", py::arg("hex") = 0, py::arg("random_targets") = py::none(),
         py::arg("fill") = 1.0, py::arg("open_parities") = false, py::arg("skip_invalid") = false,
-        py::arg("black_dots") = "",
+        py::arg("black_dots") = "", py::arg("guard_bodies") = false,
         "A scene as the command line's --model, --layout, --targets, --hex, --random-targets, "
-        "--fill, --open-parities, --skip-invalid and --black-dots build it; with no layout and no "
-        "hex the built-in default scene.");
+        "--fill, --open-parities, --skip-invalid, --black-dots and --guard-bodies build it; with "
+        "no layout and no hex the built-in default scene.");
   bind_scene(m);
   bind_trajectory(m);
   bind_plan(m);

@@ -235,7 +235,7 @@ Model with_body_layers(const Model& model, double margin_mm) {
     if (g1 <= g0) continue;
     // Every beta-frame part at the gap's heights, and the links they belong to.
     double x_lo = 1e300, x_hi = -1e300, half_width = 0;
-    std::string link_name;
+    std::vector<std::string> links;
     for (const BodyLink& link : model.bodies) {
       if (link.frame != BodyFrame::kBeta) continue;
       for (const BodyShape& shape : link.shapes) {
@@ -248,17 +248,18 @@ Model with_body_layers(const Model& model, double margin_mm) {
           x_lo = std::min(x_lo, p.x()), x_hi = std::max(x_hi, p.x());
           half_width = std::max(half_width, std::abs(p.y()) + rim);
         }
-        if (link_name.find(link.name) == std::string::npos)
-          link_name += (link_name.empty() ? "" : "_") + link.name;
+        if (std::find(links.begin(), links.end(), link.name) == links.end())
+          links.push_back(link.name);
       }
     }
-    if (link_name.empty()) continue;
+    if (links.empty()) continue;
     // The capsule on [x_lo, x_hi] with the parts' half-width for radius holds each of them:
     // every point lies within it of the axis segment, by its own x.
-    char name[96];
-    std::snprintf(name, sizeof name, "%s_z%g_%g", link_name.c_str(), g0, g1);
     EnvelopeLayer l;
-    l.name = name;
+    for (const std::string& name : links) l.name += name + "_";
+    char heights[64];
+    std::snprintf(heights, sizeof heights, "z%g_%g", g0, g1);
+    l.name += heights;
     l.s0_mm = x_lo, l.s1_mm = x_hi, l.radius_mm = half_width + margin_mm;
     l.z_min_mm = g0, l.z_max_mm = g1;
     out.layers.push_back(l);

@@ -70,6 +70,7 @@ TEST(CliBodies, GuardBodiesPlansAMoveTheBodiesSurvive) {
   EXPECT_EQ(run_fibertwin("validate " + field + " --traj " + dir + "/plain.csv --bodies", &out), 1)
       << out;
   EXPECT_NE(out.find("beta_arm/beta_arm"), std::string::npos) << out;
+  EXPECT_NE(out.find("plan and check with --guard-bodies"), std::string::npos) << out;
   EXPECT_EQ(run_fibertwin("check --guard-bodies " + field + " --traj " + dir + "/plain.csv", &out),
             1)
       << out;

@@ -4,6 +4,7 @@
 #include <memory>
 #include <numbers>
 
+#include "models/bodies.h"
 #include "models/error.h"
 #include "models/units.h"
 #include "scenes/atomic_file.h"
@@ -160,6 +161,15 @@ int run_validate(const ValidateOptions& options) {
     std::printf("%s\n", !r.contacts.empty() ? "CONTACT"
                         : !r.followed() ? "NOT FOLLOWED: the twin could not follow the trajectory"
                                         : "clean: no contact");
+    // Contacts between bodies the envelope does not hold: what the planner could not see.
+    if (o.twin.bodies && !r.contacts.empty()) {
+      bool uncovered = false;
+      for (const ShapeCover& c : body_cover(scene.model)) uncovered |= !c.contained();
+      if (uncovered)
+        std::printf(
+            "the envelope does not hold every body (fibertwin model): plan and check with "
+            "--guard-bodies to keep them apart\n");
+    }
   }
   return r.clean() ? 0 : static_cast<int>(ExitCode::kCollision);
 }

@@ -106,6 +106,7 @@ double outside_bands(const Model& model, double z_lo, double z_hi, double lowest
 }
 
 struct Span {
+  size_t link = 0, index = 0;  // into Model::bodies and its shapes
   const BodyShape* shape = nullptr;
   bool beta = false;
   std::vector<Eigen::Vector3d> pts;
@@ -114,6 +115,26 @@ struct Span {
   bool within(const EnvelopeLayer& l) const { return z_hi > l.z_min_mm && z_lo < l.z_max_mm; }
   bool touches(double z) const { return z == z_lo || z == z_hi; }
 };
+
+// Every shape of the model's bodies with its points (cylinders' rims sampled) and heights.
+std::vector<Span> shape_spans(const Model& model) {
+  std::vector<Span> spans;
+  for (size_t li = 0; li < model.bodies.size(); ++li) {
+    const BodyLink& link = model.bodies[li];
+    for (size_t si = 0; si < link.shapes.size(); ++si) {
+      Span s;
+      s.link = li, s.index = si;
+      s.shape = &link.shapes[si];
+      s.beta = link.frame == BodyFrame::kBeta;
+      s.pts = shape_points(link.shapes[si], 720, &s.rim);
+      s.z_lo = 1e300, s.z_hi = -1e300;
+      for (const auto& p : s.pts)
+        s.z_lo = std::min(s.z_lo, p.z()), s.z_hi = std::max(s.z_hi, p.z());
+      spans.push_back(std::move(s));
+    }
+  }
+  return spans;
+}
 
 // How far the span's section at plane z lies outside the layer's capsule (a part that does not
 // turn with the beta arm cannot be placed in a capsule: its height above the lowest band).
@@ -158,26 +179,11 @@ std::vector<ShapeCover> body_cover(const Model& model) {
   std::vector<ShapeCover> out;
   double lowest_band = 1e300;
   for (const EnvelopeLayer& l : model.layers) lowest_band = std::min(lowest_band, l.z_min_mm);
-  std::vector<Span> spans;
-  std::vector<std::pair<size_t, size_t>> index;
-  for (size_t li = 0; li < model.bodies.size(); ++li) {
-    const BodyLink& link = model.bodies[li];
-    for (size_t si = 0; si < link.shapes.size(); ++si) {
-      Span s;
-      s.shape = &link.shapes[si];
-      s.beta = link.frame == BodyFrame::kBeta;
-      s.pts = shape_points(link.shapes[si], 720, &s.rim);
-      s.z_lo = 1e300, s.z_hi = -1e300;
-      for (const auto& p : s.pts)
-        s.z_lo = std::min(s.z_lo, p.z()), s.z_hi = std::max(s.z_hi, p.z());
-      spans.push_back(std::move(s));
-      index.emplace_back(li, si);
-    }
-  }
+  const std::vector<Span> spans = shape_spans(model);
   const auto owners = plane_owners(model, spans, lowest_band);
   for (size_t k = 0; k < spans.size(); ++k) {
     const Span& s = spans[k];
-    ShapeCover c{index[k].first, index[k].second, "", 0};
+    ShapeCover c{s.link, s.index, "", 0};
     // The bands it has height in, and the owners of the planes it ends on from outside them: it
     // must lie inside each one's capsule there, so that wherever two units' parts meet, both are
     // inside one layer's capsule.
@@ -226,31 +232,25 @@ Model with_body_layers(const Model& model, double margin_mm) {
   if (model.bodies.empty())
     throw InputError(model.name + ": --guard-bodies: the model states no bodies", ExitCode::kUsage);
   Model out = model;
-  std::vector<std::pair<double, double>> spans;
-  for (const EnvelopeLayer& l : model.layers) spans.emplace_back(l.z_min_mm, l.z_max_mm);
-  std::sort(spans.begin(), spans.end());
-  for (size_t k = 0; k + 1 < spans.size(); ++k) {
-    const double g0 = spans[k].second, g1 = spans[k + 1].first;
-    spans[k + 1].second = std::max(spans[k + 1].second, spans[k].second);
+  const std::vector<Span> spans = shape_spans(model);
+  std::vector<std::pair<double, double>> bands;
+  for (const EnvelopeLayer& l : model.layers) bands.emplace_back(l.z_min_mm, l.z_max_mm);
+  std::sort(bands.begin(), bands.end());
+  for (size_t k = 0; k + 1 < bands.size(); ++k) {
+    const double g0 = bands[k].second, g1 = bands[k + 1].first;
+    bands[k + 1].second = std::max(bands[k + 1].second, bands[k].second);
     if (g1 <= g0) continue;
     // Every beta-frame part at the gap's heights, and the links they belong to.
     double x_lo = 1e300, x_hi = -1e300, half_width = 0;
     std::vector<std::string> links;
-    for (const BodyLink& link : model.bodies) {
-      if (link.frame != BodyFrame::kBeta) continue;
-      for (const BodyShape& shape : link.shapes) {
-        double rim = 0;
-        const std::vector<Eigen::Vector3d> pts = shape_points(shape, 720, &rim);
-        double z_lo = 1e300, z_hi = -1e300;
-        for (const auto& p : pts) z_lo = std::min(z_lo, p.z()), z_hi = std::max(z_hi, p.z());
-        if (z_hi <= g0 || z_lo >= g1) continue;
-        for (const auto& p : slab_points(shape, pts, g0, g1)) {
-          x_lo = std::min(x_lo, p.x()), x_hi = std::max(x_hi, p.x());
-          half_width = std::max(half_width, std::abs(p.y()) + rim);
-        }
-        if (std::find(links.begin(), links.end(), link.name) == links.end())
-          links.push_back(link.name);
+    for (const Span& s : spans) {
+      if (!s.beta || s.z_hi <= g0 || s.z_lo >= g1) continue;
+      for (const auto& p : slab_points(*s.shape, s.pts, g0, g1)) {
+        x_lo = std::min(x_lo, p.x()), x_hi = std::max(x_hi, p.x());
+        half_width = std::max(half_width, std::abs(p.y()) + s.rim);
       }
+      const std::string& name = model.bodies[s.link].name;
+      if (std::find(links.begin(), links.end(), name) == links.end()) links.push_back(name);
     }
     if (links.empty()) continue;
     // The capsule on [x_lo, x_hi] with the parts' half-width for radius holds each of them:

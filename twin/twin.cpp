@@ -298,22 +298,23 @@ void Twin::step(double h) {
       double& counted = counted_[i * 2 + j];
       const double q = counted;
       double want = commanded_[i * 2 + j];
-      if (options_.dynamics) {
+      const JointDynamics* d = !options_.dynamics ? nullptr
+                               : j == 0           ? &options_.dynamics->alpha
+                                                  : &options_.dynamics->beta;
+      if (d) {
         // The drive's velocity moves towards the command through its lag, no faster than its
         // acceleration allows.
-        const JointDynamics& d = j == 0 ? options_.dynamics->alpha : options_.dynamics->beta;
         const double now = running_[i * 2 + j];
-        if (d.time_constant_s > 0) want = now + (want - now) * -std::expm1(-h / d.time_constant_s);
-        if (d.max_acceleration > 0)
-          want = std::clamp(want, now - d.max_acceleration * h, now + d.max_acceleration * h);
+        if (d->time_constant_s > 0)
+          want = now + (want - now) * -std::expm1(-h / d->time_constant_s);
+        if (d->max_acceleration > 0)
+          want = std::clamp(want, now - d->max_acceleration * h, now + d->max_acceleration * h);
       }
       const double v = std::clamp(want, std::min(0.0, (range[j]->min - q) / h),
                                   std::max(0.0, (range[j]->max - q) / h));
       running_[i * 2 + j] = v;  // at a hard stop the drive stops
       counted = q + v * h;
-      const double step = options_.dynamics ? (j == 0 ? options_.dynamics->alpha.step
-                                                      : options_.dynamics->beta.step)
-                                            : 0.0;
+      const double step = d ? d->step : 0.0;
       const double origin = origin_[i * 2 + j];
       const double stands =
           step > 0 ? std::clamp(origin + std::round((counted - origin) / step) * step,

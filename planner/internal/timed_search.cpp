@@ -17,6 +17,8 @@ namespace {
 // Departure times tried for one move out of one safe interval: a move blocked longer than this
 // while both its ends are safe is left to another way round.
 constexpr long kMaxDepartures = 100000;
+// What the proofs by a capsule's sweep leave to a direct look where rounding could decide (mm).
+constexpr double kSlack = 1e-9;
 
 // A disc holding the capsule of `layer` at every one of `frames`, grown by the largest step of
 // `swept` (its prefix sums of sweep bounds); infinite without frames.
@@ -146,14 +148,19 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
           continue;
         }
         const double now = capsule_clearance(mine, frame_capsule(nb.frames[k0], layer));
+        const std::vector<double>& sum = nb.swept[l];
         if (now < threshold) {
-          unsafe[k0] = 1;
-          ++k;
+          // Until its capsule has moved by the shortfall it cannot have come clear: every sample
+          // before that is unsafe too (most looks here are at a neighbour standing in the way).
+          const long until = std::upper_bound(sum.begin() + k + 1, sum.end(),
+                                              sum[k0] + (threshold - now) - kSlack) -
+                             sum.begin() - 1;
+          for (const long end = std::min(until, last_); k <= end; ++k)
+            unsafe[static_cast<size_t>(k)] = 1;
           continue;
         }
         // Every step the capsule's moves since keep within `now` less the threshold passes the
         // guard's quick proof: the first that may not is where to look again.
-        const std::vector<double>& sum = nb.swept[l];
         const long next =
             std::upper_bound(sum.begin() + k + 1, sum.end(), sum[k0] + now - threshold) -
             sum.begin() - 1;

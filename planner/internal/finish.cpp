@@ -212,19 +212,28 @@ class FrameCache {
         f.push_back(arm_frame(s_.arms[who], tr_.pose(q, who)));
     return f[std::min(static_cast<size_t>(k), f.size() - 1)];
   }
+  // The same along a part's path, which stays as it is once the part is placed.
+  const ArmFrame& frame(const Part& part, size_t step) {
+    std::vector<ArmFrame>& f = part_frames_[&part];
+    if (f.empty())
+      for (const JointPose& q : part.path) f.push_back(arm_frame(s_.arms[part.who], q));
+    return f[std::min(step, f.size() - 1)];
+  }
 
  private:
   const Scene& s_;
   const Trajectory& tr_;
   std::map<size_t, std::vector<ArmFrame>> frames_;
+  std::map<const Part*, std::vector<ArmFrame>> part_frames_;
 };
 
-// The frame of `who` at sample k with `plan`'s parts.
-ArmFrame frame_at(const Scene& s, const Trajectory& tr, const std::vector<Timed>& plan,
-                  FrameCache& cache, size_t who, long k) {
+// The frame of `who` at sample k with `plan`'s parts (as pose_at has them: the last that has
+// begun).
+const ArmFrame& frame_at(const std::vector<Timed>& plan, FrameCache& cache, size_t who, long k) {
+  const Timed* last = nullptr;
   for (const Timed& t : plan)
-    if (t.part->who == who && k >= t.start)
-      return arm_frame(s.arms[who], pose_at(tr, plan, who, k));
+    if (t.part->who == who && k >= t.start) last = &t;
+  if (last) return cache.frame(*last->part, static_cast<size_t>(k - last->start));
   return cache.frame(who, k);
 }
 
@@ -251,8 +260,7 @@ bool fits(const Problem& p, const Trajectory& tr, const std::vector<Timed>& plan
     for (long k = t.start; k <= end; ++k) {
       const Motion mi{&s.arms[i], pose_at(tr, plan, i, k), pose_at(tr, plan, i, k + 1)};
       const Motion mj{&s.arms[j], pose_at(tr, plan, j, k), pose_at(tr, plan, j, k + 1)};
-      if (!pair_step_clear(p, mi, frame_at(s, tr, plan, cache, i, k), mj,
-                           frame_at(s, tr, plan, cache, j, k)))
+      if (!pair_step_clear(p, mi, frame_at(plan, cache, i, k), mj, frame_at(plan, cache, j, k)))
         return false;
     }
   }

@@ -246,12 +246,17 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
       col->setUserIndex(static_cast<int>(i));
       col->setUserIndex2(parts[k].part);
       col->setActivationState(DISABLE_DEACTIVATION);
-      w.world.addCollisionObject(col.get(), parts[k].bit, parts[k].bit);
       mb->getLink(link).m_collider = col.get();
       w.colliders.push_back(std::move(col));
     }
     mb->forwardKinematics(w.scratch_q, w.scratch_v);
     mb->updateCollisionObjectWorldTransforms(w.scratch_q, w.scratch_v);
+    // Into the world only where they stand: added at the origin, every collider of a layer
+    // overlapped every other in the broadphase until the first update (O(N^2) pairs: 915 MB at
+    // 5000 DESI units).
+    for (size_t k = 0; k < parts.size(); ++k)
+      w.world.addCollisionObject(mb->getLink(static_cast<int>(kFirstPartLink + k)).m_collider,
+                                 parts[k].bit, parts[k].bit);
     w.bodies.push_back(std::move(mb));
   }
   faults_.assign(2 * n, MotorFault{});
@@ -262,6 +267,11 @@ Twin::Twin(const Scene& scene, const std::vector<JointPose>& start, const TwinOp
 }
 
 Twin::~Twin() = default;
+
+size_t Twin::broadphase_pairs() const {
+  return static_cast<size_t>(
+      world_->broadphase.getOverlappingPairCache()->getNumOverlappingPairs());
+}
 
 void Twin::set_fault(size_t index, int joint, const MotorFault& fault) {
   faults_.at(index * 2 + static_cast<size_t>(joint)) = fault;

@@ -77,6 +77,9 @@ class Twin {
   const std::vector<ContactEvent>& events() const { return events_; }
   /// Reads the contacts of the current poses (after the last step) into `events()`.
   void detect_now();
+  /// Pairs of colliders whose bounding boxes overlap now: what the broadphase hands on to contact
+  /// detection, a few per unit and neighbour.
+  size_t broadphase_pairs() const;
 
  private:
   struct World;

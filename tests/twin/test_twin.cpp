@@ -167,6 +167,29 @@ TEST(Twin, CleanPlanOnAMoonsFieldHasNoContactAndTracksWithinBound) {
     }
 }
 
+// Built where the units stand, the world's broadphase holds pairs of neighbours only: added at
+// the origin and moved after, every collider of a layer overlapped every other (O(N^2) pairs:
+// 915 MB and 3.3 s to validate 5000 DESI units' 1.4 s move).
+TEST(Twin, TheBroadphaseStartsWithNeighboursOnly) {
+  for (const char* name : {"desi", "moons"}) {
+    const Model model = load_model(name);
+    const Layout layout = hex_layout(400, model.pitch_mm);
+    const Scene scene = make_scene(model, layout, TargetSet{}, "hex400");
+    std::vector<JointPose> start;
+    for (const Arm& arm : scene.arms) start.push_back({arm.alpha.datum, arm.beta.datum});
+    for (const bool bodies : {false, true}) {
+      TwinOptions o;
+      o.bodies = bodies;
+      const Twin twin(scene, start, o);
+      // Folded, a unit's colliders overlap their own unit's and few of their neighbours': 12 and
+      // 7 pairs a unit on the bodies, none on the envelope, where every pair of a layer would be
+      // 400 * 399 / 2.
+      EXPECT_LE(twin.broadphase_pairs(), 16 * layout.positioners.size())
+          << name << (bodies ? " bodies" : " envelope");
+    }
+  }
+}
+
 TEST(Twin, ATrajectoryPastAHardStopIsNotFollowedAndNotClean) {
   // Issue 13: beta driven from 180 to 0 degrees, 30 past MOONS's stop at 30, apart from the
   // neighbour: the twin holds the joint at its stop, nothing touches, and the move is not clean.

@@ -106,6 +106,15 @@ struct Twin::World {
   btAlignedObjectArray<btVector3> scratch_v;
 
   ~World() {
+    // The pairs first, each in O(1): removing an object scans every pair for its own (Bullet's
+    // removeCollisionObject and its destructor alike), O(N^2) over the world (13 of 35 s at
+    // 20 000 DESI units on their bodies).
+    btOverlappingPairCache& pairs = *broadphase.getOverlappingPairCache();
+    while (pairs.getNumOverlappingPairs() > 0) {
+      const btBroadphasePair& last =
+          pairs.getOverlappingPairArray()[pairs.getNumOverlappingPairs() - 1];
+      pairs.removeOverlappingPair(last.m_pProxy0, last.m_pProxy1, &dispatcher);
+    }
     for (auto& c : colliders) world.removeCollisionObject(c.get());
   }
 };

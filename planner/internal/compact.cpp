@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <map>
 #include <optional>
+#include <tuple>
 
 #include "planner/internal/guard.h"
 #include "planner/internal/timed_search.h"
@@ -78,6 +80,10 @@ bool pair_clear(const Problem& p, const Shifted& sh, int pk, const std::vector<l
   return true;
 }
 
+// What pair_clear said of a pair at two shifts, on one trajectory: the rungs of one climb ask the
+// same again (SDSS-V 1027: about half of 277 000 looks).
+using PairLooks = std::map<std::tuple<int, long, long>, bool>;
+
 // Shifts for a move that ends at sample `end`: every positioner shifted by as much as it can up
 // to `common` (one shift keeps the timing between two, so every check of the guard between
 // them), then, where two shifted differently break the guard's rule, the one shifted less moved
@@ -86,7 +92,7 @@ bool pair_clear(const Problem& p, const Shifted& sh, int pk, const std::vector<l
 // the shifts do not settle.
 bool settle_shifts(const Problem& p, const Trajectory& tr, const std::vector<long>& first,
                    const std::vector<long>& stops, long end, long common, std::vector<long>& shift,
-                   std::vector<uint8_t>& again) {
+                   std::vector<uint8_t>& again, PairLooks& looks) {
   const size_t n = p.size();
   const long last = static_cast<long>(tr.samples()) - 1;
   std::vector<long> need(n, 0);
@@ -114,7 +120,10 @@ bool settle_shifts(const Problem& p, const Trajectory& tr, const std::vector<lon
       const size_t j = p.other(pk, i);
       if (again[i]) break;
       if (again[j] || first[j] == kNever || shift[i] == shift[j]) continue;
-      if (pair_clear(p, sh, pk, first, stops)) continue;
+      const auto [ia, ib] = p.pairs[static_cast<size_t>(pk)];
+      const auto [look, fresh] = looks.try_emplace({pk, shift[ia], shift[ib]}, false);
+      if (fresh) look->second = pair_clear(p, sh, pk, first, stops);
+      if (look->second) continue;
       const size_t lo = shift[i] < shift[j] ? i : j, hi = lo == i ? j : i;
       size_t moved;
       // Each positioner's shift only ever goes one way, so the shifts settle.
@@ -244,6 +253,7 @@ long compact_once(const Problem& p, Trajectory& tr, long& budget) {
   const double dt = tr.times[1] - tr.times[0];
   const long bound = static_cast<long>(std::ceil(p.lower_bound_s / dt - 1e-9));
   int rungs = 0;
+  PairLooks looks;
   for (int tenth = 10;; ++tenth) {
     const long end = (bound * tenth + 9) / 10;
     if (end >= last) break;
@@ -257,7 +267,7 @@ long compact_once(const Problem& p, Trajectory& tr, long& budget) {
       std::vector<long> shifts(n, 0);
       std::vector<uint8_t> again(n, 0);
       if (own) {
-        if (!settle_shifts(p, tr, first, stops, end, shift, shifts, again)) continue;
+        if (!settle_shifts(p, tr, first, stops, end, shift, shifts, again, looks)) continue;
       } else {
         for (size_t i = 0; i < n; ++i) {
           again[i] = first[i] < shift;

@@ -79,9 +79,19 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
   if (!mine) return std::nullopt;
   const std::vector<size_t> helpers = through.touched(*mine);
   if (helpers.empty() || helpers.size() > kMaxAsked) return std::nullopt;
+  // A helper returns to its own goal if it is short of it too, else to where it was.
+  const auto way_back = [&](size_t j, const LatticeSearch& back, const JointPose& from, int nodes) {
+    std::optional<StepPath> ret;
+    if (short_of[j]) ret = back.path(from, goal[j], nodes);
+    if (!ret) ret = back.path(from, poses[j], nodes);
+    return ret;
+  };
   // Aside one after another and back in the opposite order; `careful`: each to a place it can
   // come back from once `i` has arrived (those asked before it still aside, those after it
   // back), the nearest such of the first kParkTries clear of i's path, else to the nearest place.
+  // `first_parks` is false when the first helper has no place aside at all: then neither has it
+  // carefully.
+  bool first_parks = true;
   const auto in_turn = [&](bool careful) -> std::optional<Action> {
     Action action{{}, static_cast<int>(helpers.size())};
     std::vector<JointPose> now = poses;
@@ -92,13 +102,14 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
         std::vector<JointPose> then = now;
         then[j] = here;
         then[i] = goal[i];
-        const LatticeSearch back(p, j, then);
-        return (short_of[j] && back.path(here, goal[j], kReturnNodes)) ||
-               back.path(here, poses[j], kReturnNodes).has_value();
+        return way_back(j, LatticeSearch(p, j, then), here, kReturnNodes).has_value();
       };
       auto aside = careful ? LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes, returns)
                            : LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes);
-      if (!aside) return std::nullopt;
+      if (!aside) {
+        if (j == helpers.front()) first_parks = false;
+        return std::nullopt;
+      }
       now[j] = aside->back();
       action.parts.push_back(Part{j, std::move(*aside)});
     }
@@ -106,10 +117,7 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
     action.parts.push_back(Part{i, *mine, -1, true});
     for (size_t h = helpers.size(); h-- > 0;) {
       const size_t j = helpers[h];
-      const LatticeSearch back(p, j, now);
-      std::optional<StepPath> ret;
-      if (short_of[j]) ret = back.path(now[j], goal[j], kMaxNodes);
-      if (!ret) ret = back.path(now[j], poses[j], kMaxNodes);
+      std::optional<StepPath> ret = way_back(j, LatticeSearch(p, j, now), now[j], kMaxNodes);
       if (!ret) {
         // One without a target of its own, or short of it anyway, may stay where it stepped
         // aside to (and is tried again from there).
@@ -122,6 +130,7 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
     return action;
   };
   if (auto a = in_turn(false)) return a;
+  if (!first_parks) return std::nullopt;
   return in_turn(true);
 }
 

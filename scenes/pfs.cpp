@@ -214,14 +214,7 @@ TargetSet park_behind_dots(const std::vector<BlackDot>& dots, const Model& model
     if (it == entry.end() || !it->second->enabled || has_target.count(d.id)) continue;
     // The arm as make_scene builds it (its measured lengths and ranges, its keep-out).
     const LayoutEntry& e = *it->second;
-    Arm arm = make_arm(model, e.base, e.orient);
-    arm.l1 = e.arm.alpha_length.value_or(arm.l1);
-    arm.l2 = e.arm.beta_length.value_or(arm.l2);
-    arm.alpha.min = e.arm.alpha_min.value_or(arm.alpha.min);
-    arm.alpha.max = e.arm.alpha_max.value_or(arm.alpha.max);
-    arm.beta.min = e.arm.beta_min.value_or(arm.beta.min);
-    arm.beta.max = e.arm.beta_max.value_or(arm.beta.max);
-    arm.keep_out = e.keep_out;
+    const Arm arm = layout_arm(model, e, layout.origin);
     bool reachable = false;
     for (Parity parity : {Parity::kR, Parity::kL})
       if (auto pose = inverse_kinematics(arm, d.center, parity, model.alpha.datum))

@@ -171,16 +171,9 @@ TargetSet plug_plate_targets(const YannyFile& y, const Layout& layout, const Mod
   const int c_type = pm.member(y.origin, "holeType"), c_x = pm.member(y.origin, "xFocal");
   const int c_y = pm.member(y.origin, "yFocal");
   std::vector<Arm> arms;
-  for (const LayoutEntry& e : layout.positioners) {
-    Arm arm = make_arm(*model, e.base, e.orient);
-    if (e.arm.alpha_length) arm.l1 = *e.arm.alpha_length;
-    if (e.arm.beta_length) arm.l2 = *e.arm.beta_length;
-    if (e.arm.beta_min) arm.beta.min = *e.arm.beta_min;
-    if (e.arm.beta_max) arm.beta.max = *e.arm.beta_max;
-    if (e.arm.alpha_min) arm.alpha.min = *e.arm.alpha_min;
-    if (e.arm.alpha_max) arm.alpha.max = *e.arm.alpha_max;
-    arms.push_back(arm);
-  }
+  // Each robot as make_scene mounts it; a fiducial is a disc that reaches nothing.
+  for (const LayoutEntry& e : layout.positioners)
+    arms.push_back(layout_arm(*model, e, layout.origin));
   TargetSet set;
   set.origin = y.origin;
   std::vector<bool> taken(arms.size(), false);

@@ -228,6 +228,15 @@ std::vector<ShapeCover> body_cover(const Model& model) {
   return out;
 }
 
+std::vector<std::string> bodies_outside_envelope(const Model& model) {
+  std::vector<std::string> out;
+  if (model.bodies.empty()) return out;
+  for (const ShapeCover& c : body_cover(model))
+    if (!c.contained())
+      out.push_back(model.bodies[c.link].name + " shape " + std::to_string(c.shape));
+  return out;
+}
+
 Model with_body_layers(const Model& model, double margin_mm) {
   if (model.bodies.empty())
     throw InputError(model.name + ": --guard-bodies: the model states no bodies", ExitCode::kUsage);

@@ -60,6 +60,10 @@ struct ShapeCover {
 /// vertex, so hulls are exact and cylinders are bounded by their sampled rims.
 std::vector<ShapeCover> body_cover(const Model& model);
 
+/// The shapes body_cover does not find contained, named "<link> shape <k>": a plan clear of the
+/// envelope is not proved clear of them. Empty for a model without bodies or with all held.
+std::vector<std::string> bodies_outside_envelope(const Model& model);
+
 /// The model with one more layer for each gap between its layers' height bands that its
 /// beta-frame shapes span (MOONS's curve from the lower layer's height to the upper's): a capsule
 /// on the arm's axis holding every such shape's part at those heights, `margin_mm` wider than

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "models/bodies.h"
 #include "models/error.h"
 #include "models/units.h"
 #include "planner/param_table.h"
@@ -93,6 +94,8 @@ std::string plan_report_json(const Problem& p, const PlanResult& r, const DriveR
   j["threads"] = p.params.threads;
   j["scene"] = s.name;
   j["model"] = s.model.name;
+  // What check proves this plan clear of is the envelope: bodies outside it are not covered.
+  j["bodies_outside_envelope"] = bodies_outside_envelope(s.model);
   const PlannerParams& q = p.params;
   ordered_json parameters;
   for (const ParamEntry& e : planner_param_table()) {

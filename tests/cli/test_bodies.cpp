@@ -66,7 +66,15 @@ TEST(CliBodies, GuardBodiesPlansAMoveTheBodiesSurvive) {
   EXPECT_NE(out.find("layer beta_arm_z6_7"), std::string::npos) << out;
   EXPECT_NE(out.find("contained: the envelope holds every body"), std::string::npos) << out;
   const std::string field = "--hex 37 --random-targets 3";
-  ASSERT_EQ(run_fibertwin("plan " + field + " --out " + dir + "/plain.csv --quiet", &out), 0);
+  // The plain plan says it does not cover the curve, in its summary and its report.
+  ASSERT_EQ(
+      run_fibertwin(
+          "plan " + field + " --out " + dir + "/plain.csv --report " + dir + "/plain.json", &out),
+      0);
+  EXPECT_NE(out.find("not all inside its envelope (beta_arm shape 2)"), std::string::npos) << out;
+  EXPECT_EQ(
+      nlohmann::json::parse(testing::read_text(dir + "/plain.json"))["bodies_outside_envelope"],
+      nlohmann::json::array({"beta_arm shape 2"}));
   EXPECT_EQ(run_fibertwin("validate " + field + " --traj " + dir + "/plain.csv --bodies", &out), 1)
       << out;
   EXPECT_NE(out.find("beta_arm/beta_arm"), std::string::npos) << out;
@@ -82,6 +90,7 @@ TEST(CliBodies, GuardBodiesPlansAMoveTheBodiesSurvive) {
       << out;
   const auto plan = nlohmann::json::parse(testing::read_text(dir + "/guarded.json"));
   EXPECT_EQ(plan["converged"], plan["feasible_targets"]);
+  EXPECT_TRUE(plan["bodies_outside_envelope"].empty()) << plan["bodies_outside_envelope"];
   EXPECT_TRUE(plan["min_clearance_mm"].contains("beta_arm_z6_7")) << plan["min_clearance_mm"];
   EXPECT_EQ(
       run_fibertwin("check --guard-bodies " + field + " --traj " + dir + "/guarded.csv", &out), 0)

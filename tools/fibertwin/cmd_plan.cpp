@@ -4,6 +4,7 @@
 #include <map>
 #include <optional>
 
+#include "models/bodies.h"
 #include "models/error.h"
 #include "planner/check.h"
 #include "planner/drive.h"
@@ -114,6 +115,13 @@ int run_plan(const PlanOptions& o) {
     for (size_t l = 0; l < scene.model.layers.size(); ++l)
       std::printf(" %s %.3f mm", scene.model.layers[l].name.c_str(), result.min_clearance_mm[l]);
     std::printf("\n");
+    // Hardware is built of the bodies, not of the envelope: say when the plan does not cover them.
+    if (const std::vector<std::string> out = bodies_outside_envelope(scene.model); !out.empty())
+      std::printf(
+          "note: the model's 3-D bodies are not all inside its envelope (%s%s), so this plan "
+          "is not proved clear of them: plan with --guard-bodies to keep them apart too "
+          "(fibertwin model shows them; validate --bodies replays the move on them)\n",
+          out.front().c_str(), out.size() > 1 ? " and more: the report lists them" : "");
     if (driven)
       std::printf(
           "drive %s: %d / %zu at their planned final poses in %.2f s (%zu segments), "

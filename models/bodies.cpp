@@ -230,7 +230,6 @@ std::vector<ShapeCover> body_cover(const Model& model) {
 
 std::vector<std::string> bodies_outside_envelope(const Model& model) {
   std::vector<std::string> out;
-  if (model.bodies.empty()) return out;
   for (const ShapeCover& c : body_cover(model))
     if (!c.contained())
       out.push_back(model.bodies[c.link].name + " shape " + std::to_string(c.shape));

@@ -162,14 +162,10 @@ int run_validate(const ValidateOptions& options) {
                         : !r.followed() ? "NOT FOLLOWED: the twin could not follow the trajectory"
                                         : "clean: no contact");
     // Contacts between bodies the envelope does not hold: what the planner could not see.
-    if (o.twin.bodies && !r.contacts.empty()) {
-      bool uncovered = false;
-      for (const ShapeCover& c : body_cover(scene.model)) uncovered |= !c.contained();
-      if (uncovered)
-        std::printf(
-            "the envelope does not hold every body (fibertwin model): plan and check with "
-            "--guard-bodies to keep them apart\n");
-    }
+    if (o.twin.bodies && !r.contacts.empty() && !bodies_outside_envelope(scene.model).empty())
+      std::printf(
+          "the envelope does not hold every body (fibertwin model): plan and check with "
+          "--guard-bodies to keep them apart\n");
   }
   return r.clean() ? 0 : static_cast<int>(ExitCode::kCollision);
 }

@@ -7,6 +7,7 @@
 #include "models/envelope.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/lattice.h"
+#include "planner/internal/pair_search.h"
 #include "planner/internal/timed_search.h"
 #include "planner/parallel.h"
 
@@ -30,6 +31,12 @@ constexpr size_t kMaxAsked = 3;
 // it takes the nearest one whatever its way back.
 constexpr int kParkTries = 8;
 constexpr int kReturnNodes = 5000;
+// Pairs of cells one search of two positioners at once may expand (about half a microsecond
+// each), and all those of one finishing stage, per positioner of the field (so the stage stays
+// O(N)). On the guarded MOONS field the four it found took 22 000 to 600 000.
+constexpr long kMaxPairNodes = 1000000;
+constexpr long kPairBudgetPerPositioner = 10000;
+constexpr long kMinPairNodes = 10000;
 
 // One positioner's part of an action: a path from where it stands, started at sample `at` (a
 // timed path) or when schedule() decides (-1).
@@ -38,6 +45,10 @@ struct Part {
   StepPath path;
   long at = -1;
   bool retime = false;  // may take a timed path instead, among the parts before it
+  // Of two moving together: the one placed first names the other (their pair is checked when
+  // the other's part is placed), which is `with_first`.
+  long first_of = -1;
+  bool with_first = false;
 };
 // The parts in the order they run: those who step aside, the one they make way for, and their
 // returns.
@@ -62,11 +73,13 @@ std::vector<uint8_t> movable_neighbours(const Problem& p, size_t i) {
 // their own goals if they are short of them too, else to where they were; one without a target
 // that cannot return stays aside). Where one cannot come back past `i` arrived, the same again
 // with each stepping aside to a place it can come back from.
-std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& tr, long since,
-                                  long max_steps, int timed_nodes, int& spent,
+std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& tr,
+                                  const std::vector<long>& moved, long max_steps, int timed_nodes,
+                                  int& spent, long pair_nodes, long& pair_spent,
                                   const std::vector<JointPose>& poses,
                                   const std::vector<JointPose>& goal,
                                   const std::vector<uint8_t>& short_of) {
+  const long since = moved[i];
   // First alone, through its neighbours as they move: it may slip by before they arrive.
   if (timed_nodes >= kMinTimedNodes)
     if (auto path =
@@ -131,7 +144,33 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
   };
   if (auto a = in_turn(false)) return a;
   if (!first_parks) return std::nullopt;
-  return in_turn(true);
+  if (auto a = in_turn(true)) return a;
+  // Last, with one in the way, the two move together: once both and their neighbours have
+  // stopped, a search in the product of their joint spaces, to i's goal and the other's (or back
+  // where it was).
+  if (helpers.size() != 1 || pair_nodes < kMinPairNodes) return std::nullopt;
+  const size_t j = helpers.front();
+  long start = std::max(moved[i], moved[j]);
+  for (size_t x : {i, j})
+    for (int k : p.pairs_of[x]) start = std::max(start, moved[p.other(k, x)]);
+  for (const JointPose& to : {goal[j], poses[j]}) {
+    if (&to == &goal[j] && !short_of[j]) continue;
+    long used = 0;
+    auto both = pair_path(p, i, j, poses, goal[i], to, pair_nodes - pair_spent, &used);
+    pair_spent += used;
+    if (both) {
+      Part first{j, std::move(both->second), start};
+      first.first_of = static_cast<long>(i);
+      Part second{i, std::move(both->first), start};
+      second.with_first = true;
+      Action a{{}, 1};
+      a.parts.push_back(std::move(first));
+      a.parts.push_back(std::move(second));
+      return a;
+    }
+    if (pair_nodes - pair_spent < kMinPairNodes) break;
+  }
+  return std::nullopt;
 }
 
 // Samples between the candidates `rewind` tries.
@@ -264,9 +303,15 @@ bool fits(const Problem& p, const Trajectory& tr, const std::vector<Timed>& plan
   const size_t i = t.part->who;
   for (int pk : p.pairs_of[i]) {
     const size_t j = p.other(pk, i);
+    if (t.part->first_of == static_cast<long>(j)) continue;  // checked with j's part
+    long from = t.start;
+    if (t.part->with_first)
+      for (const Timed& u : plan)
+        if (u.part->who == j && u.part->first_of == static_cast<long>(i))
+          from = std::min(from, u.start);
     // After both have stopped, one look at the poses they keep suffices.
     const long end = std::max(t.end(), last_move(moved, plan, j));
-    for (long k = t.start; k <= end; ++k) {
+    for (long k = from; k <= end; ++k) {
       const Motion mi{&s.arms[i], pose_at(tr, plan, i, k), pose_at(tr, plan, i, k + 1)};
       const Motion mj{&s.arms[j], pose_at(tr, plan, j, k), pose_at(tr, plan, j, k + 1)};
       if (!pair_step_clear(p, mi, frame_at(plan, cache, i, k), mj, frame_at(plan, cache, j, k)))
@@ -285,7 +330,33 @@ std::optional<std::vector<Timed>> schedule(const Problem& p, const Trajectory& t
                                            long& timed_left) {
   std::vector<Timed> plan;
   FrameCache cache(*p.scene, tr);
-  for (Part& part : a.parts) {
+  for (size_t x = 0; x < a.parts.size(); ++x) {
+    Part& part = a.parts[x];
+    if (part.first_of >= 0 && x + 1 < a.parts.size()) {
+      // Two moving together, planned among their neighbours as they stand: the earliest start
+      // (of every kStartStride-th) after both have stopped from which both keep clear, else
+      // the one planned.
+      const Part& other = a.parts[x + 1];
+      const long earliest =
+          std::max(last_move(moved, plan, part.who), last_move(moved, plan, other.who));
+      bool placed = false;
+      for (long start = earliest; start < part.at && !placed; start += kStartStride) {
+        plan.push_back({&part, start});
+        plan.push_back({&other, start});
+        placed = fits(p, tr, std::vector<Timed>(plan.begin(), plan.end() - 1), moved, cache) &&
+                 fits(p, tr, plan, moved, cache);
+        if (!placed) plan.resize(plan.size() - 2);
+      }
+      if (!placed) {
+        plan.push_back({&part, part.at});
+        plan.push_back({&other, other.at});
+        if (!fits(p, tr, std::vector<Timed>(plan.begin(), plan.end() - 1), moved, cache) ||
+            !fits(p, tr, plan, moved, cache))
+          return std::nullopt;
+      }
+      ++x;
+      continue;
+    }
     if (part.retime && timed_left >= kMinTimedNodes) {
       // Once those in its way have stepped aside, the quickest way among them as they move.
       long samples = static_cast<long>(tr.samples());
@@ -368,6 +439,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
   };
   const std::vector<size_t> first_short = shortfall();
   long timed_left = kTimedBudgetPerPositioner * static_cast<long>(n);
+  long pair_left = kPairBudgetPerPositioner * static_cast<long>(n);
   if (first_short.empty()) return out;
   // Each one left short holds from where it stopped gaining, so its move can start early.
   std::vector<long> moved = move_ends(tr);
@@ -395,12 +467,16 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
     // The budget shared evenly and counted after the round: the same for any thread count.
     const int timed_nodes = static_cast<int>(std::min<long>(
         kMaxTimedNodes, timed_left / std::max<long>(1, static_cast<long>(ask.size()))));
+    const long pair_nodes =
+        std::min(kMaxPairNodes, pair_left / std::max<long>(1, static_cast<long>(ask.size())));
     std::vector<int> spent(ask.size(), 0);
+    std::vector<long> pair_spent(ask.size(), 0);
     parallel_for(p.params.threads, static_cast<long>(ask.size()), 1, [&](long k) {
-      found[k] = plan_action(p, ask[k], tr, moved[ask[k]], max_steps, timed_nodes, spent[k], poses,
-                             goal, short_of);
+      found[k] = plan_action(p, ask[k], tr, moved, max_steps, timed_nodes, spent[k], pair_nodes,
+                             pair_spent[k], poses, goal, short_of);
     });
     for (int x : spent) timed_left -= x;
+    for (long x : pair_spent) pair_left -= x;
     for (size_t i : ask) stale[i] = 0;
     // Accept, in priority order, the actions whose positioners cannot touch those of another.
     std::vector<uint8_t> busy(n, 0);

@@ -2,6 +2,7 @@
 // not depend on the number of threads.
 #include <gtest/gtest.h>
 
+#include "models/bodies.h"
 #include "planner/check.h"
 #include "planner/planner.h"
 #include "scenes/generate.h"
@@ -42,6 +43,29 @@ TEST(Fields, RandomFullMoonsFieldIsCollisionFree) {
   const Scene scene = random_moons_field(1051, 1);
   ASSERT_GT(scene.targets.targets.size(), 1000u);
   EXPECT_GE(plan_and_check(scene), 0.85);
+}
+
+// With the curve between MOONS's two layers guarded (models/bodies.h), the default field still
+// reaches every feasible target: where one positioner stands in another's way and has no place
+// aside it can come back from, the two move together (planner/internal/pair_search.h).
+TEST(Fields, GuardedDefaultFieldReachesEveryFeasibleTarget) {
+  const Model model = with_body_layers(load_model("moons"));
+  const Layout layout = hex_layout(1051, model.pitch_mm);
+  FieldOptions o;
+  o.seed = 1;
+  const Scene scene = make_scene(model, layout, random_field(model, layout, o), "guarded");
+  PlannerParams params;
+  params.threads = 2;
+  const PlanResult r = plan(make_problem(scene, params));
+  int converged = 0, infeasible = 0;
+  for (Outcome x : r.outcome) {
+    converged += x == Outcome::kConverged;
+    infeasible += x == Outcome::kInfeasible;
+  }
+  EXPECT_EQ(converged + infeasible, static_cast<int>(scene.targets.targets.size()));
+  const CheckResult c = check_trajectory(scene, r.trajectory, 2);
+  EXPECT_TRUE(c.ok()) << c.collisions.size() << " collisions, " << c.violations.size()
+                      << " violations";
 }
 
 class Moons2016 : public ::testing::TestWithParam<int> {};

@@ -10,6 +10,7 @@
 #include "planner/check.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/lattice.h"
+#include "planner/internal/pair_search.h"
 #include "planner/planner.h"
 #include "scenes/scene.h"
 #include "tests/testing/helpers.h"
@@ -117,6 +118,51 @@ TEST(Lattice, NoPathToAPoseInsideTheNeighbour) {
   ASSERT_LT(pose_clearance(s, 0, to, 1, s.start[1]), 0.0);
   const JointPose from{quantize_angle(s.start[0].alpha), quantize_angle(s.start[0].beta)};
   EXPECT_FALSE(LatticeSearch(p, 0, s.start).path(from, to, 100000).has_value());
+}
+
+// Two at once: the mover's way to its goal passes where the neighbour's arm stands, and the
+// neighbour must end where it started. The two paths, sample by sample, keep the limits and the
+// clearance, and end exactly at the goals.
+TEST(PairSearch, TwoMovingTogetherEndAtTheirGoalsClearOfEachOther) {
+  const Scene s = two_units(JointPose{std::numbers::pi, 0.5 * std::numbers::pi});
+  const Problem p = make_problem(s, PlannerParams{});
+  std::vector<JointPose> poses = s.start;
+  for (JointPose& q : poses) q = {quantize_angle(q.alpha), quantize_angle(q.beta)};
+  const JointPose to{quantize_angle(10 * kRadPerDeg), quantize_angle(40 * kRadPerDeg)};
+  long spent = 0;
+  const auto both = pair_path(p, 0, 1, poses, to, poses[1], 200000, &spent);
+  ASSERT_TRUE(both.has_value());
+  EXPECT_GT(spent, 0);
+  const auto& [a, b] = *both;
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.front(), poses[0]);
+  EXPECT_EQ(b.front(), poses[1]);
+  EXPECT_EQ(a.back(), to);
+  EXPECT_EQ(b.back(), poses[1]);
+  Trajectory t;
+  t.positioners = 2;
+  for (size_t k = 0; k < a.size(); ++k) {
+    t.times.push_back(static_cast<double>(k) * p.params.dt_s);
+    t.alpha.insert(t.alpha.end(), {a[k].alpha, b[k].alpha});
+    t.beta.insert(t.beta.end(), {a[k].beta, b[k].beta});
+  }
+  const CheckResult c = check_trajectory(s, t);
+  EXPECT_TRUE(c.ok()) << c.collisions.size() << " collisions, " << c.violations.size()
+                      << " violations";
+  EXPECT_GE(c.min_clearance_mm[0], p.params.guard_clearance_mm - 1e-4);
+}
+
+TEST(PairSearch, NoneWhereTheTwoGoalsClash) {
+  const Scene s = two_units(JointPose{std::numbers::pi, 0.5 * std::numbers::pi});
+  const Problem p = make_problem(s, PlannerParams{});
+  std::vector<JointPose> poses = s.start;
+  for (JointPose& q : poses) q = {quantize_angle(q.alpha), quantize_angle(q.beta)};
+  // The mover's goal reaches into the neighbour's arm where the neighbour must end.
+  const JointPose into{0.0, 0.0};
+  ASSERT_LT(pose_clearance(s, 0, into, 1, poses[1]), p.params.guard_clearance_mm);
+  long spent = 0;
+  EXPECT_FALSE(pair_path(p, 0, 1, poses, into, poses[1], 20000, &spent).has_value());
+  EXPECT_LE(spent, 20000);
 }
 
 TEST(Finish, BringsHomeWhatTheForwardDescentLeavesShort) {

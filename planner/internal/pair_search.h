@@ -1,0 +1,32 @@
+// A search in the joint space of two positioners at once, every other one fixed: where one stands
+// in the way of the other and no place it could step aside to lets it come back once the other
+// has arrived, the two must pass each other moving together (docs/method.md, "Two at once").
+#pragma once
+
+// Private to planner/ and its tests (CMakeLists.txt: fibertwin_internal_access).
+#ifndef FIBERTWIN_INTERNAL_PLANNER
+#error "planner/internal/ is private to planner/ and its tests: include a public header"
+#endif
+
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "planner/internal/lattice.h"
+#include "planner/problem.h"
+
+namespace fibertwin {
+
+/// Paths for `a` from its pose in `poses` to `goal_a` and for `b` from its pose to `goal_b`
+/// (each exactly), of equal length, sample by sample: on each lattice move one of the two moves
+/// and the other holds, every move swept clear of the other and of every other positioner held at
+/// `poses` by the guard clearance. The quickest such the search finds first (best-first on the
+/// product of the two lattices, `spent` receiving the pairs of cells it expanded), or none within
+/// `max_nodes`.
+std::optional<std::pair<StepPath, StepPath>> pair_path(const Problem& problem, size_t a, size_t b,
+                                                       const std::vector<JointPose>& poses,
+                                                       const JointPose& goal_a,
+                                                       const JointPose& goal_b, long max_nodes,
+                                                       long* spent = nullptr);
+
+}  // namespace fibertwin

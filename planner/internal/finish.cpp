@@ -103,7 +103,7 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
   // come back from once `i` has arrived (those asked before it still aside, those after it
   // back), the nearest such of the first kParkTries clear of i's path, else to the nearest place.
   // `first_parks` is false when the first helper has no place aside at all: then neither has it
-  // carefully.
+  // carefully (but the two may still pass moving together).
   bool first_parks = true;
   const auto in_turn = [&](bool careful) -> std::optional<Action> {
     Action action{{}, static_cast<int>(helpers.size())};
@@ -143,10 +143,10 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
     return action;
   };
   if (auto a = in_turn(false)) return a;
-  if (!first_parks) return std::nullopt;
-  if (auto a = in_turn(true)) return a;
-  // Last, with one in the way, the two move together: once both and their neighbours have
-  // stopped, a search in the product of their joint spaces, to i's goal and the other's (or back
+  if (first_parks)
+    if (auto a = in_turn(true)) return a;
+  // Last, with one in the way (with no place aside clear of i's path, or none it can come back
+  // from), the two move together: once both and their neighbours have stopped, a search in the product of their joint spaces, to i's goal and the other's (or back
   // where it was).
   if (helpers.size() != 1 || pair_nodes < kMinPairNodes) return std::nullopt;
   const size_t j = helpers.front();

@@ -48,8 +48,12 @@ JointGrid::JointGrid(const Problem& problem, size_t mover) {
     step[q] = std::max(1L, static_cast<long>(std::floor(speed[q] * dt * kDegPerRad * 1e6)) - 1);
     const long n = std::max(1L, std::lround(static_cast<double>(c) / static_cast<double>(step[q])));
     cell[q] = step[q] < c ? n * step[q] : c;
-    lo[q] = static_cast<long>(std::ceil(limit[q]->min * kDegPerRad * 1e6 - 1e-6));
-    hi[q] = static_cast<long>(std::floor(limit[q]->max * kDegPerRad * 1e6 + 1e-6));
+    // Rounded as a pose is (to_units): a unit standing on its stop, as one folded at its datum
+    // does, is then on the lattice too (floor and ceil left SDSS-V's per-unit stops, off the
+    // grid, one unit short of the pose on them, and such a unit could not step aside at all).
+    // The grid's half unit past a stop is within what check allows.
+    lo[q] = to_units(limit[q]->min);
+    hi[q] = to_units(limit[q]->max);
   }
 }
 

@@ -146,8 +146,8 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
   if (first_parks)
     if (auto a = in_turn(true)) return a;
   // Last, with one in the way (with no place aside clear of i's path, or none it can come back
-  // from), the two move together: once both and their neighbours have stopped, a search in the product of their joint spaces, to i's goal and the other's (or back
-  // where it was).
+  // from), the two move together: once both and their neighbours have stopped, a search in the
+  // product of their joint spaces, to i's goal and the other's (or back where it was).
   if (helpers.size() != 1 || pair_nodes < kMinPairNodes) return std::nullopt;
   const size_t j = helpers.front();
   long start = std::max(moved[i], moved[j]);

@@ -110,6 +110,24 @@ TEST(Lattice, APlaceAsideIsTheNearestTheCallerAccepts) {
   EXPECT_FALSE(search.park(poses[1], 0, path, 2000, [](const JointPose&) { return false; }));
 }
 
+// SDSS-V's per-unit stops are off the file's 1e-6° grid, and a folded unit stands on one: its
+// lattice must hold that pose, or it can neither step aside nor be searched at all.
+TEST(Lattice, AUnitStandingOnAStopOffTheGridIsOnItsLattice) {
+  Scene s = two_units(JointPose{std::numbers::pi, 0.5 * std::numbers::pi});
+  const double stop = 180.2723525 * kRadPerDeg;
+  s.arms[0].beta.max = stop;
+  s.start[0].beta = stop;
+  const Problem p = make_problem(s, PlannerParams{});
+  const JointPose on{quantize_angle(s.start[0].alpha), quantize_angle(stop)};
+  const JointGrid grid(p, 0);
+  ASSERT_TRUE(grid.window(JointGrid::units(on)).has_value());
+  const JointPose off{on.alpha, quantize_angle(150 * kRadPerDeg)};
+  const auto path = LatticeSearch(p, 0, s.start).path(on, off, 10000);
+  ASSERT_TRUE(path.has_value());
+  EXPECT_EQ(path->front(), on);
+  EXPECT_EQ(path->back(), off);
+}
+
 TEST(Lattice, NoPathToAPoseInsideTheNeighbour) {
   const Scene s = two_units(JointPose{std::numbers::pi, 0.5 * std::numbers::pi});
   const Problem p = make_problem(s, PlannerParams{});

@@ -18,11 +18,12 @@
 namespace fibertwin {
 
 /// Paths for `a` from its pose in `poses` to `goal_a` and for `b` from its pose to `goal_b`
-/// (each exactly), of equal length, sample by sample: on each lattice move one of the two moves
-/// and the other holds, every move swept clear of the other and of every other positioner held at
-/// `poses` by the guard clearance. The quickest such the search finds first (best-first on the
-/// product of the two lattices, `spent` receiving the pairs of cells it expanded), or none within
-/// `max_nodes`.
+/// (each exactly), of equal length, sample by sample, within the speed limits and hard stops.
+/// The search (best-first on the product of the two lattices, `spent` receiving the pairs of
+/// cells it expanded; none within `max_nodes`) moves one of the two at a time, the other holding,
+/// each move swept clear of the other and of every other positioner held at `poses` by the guard
+/// clearance; its waypoints are then joined by straight moves of both at once wherever every step
+/// of those keeps the guard's rule.
 std::optional<std::pair<StepPath, StepPath>> pair_path(const Problem& problem, size_t a, size_t b,
                                                        const std::vector<JointPose>& poses,
                                                        const JointPose& goal_a,

@@ -31,9 +31,9 @@ constexpr size_t kMaxAsked = 3;
 // it takes the nearest one whatever its way back.
 constexpr int kParkTries = 8;
 constexpr int kReturnNodes = 5000;
-// Pairs of cells one search of two positioners at once may expand (about half a microsecond
-// each), and all those of one finishing stage, per positioner of the field (so the stage stays
-// O(N)). On the guarded MOONS field the four it found took 22 000 to 600 000.
+// Pairs of cells one search of two positioners at once may expand (about 3.5 µs each on MOONS), and
+// all those of one finishing stage, per positioner of the field (so the stage stays O(N)). On the
+// guarded MOONS field the four it found took 22 000 to 600 000.
 constexpr long kMaxPairNodes = 1000000;
 constexpr long kPairBudgetPerPositioner = 10000;
 constexpr long kMinPairNodes = 10000;
@@ -45,10 +45,9 @@ struct Part {
   StepPath path;
   long at = -1;
   bool retime = false;  // may take a timed path instead, among the parts before it
-  // Of two moving together: the one placed first names the other (their pair is checked when
-  // the other's part is placed), which is `with_first`.
+  // Of two moving together, the one placed first names the other: their pair is checked when
+  // the other's part, which follows it, is placed.
   long first_of = -1;
-  bool with_first = false;
 };
 // The parts in the order they run: those who step aside, the one they make way for, and their
 // returns.
@@ -161,11 +160,9 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
     if (both) {
       Part first{j, std::move(both->second), start};
       first.first_of = static_cast<long>(i);
-      Part second{i, std::move(both->first), start};
-      second.with_first = true;
       Action a{{}, 1};
       a.parts.push_back(std::move(first));
-      a.parts.push_back(std::move(second));
+      a.parts.push_back(Part{i, std::move(both->first), start});
       return a;
     }
     if (pair_nodes - pair_spent < kMinPairNodes) break;
@@ -304,11 +301,11 @@ bool fits(const Problem& p, const Trajectory& tr, const std::vector<Timed>& plan
   for (int pk : p.pairs_of[i]) {
     const size_t j = p.other(pk, i);
     if (t.part->first_of == static_cast<long>(j)) continue;  // checked with j's part
+    // From the start of j's part if j moves together with i.
     long from = t.start;
-    if (t.part->with_first)
-      for (const Timed& u : plan)
-        if (u.part->who == j && u.part->first_of == static_cast<long>(i))
-          from = std::min(from, u.start);
+    for (const Timed& u : plan)
+      if (u.part->who == j && u.part->first_of == static_cast<long>(i))
+        from = std::min(from, u.start);
     // After both have stopped, one look at the poses they keep suffices.
     const long end = std::max(t.end(), last_move(moved, plan, j));
     for (long k = from; k <= end; ++k) {
@@ -337,23 +334,22 @@ std::optional<std::vector<Timed>> schedule(const Problem& p, const Trajectory& t
       // (of every kStartStride-th) after both have stopped from which both keep clear, else
       // the one planned.
       const Part& other = a.parts[x + 1];
+      const auto place_both = [&](long start) {
+        plan.push_back({&part, start});
+        if (fits(p, tr, plan, moved, cache)) {
+          plan.push_back({&other, start});
+          if (fits(p, tr, plan, moved, cache)) return true;
+          plan.pop_back();
+        }
+        plan.pop_back();
+        return false;
+      };
       const long earliest =
           std::max(last_move(moved, plan, part.who), last_move(moved, plan, other.who));
       bool placed = false;
-      for (long start = earliest; start < part.at && !placed; start += kStartStride) {
-        plan.push_back({&part, start});
-        plan.push_back({&other, start});
-        placed = fits(p, tr, std::vector<Timed>(plan.begin(), plan.end() - 1), moved, cache) &&
-                 fits(p, tr, plan, moved, cache);
-        if (!placed) plan.resize(plan.size() - 2);
-      }
-      if (!placed) {
-        plan.push_back({&part, part.at});
-        plan.push_back({&other, other.at});
-        if (!fits(p, tr, std::vector<Timed>(plan.begin(), plan.end() - 1), moved, cache) ||
-            !fits(p, tr, plan, moved, cache))
-          return std::nullopt;
-      }
+      for (long start = earliest; start < part.at && !placed; start += kStartStride)
+        placed = place_both(start);
+      if (!placed && !place_both(part.at)) return std::nullopt;
       ++x;
       continue;
     }

@@ -23,23 +23,13 @@ constexpr long kGreed = 10;
 // found one).
 constexpr int kStride = 2;
 
-// Is the move of `mover` from `from` (its frame `fm`) to `to` swept clear of `other` held at
-// `at` (its frame `fo`), on every layer?
+// Is the move of `mover` from `from` (its frame `fm`) to `to` clear of `other` held at `at` (its
+// frame `fo`) by the guard's rule?
 bool pair_move_clear(const Problem& p, size_t mover, const JointPose& from, const ArmFrame& fm,
                      const JointPose& to, size_t other, const JointPose& at, const ArmFrame& fo) {
   const Scene& s = *p.scene;
-  const double threshold = p.params.guard_clearance_mm;
-  for (const EnvelopeLayer& layer : s.model.layers) {
-    const double now = capsule_clearance(frame_capsule(fm, layer), frame_capsule(fo, layer));
-    if (now < threshold) return false;
-    if (now - sweep_bound(s.arms[mover], layer, to.alpha - from.alpha, to.beta - from.beta) >=
-        threshold)
-      continue;
-    if (!swept_clear(Motion{&s.arms[mover], from, to}, Motion{&s.arms[other], at, at}, layer,
-                     threshold))
-      return false;
-  }
-  return true;
+  return pair_step_clear(p, Motion{&s.arms[mover], from, to}, fm, Motion{&s.arms[other], at, at},
+                         fo);
 }
 
 // One of the two: its lattice around where it starts, the step checks against everyone but the

@@ -152,8 +152,11 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
   long start = std::max(moved[i], moved[j]);
   for (size_t x : {i, j})
     for (int k : p.pairs_of[x]) start = std::max(start, moved[p.other(k, x)]);
-  for (const JointPose& to : {goal[j], poses[j]}) {
-    if (&to == &goal[j] && !short_of[j]) continue;
+  // Its own goal first if it is short of it too.
+  std::vector<JointPose> ends;
+  if (short_of[j]) ends.push_back(goal[j]);
+  ends.push_back(poses[j]);
+  for (const JointPose& to : ends) {
     long used = 0;
     auto both = pair_path(p, i, j, poses, goal[i], to, pair_nodes - pair_spent, &used);
     pair_spent += used;

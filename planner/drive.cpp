@@ -11,6 +11,7 @@
 #include "models/error.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/landing.h"
+#include "planner/internal/leg_groups.h"
 #include "planner/parallel.h"
 #include "planner/planner.h"
 #include "scenes/neighbours.h"
@@ -184,7 +185,7 @@ int choose(const JointDrive& d, const LandingTable& table, const JointState& j, 
 // Steps count from `origin` (the first leg's start), so that every leg's poses are the ones the
 // waveform replays, bit for bit.
 DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerParams& params,
-                      long segments, const Trajectory& origin) {
+                      long segments, const Trajectory& origin, std::vector<uint8_t>& there) {
   FIBERTWIN_DEMAND(plan.positioners == scene.arms.size() && plan.samples() > 0,
                    "drive_plan: a trajectory of another scene");
   const DriveRules& rules = *scene.model.drive;
@@ -412,9 +413,10 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
                                  .norm());
     }
   }
+  there.assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
-    const bool there = state[i][0].at == state[i][0].goal && state[i][1].at == state[i][1].goal;
-    if (there)
+    there[i] = state[i][0].at == state[i][0].goal && state[i][1].at == state[i][1].goal;
+    if (there[i])
       ++result.landed;
     else
       result.short_ids.push_back(scene.layout.positioners[i].id);
@@ -428,41 +430,94 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
 
 }  // namespace
 
+// How a later leg is planned, tried in turn until its groups land where its plan ends: as the
+// first, then at half the speed, then with a guard clearance of 0.3 mm. A short plan of a few
+// units can still be one the drive cannot follow (a quick turn close by a neighbour); slower or
+// wider, it follows. Measured on the nine 2016 fields and five random ones (docs/performance.md,
+// "The driver's move").
+struct LegPlan {
+  double speed = 1;
+  double clearance_mm = 0;  // 0: the plan's own
+};
+constexpr LegPlan kLegPlans[] = {{1, 0}, {0.5, 0}, {1, 0.3}};
+
 DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const PlannerParams& params) {
   const long segments = segment_rules(scene.model, "plan --drive").max_segments;
-  DriveResult result = drive_leg(scene, plan, params, segments, plan);
+  const double T = scene.model.drive->segment_s;
+  const size_t n = scene.arms.size();
+  std::vector<uint8_t> there;
+  DriveResult result = drive_leg(scene, plan, params, segments, plan, there);
+  std::vector<std::vector<size_t>> near(n);
+  for (const auto& [a, b] : neighbour_pairs(scene.arms, scene.model)) {
+    near[static_cast<size_t>(a)].push_back(static_cast<size_t>(b));
+    near[static_cast<size_t>(b)].push_back(static_cast<size_t>(a));
+  }
+  const auto on_target = [&](const Trajectory& t) {
+    int count = 0;
+    for (size_t i = 0; i < n; ++i) count += fiber_on_target(scene, i, t.pose(t.samples() - 1, i));
+    return count;
+  };
   // Units that the drive left holding each other (it could not follow a quick turn of the plan
   // that let them pass) get a plan of their own from where they stand, the others holding at
   // their goals, and that plan is driven in turn: a few legs at most, within the segments left.
+  // Each group of the new leg starts once it and its neighbours have stopped (leg_groups.h).
   for (int leg = 1; leg < 3 && !result.short_ids.empty(); ++leg) {
-    const long used = static_cast<long>(result.trajectory.samples()) - 1;
-    if (used + 16 > segments) break;
+    const Trajectory& tr = result.trajectory;
+    const std::vector<long> ends = move_ends(tr);
+    long earliest = segments;
+    for (size_t i = 0; i < n; ++i)
+      if (!there[i]) earliest = std::min(earliest, group_start(ends, near, {i}));
+    if (earliest + 16 > segments) break;
     Scene from = scene;
-    const size_t last = result.trajectory.samples() - 1;
-    for (size_t i = 0; i < from.arms.size(); ++i) {
-      from.start[i] = result.trajectory.pose(last, i);
+    const size_t last = tr.samples() - 1;
+    for (size_t i = 0; i < n; ++i) {
+      from.start[i] = tr.pose(last, i);
       from.layout.positioners[i].start = from.start[i];
     }
-    const PlanResult again = fibertwin::plan(make_problem(from, params));
-    DriveResult next = drive_leg(from, again.trajectory, params, segments - used, plan);
-    if (next.landed <= result.landed) break;
-    Trajectory& tr = result.trajectory;
-    const double t0 = tr.times.back();
-    const size_t n = from.arms.size();
-    for (size_t k = 1; k < next.trajectory.samples(); ++k) {
-      tr.times.push_back(t0 + next.trajectory.times[k]);
-      tr.alpha.insert(tr.alpha.end(), next.trajectory.alpha.begin() + static_cast<long>(k * n),
-                      next.trajectory.alpha.begin() + static_cast<long>((k + 1) * n));
-      tr.beta.insert(tr.beta.end(), next.trajectory.beta.begin() + static_cast<long>(k * n),
-                     next.trajectory.beta.begin() + static_cast<long>((k + 1) * n));
+    // The first of the leg's plans that puts the most fibers on target.
+    struct Joined {
+      Trajectory trajectory;
+      std::vector<uint8_t> there;
+      DriveResult drive;
+      int on = -1, landed = 0;
+    } best;
+    int reachable = 0;  // the most any of the leg's plans puts on target
+    for (const LegPlan& how : kLegPlans) {
+      Scene slower = from;
+      for (Arm& a : slower.arms) a.alpha.max_speed *= how.speed, a.beta.max_speed *= how.speed;
+      PlannerParams p = params;
+      if (how.clearance_mm > 0) p.guard_clearance_mm = how.clearance_mm;
+      const PlanResult again = fibertwin::plan(make_problem(slower, p));
+      Joined j;
+      std::vector<uint8_t> there_next, placed;
+      j.drive = drive_leg(from, again.trajectory, params, segments - earliest, plan, there_next);
+      j.trajectory = join_groups(tr, j.drive.trajectory, near, segments, T, placed);
+      j.there.resize(n);
+      for (size_t i = 0; i < n; ++i) j.there[i] = placed[i] ? there_next[i] : there[i];
+      j.on = on_target(j.trajectory);
+      j.landed = static_cast<int>(std::count(j.there.begin(), j.there.end(), 1));
+      reachable = std::max(reachable, on_target(again.trajectory));
+      const bool all = j.on >= reachable;
+      if (j.on > best.on) best = std::move(j);
+      if (all) break;
     }
-    result.landed = next.landed;
-    result.short_ids = next.short_ids;
-    result.guard_stops += next.guard_stops;
-    result.max_deviation_mm = std::max(result.max_deviation_mm, next.max_deviation_mm);
-    result.makespan_s = tr.times.back();
+    const int on = on_target(tr);
+    if (best.on < on || (best.on == on && best.landed <= result.landed)) break;
+    result.trajectory = std::move(best.trajectory);
+    there = std::move(best.there);
+    result.landed = best.landed;
+    result.short_ids.clear();
+    for (size_t i = 0; i < n; ++i)
+      if (!there[i]) result.short_ids.push_back(scene.layout.positioners[i].id);
+    result.guard_stops += best.drive.guard_stops;
+    result.max_deviation_mm = std::max(result.max_deviation_mm, best.drive.max_deviation_mm);
     ++result.legs;
   }
+  // A leg that ended with everyone holding for a second ends with its last motion.
+  long last_move = 0;
+  for (long e : move_ends(result.trajectory)) last_move = std::max(last_move, e);
+  result.trajectory.keep_samples(static_cast<size_t>(last_move) + 1);
+  result.makespan_s = result.trajectory.times.back();
   return result;
 }
 

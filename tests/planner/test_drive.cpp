@@ -14,6 +14,7 @@
 #include "planner/check.h"
 #include "planner/drive.h"
 #include "planner/internal/landing.h"
+#include "planner/internal/leg_groups.h"
 #include "planner/planner.h"
 #include "scenes/waveform.h"
 #include "tests/testing/helpers.h"
@@ -96,6 +97,66 @@ TEST(Drive, TheDriversMoveKeepsEveryRuleAndLandsWhereThePlanEnds) {
     EXPECT_EQ(replay.beta, tr.beta);
     // The plan itself breaks the rules (full speed from rest in one 0.05 s sample).
     EXPECT_FALSE(waveform_from_trajectory(d.scene, d.planned.trajectory).violations.empty());
+  }
+}
+
+// Three units in a row (0 next to 1, 1 next to 2): 0 moves until sample 10, 1 holds, 2 stops at
+// sample 3. `moving` is what the next leg moves, one degree a sample for five samples.
+struct Row {
+  Trajectory tr, next;
+  std::vector<std::vector<size_t>> near{{1}, {0, 2}, {1}};
+};
+Row row_of_three(size_t moving) {
+  Row r;
+  r.tr.positioners = r.next.positioners = 3;
+  const double deg = std::acos(-1.0) / 180;
+  for (long k = 0; k < 12; ++k) {
+    r.tr.times.push_back(0.125 * static_cast<double>(k));
+    const double d = static_cast<double>(k);
+    r.tr.alpha.insert(r.tr.alpha.end(), {std::min(d, 10.0) * deg, 0.0, std::min(d, 3.0) * deg});
+    r.tr.beta.insert(r.tr.beta.end(), {0.0, 0.0, 0.0});
+  }
+  const JointPose end[3] = {r.tr.pose(11, 0), r.tr.pose(11, 1), r.tr.pose(11, 2)};
+  for (long k = 0; k < 6; ++k) {
+    r.next.times.push_back(0.125 * static_cast<double>(k));
+    for (size_t i = 0; i < 3; ++i) {
+      r.next.alpha.push_back(end[i].alpha + (i == moving ? static_cast<double>(k) * deg : 0.0));
+      r.next.beta.push_back(0.0);
+    }
+  }
+  return r;
+}
+
+TEST(Drive, ALaterLegStartsWhereItsNeighboursHaveStoppedNotWhereThePlaneHas) {
+  std::vector<uint8_t> placed;
+  // Unit 2 and its one neighbour have stopped by sample 3: its leg starts at 4 (after a held
+  // segment), while unit 0, which cannot touch it, still moves.
+  {
+    const Row r = row_of_three(2);
+    EXPECT_EQ(group_start(move_ends(r.tr), r.near, {2}), 4);
+    const Trajectory j = join_groups(r.tr, r.next, r.near, 256, 0.125, placed);
+    EXPECT_EQ(placed, (std::vector<uint8_t>{0, 0, 1}));
+    ASSERT_EQ(j.samples(), 11u);  // ends with unit 0's last motion, not after the leg
+    for (size_t k = 0; k < j.samples(); ++k) {
+      EXPECT_EQ(j.pose(k, 0), r.tr.pose(k, 0)) << k;
+      EXPECT_EQ(j.pose(k, 2), k < 4 ? r.tr.pose(k, 2) : r.next.pose(std::min<size_t>(k - 4, 5), 2))
+          << k;
+      EXPECT_DOUBLE_EQ(j.times[k], 0.125 * static_cast<double>(k));
+    }
+  }
+  // Unit 1 waits for both its neighbours: its leg starts at sample 10, when unit 0 stops.
+  {
+    const Row r = row_of_three(1);
+    const Trajectory j = join_groups(r.tr, r.next, r.near, 256, 0.125, placed);
+    EXPECT_EQ(placed, (std::vector<uint8_t>{0, 1, 0}));
+    ASSERT_EQ(j.samples(), 16u);
+    EXPECT_EQ(j.pose(10, 1), r.tr.pose(11, 1));
+    EXPECT_EQ(j.pose(15, 1), r.next.pose(5, 1));
+    // Past the driver's last segment it is left out, holding where the leg before left it.
+    const Trajectory cut = join_groups(r.tr, r.next, r.near, 14, 0.125, placed);
+    EXPECT_EQ(placed, (std::vector<uint8_t>{0, 0, 0}));
+    ASSERT_EQ(cut.samples(), 11u);
+    for (size_t k = 0; k < cut.samples(); ++k) EXPECT_EQ(cut.pose(k, 1), r.tr.pose(k, 1));
   }
 }
 

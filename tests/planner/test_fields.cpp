@@ -4,9 +4,11 @@
 
 #include "models/bodies.h"
 #include "planner/check.h"
+#include "planner/drive.h"
 #include "planner/planner.h"
 #include "scenes/generate.h"
 #include "scenes/trajectory.h"
+#include "scenes/waveform.h"
 #include "tests/testing/helpers.h"
 
 namespace fibertwin {
@@ -77,6 +79,31 @@ TEST_P(Moons2016, RecordedFieldIsCollisionFree) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Fields, Moons2016, ::testing::Range(1, 10));
+
+// The driver's move of a 2016 field lands every fiber its plan puts on target, within the
+// driver's segments and rules: three units the first leg leaves holding each other are planned
+// again, each group starting once its neighbours have stopped and, where the drive cannot follow
+// that plan, planned slower (planner/drive.h). Before, this field's driven move left them short.
+TEST(Fields, A2016FieldDrivenLandsEveryTargetOfItsPlan) {
+  if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping";
+  const Scene scene = testing::moons_2016_scene(8);
+  PlannerParams params;
+  params.threads = 2;
+  const PlanResult planned = plan(make_problem(scene, params));
+  const DriveResult d = drive_plan(scene, planned.trajectory, params);
+  EXPECT_GE(d.legs, 2);
+  const CheckResult c = check_trajectory(scene, d.trajectory, 2);
+  EXPECT_TRUE(c.ok()) << c.collisions.size() << " collisions, " << c.violations.size()
+                      << " violations";
+  int converged = 0;
+  for (Outcome o : planned.outcome) converged += o == Outcome::kConverged;
+  EXPECT_EQ(c.converged, converged);
+  const WaveformConversion w = waveform_from_trajectory(scene, d.trajectory);
+  EXPECT_TRUE(w.violations.empty());
+  EXPECT_LE(static_cast<int>(d.trajectory.samples()) - 1, scene.model.drive->max_segments);
+  const std::vector<WaveformViolation> v = waveform_violations(scene.model, w.waveform);
+  EXPECT_TRUE(v.empty()) << (v.empty() ? "" : v[0].message());
+}
 
 TEST(Fields, OutputIsBitIdenticalForOneAndTwoThreads) {
   const Scene scene = random_moons_field(300, 9);

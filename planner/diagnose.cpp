@@ -17,8 +17,7 @@ std::vector<Deadlock> diagnose_deadlocks(const Problem& p, const Trajectory& t,
   std::vector<JointPose> end(n);
   for (size_t i = 0; i < n; ++i) end[i] = t.pose(last, i);
   std::vector<uint8_t> short_of(n, 0);
-  for (size_t i = 0; i < n; ++i)
-    short_of[i] = p.kind[i] == GoalKind::kTarget && !fiber_on_target(s, i, end[i]);
+  for (size_t i = 0; i < n; ++i) short_of[i] = p.targeted(i) && !fiber_on_target(s, i, end[i]);
   auto neighbour = [&](int k, size_t i) { return p.other(k, i); };
   // The wait-for graph: i waits for the neighbours within a millimetre of where it would be
   // half a second further on its way.

@@ -421,8 +421,8 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       sent = short_of = 0;
       held = false;
       for (size_t i = 0; i < n; ++i) {
-        sent += p.kind[i] == GoalKind::kTarget;
-        if (p.kind[i] != GoalKind::kTarget || r.outcome[i] == Outcome::kConverged) continue;
+        sent += p.targeted(i);
+        if (!p.targeted(i) || r.outcome[i] == Outcome::kConverged) continue;
         ++short_of;
         for (int k : p.pairs_of[i]) {
           const size_t j = p.other(k, i);

@@ -339,8 +339,9 @@ void classify_outcomes(const Problem& p, const std::vector<JointPose>& final_pos
         outcome[i] = Outcome::kHeld;
         break;
       case GoalKind::kTarget:
-        outcome[i] =
-            fiber_on_target(s, i, final_poses[i]) ? Outcome::kConverged : Outcome::kDeadlocked;
+        outcome[i] = !p.targeted(i)                          ? Outcome::kHeld
+                     : fiber_on_target(s, i, final_poses[i]) ? Outcome::kConverged
+                                                             : Outcome::kDeadlocked;
         break;
     }
   }

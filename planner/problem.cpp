@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 #include "models/envelope.h"
 #include "models/error.h"
@@ -41,6 +42,46 @@ void drop_accepted_contacts(const Scene& scene, std::vector<std::pair<int, int>>
   });
 }
 
+// Where a unit without a target (`j`) whose start is in the way of a neighbour's goal can stand
+// instead: on a grid of kParkStepDeg within its hard stops and keep-out, the pose quickest to
+// reach from its start that clears every neighbour where the plan leaves it (its goal) by the
+// guard clearance and a margin. Folded as it starts (its alpha turned) first, the smallest
+// footprint, then with beta turned too, then with no margin; none if no pose clears at all.
+// Measured on the recorded fields (docs/performance.md, "A unit without a target in the way"):
+// kParkMarginMm of 2 mm (SDSS-V's envelope buffer) and folded first gave the shortest moves of
+// 0.25, 1 and 2 mm, folded first or not.
+constexpr double kParkStepDeg = 2.0;
+constexpr double kParkMarginMm = 2.0;
+std::optional<JointPose> park_pose(const Scene& s, const Problem& p, size_t j) {
+  const Arm& arm = s.arms[j];
+  const double step = kParkStepDeg * std::acos(-1.0) / 180;
+  const long na = static_cast<long>(std::floor((arm.alpha.max - arm.alpha.min) / step)),
+             nb = static_cast<long>(std::floor((arm.beta.max - arm.beta.min) / step));
+  const auto quickest = [&](bool folded, double need) {
+    const auto clear = [&](const JointPose& q) {
+      if (!keep_out_clear(arm, q, q)) return false;
+      for (int k : p.pairs_of[j])
+        if (pose_clearance(s, j, q, p.other(k, j), p.goal[p.other(k, j)]) < need) return false;
+      return true;
+    };
+    std::optional<JointPose> best;
+    double best_time = 0;
+    for (long a = 0; a <= na; ++a)
+      for (long b = 0; b <= (folded ? 0 : nb); ++b) {
+        const JointPose q{quantize_angle(arm.alpha.min + static_cast<double>(a) * step),
+                          quantize_angle(folded ? s.start[j].beta
+                                                : arm.beta.min + static_cast<double>(b) * step)};
+        const double t = move_time(arm, s.start[j], q);
+        if ((!best || t < best_time) && clear(q)) best = q, best_time = t;
+      }
+    return best;
+  };
+  const double guard = p.params.guard_clearance_mm;
+  if (auto q = quickest(true, guard + kParkMarginMm)) return q;
+  if (auto q = quickest(false, guard + kParkMarginMm)) return q;
+  return quickest(false, guard);
+}
+
 }  // namespace
 
 long max_move_steps(const Problem& p) {
@@ -58,6 +99,7 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
   p.goal = scene.start;
   p.kind.assign(n, GoalKind::kHold);
   p.blocked_by.assign(n, -1);
+  p.parked.assign(n, 0);
   p.pairs = neighbour_pairs(scene.arms, scene.model);
   drop_accepted_contacts(scene, p.pairs);
   p.pairs_of.assign(n, {});
@@ -158,6 +200,26 @@ Problem make_problem(const Scene& scene, const PlannerParams& params) {
     p.kind[loser] = GoalKind::kInfeasible;
     p.blocked_by[loser] = scene.layout.positioners[winner].id;
     p.goal[loser] = scene.start[loser];
+  }
+
+  // A unit without a target that stands in the way of a neighbour's goal is given a place clear
+  // of every neighbour's goal, and goes there as the others go to their targets: the way back
+  // then plans it with them, instead of the finishing searches pushing it aside at the end (an
+  // SDSS-V plate's robot without a fiber sat where a neighbour's target pose reaches).
+  for (size_t j = 0; j < n; ++j) {
+    if (p.kind[j] != GoalKind::kHold) continue;
+    bool in_way = false;
+    for (int k : p.pairs_of[j]) {
+      const size_t i = p.other(k, j);
+      in_way = in_way || (p.kind[i] == GoalKind::kTarget &&
+                          pose_clearance(scene, i, p.goal[i], j, p.goal[j]) < final_threshold);
+    }
+    if (!in_way) continue;
+    if (const auto q = park_pose(scene, p, j)) {
+      p.goal[j] = *q;
+      p.kind[j] = GoalKind::kTarget;
+      p.parked[j] = 1;
+    }
   }
 
   // Priorities (paper §2.4): rank by the target's priority, then the longer move, then id; the

@@ -2,6 +2,7 @@
 // chosen), the neighbour pairs, zone shapes and priorities. Built once from a Scene.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -27,8 +28,12 @@ struct Problem {
   std::vector<JointPose> goal;  ///< per positioner
   std::vector<GoalKind> kind;
   std::vector<int> blocked_by;  ///< for kInfeasible: the neighbour's id
-  std::vector<double> avoid;    ///< D_i, the avoidance zone size (priority)
-  std::vector<int> rank;        ///< 0 = highest priority
+  /// A unit without a target whose start is in the way of a neighbour's goal, given a place
+  /// clear of every neighbour's goal (its `goal`): it goes there as to a target (kind kTarget),
+  /// but has no fiber to bring home (its outcome is kHeld).
+  std::vector<uint8_t> parked;
+  std::vector<double> avoid;  ///< D_i, the avoidance zone size (priority)
+  std::vector<int> rank;      ///< 0 = highest priority
   std::vector<std::pair<int, int>> pairs;
   std::vector<std::vector<int>> pairs_of;  ///< per positioner: its pair indices, sorted
   std::vector<Zone> zones;                 ///< per layer
@@ -38,6 +43,10 @@ struct Problem {
 
   size_t size() const { return goal.size(); }
   bool movable(size_t i) const { return kind[i] != GoalKind::kDisabled; }
+  /// Sent to a target of its own (not a parked unit's place).
+  bool targeted(size_t i) const {
+    return kind[i] == GoalKind::kTarget && (parked.empty() || !parked[i]);
+  }
   /// The other positioner of pair `k`, of which `i` is one.
   size_t other(int k, size_t i) const {
     const auto [a, b] = pairs[static_cast<size_t>(k)];

@@ -68,6 +68,14 @@ std::string plan_report_json(const Problem& p, const PlanResult& r, const DriveR
   j["deadlocked"] = deadlocked;
   j["infeasible"] = infeasible;
   j["unreachable"] = unreachable;
+  // Units without a target given a place out of a neighbour's way (problem.h), and that place.
+  ordered_json parked = ordered_json::array();
+  for (size_t i = 0; i < n; ++i)
+    if (!p.parked.empty() && p.parked[i])
+      parked.push_back({{"id", s.layout.positioners[i].id},
+                        {"alpha_deg", rounded(p.goal[i].alpha * 180 / std::numbers::pi)},
+                        {"beta_deg", rounded(p.goal[i].beta * 180 / std::numbers::pi)}});
+  j["parked"] = parked;
   j["makespan_s"] = rounded(r.makespan_s);
   j["lower_bound_s"] = rounded(p.lower_bound_s);
   j["makespan_ratio"] = p.lower_bound_s > 0 ? rounded(r.makespan_s / p.lower_bound_s) : 0.0;

@@ -376,8 +376,7 @@ class ClosedLoop {
 
   bool everyone_done() const {
     for (size_t i = 0; i < n_; ++i)
-      if (!st_.units[i].frozen && p_.kind[i] == GoalKind::kTarget &&
-          !fiber_on_target(s_, i, twin_->pose(i)))
+      if (!st_.units[i].frozen && p_.targeted(i) && !fiber_on_target(s_, i, twin_->pose(i)))
         return false;
     return true;
   }

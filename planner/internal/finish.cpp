@@ -488,6 +488,12 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
         for (int k : p.pairs_of[part.who]) free = free && !busy[p.other(k, part.who)];
       }
       if (!free) continue;
+      // Only an action that brings someone home counts: one whose search stopped short of an
+      // off-lattice goal would be found and accepted again every round, for ever.
+      bool arrives = false;
+      for (const Part& part : a->parts)
+        arrives = arrives || (short_of[part.who] && part.path.back() == goal[part.who]);
+      if (!arrives) continue;
       const std::optional<std::vector<Timed>> plan =
           schedule(p, tr, *a, moved, goal, max_steps, timed_left);
       if (!plan) continue;

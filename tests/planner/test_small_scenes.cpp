@@ -11,6 +11,7 @@
 #include "planner/internal/make_way.h"
 #include "planner/planner.h"
 #include "scenes/generate.h"
+#include "scenes/validate.h"
 #include "tests/testing/helpers.h"
 
 namespace fibertwin {
@@ -160,6 +161,34 @@ TEST(SmallScenes, StartPosesThatCollideAreRejected) {
     EXPECT_NE(std::string(e.what()).find("positioners 1 and 2 already collide"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(SmallScenes, AUnitWithoutATargetInTheWayOfOneIsParkedClearOfEveryGoal) {
+  // Unit 2 has no target and stands, folded at its start, where unit 1's target pose reaches:
+  // on its own fiber. Unit 1 is the neighbour on that side, unit 3 the one on the other.
+  const Scene alone = scene_of({unit(2, {0, 0})}, {});
+  const Vec2 on_2 = fiber_position(alone.arms[0], alone.start[0]);
+  const Vec2 side = on_2.normalized() * kPitch;
+  const Scene s = scene_of({unit(1, side), unit(2, {0, 0}), unit(3, -side)},
+                           {target(1, on_2), target(3, -side - 15 * side.normalized())});
+  const Problem p = make_problem(s, PlannerParams{});
+  ASSERT_EQ(p.kind[0], GoalKind::kTarget);
+  ASSERT_LT(pose_clearance(s, 0, p.goal[0], 1, s.start[1]), 0.0) << "the test's premise";
+  // It is given a place clear of both neighbours' goals, and goes there as to a target.
+  EXPECT_TRUE(p.parked[1]);
+  EXPECT_EQ(p.kind[1], GoalKind::kTarget);
+  EXPECT_FALSE(p.targeted(1));
+  EXPECT_TRUE(p.targeted(0));
+  EXPECT_FALSE(p.parked[0] || p.parked[2]);
+  for (size_t j : {0u, 2u})
+    EXPECT_GE(pose_clearance(s, 1, p.goal[1], j, p.goal[j]), p.params.guard_clearance_mm);
+  const PlanResult r = plan(p);
+  EXPECT_EQ(r.outcome[0], Outcome::kConverged);
+  EXPECT_EQ(r.outcome[2], Outcome::kConverged);
+  EXPECT_EQ(r.outcome[1], Outcome::kHeld);  // no fiber of its own to bring home
+  EXPECT_EQ(r.trajectory.pose(r.trajectory.samples() - 1, 1), p.goal[1]);
+  EXPECT_TRUE(r.deadlocks.empty());
+  EXPECT_TRUE(check_trajectory(s, r.trajectory).ok());
 }
 
 TEST(SmallScenes, TargetsWhoseFinalPosesOverlapInEveryAllowedParityAreReportedInfeasible) {

@@ -9,6 +9,7 @@
 #include "models/drive.h"
 #include "models/envelope.h"
 #include "models/error.h"
+#include "planner/check.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/landing.h"
 #include "planner/internal/leg_groups.h"
@@ -519,6 +520,34 @@ DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const Planner
   result.trajectory.keep_samples(static_cast<size_t>(last_move) + 1);
   result.makespan_s = result.trajectory.times.back();
   return result;
+}
+
+DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const PlannerParams& params) {
+  // The driver's move may not follow the plan exactly, so it is checked as any trajectory.
+  DriveResult driven = drive_plan(scene, planned.trajectory, params);
+  const CheckResult c = check_trajectory(scene, driven.trajectory, params.threads);
+  if (!c.collisions.empty() || !c.violations.empty()) {
+    const std::string first =
+        !c.collisions.empty()
+            ? "positioners " + std::to_string(c.collisions[0].id_a) + " and " +
+                  std::to_string(c.collisions[0].id_b) + " collide"
+            : "positioner " + std::to_string(c.violations[0].id) + ": " + c.violations[0].what;
+    throw InternalError(
+        "plan --drive: the driver's move fails check (" + std::to_string(c.collisions.size()) +
+        " collisions, " + std::to_string(c.violations.size()) + " violations; first: " + first +
+        " at t = " +
+        std::to_string(!c.collisions.empty() ? c.collisions[0].t_s : c.violations[0].t_s) +
+        " s); nothing written");
+  }
+  planned.trajectory = driven.trajectory;
+  planned.min_clearance_mm = c.min_clearance_mm;
+  planned.makespan_s = driven.makespan_s;
+  const size_t last = planned.trajectory.samples() - 1;
+  for (size_t i = 0; i < scene.arms.size(); ++i)
+    if (planned.outcome[i] == Outcome::kConverged &&
+        !fiber_on_target(scene, i, planned.trajectory.pose(last, i)))
+      planned.outcome[i] = Outcome::kDeadlocked;
+  return driven;
 }
 
 }  // namespace fibertwin

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "planner/params.h"
+#include "planner/planner.h"
 #include "scenes/trajectory.h"
 
 namespace fibertwin {
@@ -31,5 +32,11 @@ struct DriveResult {
 /// `params` (guard_clearance_mm, async_guard, threads). Deterministic for any thread count.
 /// Throws InputError when the model has no drive rule set.
 DriveResult drive_plan(const Scene& scene, const Trajectory& planned, const PlannerParams& params);
+
+/// `plan --drive`: drive_plan of `planned`'s move, verified by check_trajectory (collisions,
+/// ranges, speeds) and then put in its place (trajectory, makespan, clearances; a converged
+/// positioner the drive leaves off its target becomes deadlocked). Throws InternalError naming the
+/// first failure, leaving `planned` as it was, if the driver's move fails the check.
+DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const PlannerParams& params);
 
 }  // namespace fibertwin

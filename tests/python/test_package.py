@@ -40,6 +40,28 @@ def test_a_plan_is_the_command_lines_bit_for_bit(tmp_path, run_cli):
     assert np.array_equal(two.trajectory.beta, plan.trajectory.beta)
 
 
+def test_the_drivers_move_is_the_command_lines_and_keeps_every_rule(tmp_path, run_cli):
+    cli_traj, cli_report = tmp_path / "cli.csv", tmp_path / "cli.json"
+    run_cli("plan", *FIELD, "--drive", "--out", str(cli_traj), "--report", str(cli_report),
+            "--quiet")
+    driven = fibertwin.plan(field(), drive=True)
+    driven.write(str(tmp_path / "py.csv"))
+    assert read(tmp_path / "py.csv") == read(cli_traj)
+    ours, theirs = driven.report, json.loads(read(cli_report))
+    for report in (ours, theirs):
+        report.pop("plan_seconds", None)
+    assert ours == theirs
+    assert ours["drive"]["rules"] == "moons-waveform"
+    # One sample per 125 ms segment, where the plan samples every 50 ms.
+    assert np.allclose(np.diff(driven.trajectory.times), 0.125)
+    run_cli("export", *FIELD, "--traj", str(tmp_path / "py.csv"), "--out",
+            str(tmp_path / "w.json"), "--quiet")
+    run_cli("export", *FIELD, "--check", str(tmp_path / "w.json"), "--quiet")
+    # A model without a driver's rule set is refused before anything is planned.
+    with pytest.raises(fibertwin.InputError, match="drive"):
+        fibertwin.plan(fibertwin.load_scene(model="desi", hex=19, random_targets=1), drive=True)
+
+
 def test_guarding_the_bodies_plans_as_the_command_line_does(tmp_path, run_cli):
     field = ["--hex", "37", "--random-targets", "3", "--guard-bodies"]
     run_cli("plan", *field, "--out", str(tmp_path / "cli.csv"), "--quiet")

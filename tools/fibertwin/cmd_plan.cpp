@@ -58,30 +58,8 @@ int run_plan(const PlanOptions& o) {
   }
   std::optional<DriveResult> driven;
   if (o.drive) {
-    // The driver's move replaces the plan's, and is verified before it is written: it may not
-    // follow the plan exactly, so it is checked as any trajectory (collisions, ranges, speeds).
-    driven = drive_plan(scene, result.trajectory, o.params);
-    const CheckResult c = check_trajectory(scene, driven->trajectory, o.params.threads);
-    if (!c.collisions.empty() || !c.violations.empty()) {
-      const std::string first =
-          !c.collisions.empty()
-              ? "positioners " + std::to_string(c.collisions[0].id_a) + " and " +
-                    std::to_string(c.collisions[0].id_b) + " collide"
-              : "positioner " + std::to_string(c.violations[0].id) + ": " + c.violations[0].what;
-      throw InternalError(
-          "plan --drive: the driver's move fails check (" + std::to_string(c.collisions.size()) +
-          " collisions, " + std::to_string(c.violations.size()) + " violations; first: " + first +
-          " at t = " +
-          std::to_string(!c.collisions.empty() ? c.collisions[0].t_s : c.violations[0].t_s) +
-          " s); nothing written");
-    }
-    result.trajectory = driven->trajectory;
-    result.min_clearance_mm = c.min_clearance_mm;
-    result.makespan_s = driven->makespan_s;
-    for (size_t i = 0; i < scene.arms.size(); ++i)
-      if (result.outcome[i] == Outcome::kConverged &&
-          !fiber_on_target(scene, i, result.trajectory.pose(result.trajectory.samples() - 1, i)))
-        result.outcome[i] = Outcome::kDeadlocked;
+    // The driver's move replaces the plan's, verified before it is written.
+    driven = drive_in_place(scene, result, o.params);
   }
   // The way back is the move played backwards: it starts where the move ends (every converged
   // fiber on its target) and ends at the datum, collision free by the same guard.

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "models/units.h"
 #include "planner/check.h"
 #include "planner/decollide.h"
+#include "planner/drive.h"
 #include "planner/parallel.h"
 #include "planner/param_table.h"
 #include "planner/planner.h"
@@ -49,6 +51,7 @@ struct PlanRun {
   std::shared_ptr<const Scene> scene;
   Problem problem;
   PlanResult result;
+  std::optional<DriveResult> drive;  // plan(..., drive=True): the driver's move is the result's
 };
 
 // As --threads: 1 to 256, or 0 for the cores that are free now.
@@ -93,14 +96,17 @@ std::shared_ptr<Scene> load(const std::string& model, const std::string& layout,
   return scene;
 }
 
-std::shared_ptr<PlanRun> plan_scene(const Scene& scene, const py::dict& params, int threads) {
+std::shared_ptr<PlanRun> plan_scene(const Scene& scene, const py::dict& params, int threads,
+                                    bool drive) {
   auto run = std::make_shared<PlanRun>();
   auto copy = std::make_shared<Scene>(scene);
   make_plannable(*copy, false);  // refuses what `fibertwin plan` refuses
+  if (drive) segment_rules(copy->model, "plan(drive=True)");  // before planning for nothing
   run->scene = copy;
   run->problem = make_problem(*copy, planner_params(params, threads));
   py::gil_scoped_release unlocked;
   run->result = plan(run->problem);
+  if (drive) run->drive = drive_in_place(*copy, run->result, run->problem.params);
   return run;
 }
 
@@ -239,7 +245,10 @@ void bind_plan(py::module_& m) {
                              })
       .def_property_readonly(
           "report",
-          [](const PlanRun& run) { return parse_json(plan_report_json(run.problem, run.result)); },
+          [](const PlanRun& run) {
+            return parse_json(
+                plan_report_json(run.problem, run.result, run.drive ? &*run.drive : nullptr));
+          },
           "the plan report, as plan --report writes it (docs/formats.md)")
       .def_property_readonly("makespan_s", [](const PlanRun& r) { return r.result.makespan_s; })
       .def_property_readonly("lower_bound_s",
@@ -271,15 +280,18 @@ void bind_plan(py::module_& m) {
       .def(
           "write_report",
           [](const PlanRun& r, const std::string& path) {
-            write_file_atomically(
-                path, [&](std::ostream& out) { out << plan_report_json(r.problem, r.result); });
+            write_file_atomically(path, [&](std::ostream& out) {
+              out << plan_report_json(r.problem, r.result, r.drive ? &*r.drive : nullptr);
+            });
           },
           py::arg("path"), "writes the plan report JSON, as plan --report does");
   m.def("plan", &plan_scene, py::arg("scene"), py::arg("params") = py::dict(),
-        py::arg("threads") = 1,
+        py::arg("threads") = 1, py::arg("drive") = false,
         "Plans the move of `scene`. `params` sets planner parameters by their report names "
-        "(docs/commands.md), `reverse` 1/0 for --strategy; threads 0 = the free cores. The same "
-        "plan as `fibertwin plan`, for any thread count. Releases the GIL while it plans.");
+        "(docs/commands.md), `reverse` 1/0 for --strategy; threads 0 = the free cores; drive: "
+        "the move as the model's driver runs it, as --drive (the report's 'drive' says how it "
+        "follows the plan). The same plan as `fibertwin plan`, for any thread count. Releases "
+        "the GIL while it plans.");
 }
 
 void bind_checks(py::module_& m) {

@@ -8,6 +8,7 @@
 
 #include "models/units.h"
 #include "planner/check.h"
+#include "planner/internal/finish.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/lattice.h"
 #include "planner/internal/pair_search.h"
@@ -181,6 +182,27 @@ TEST(PairSearch, NoneWhereTheTwoGoalsClash) {
   long spent = 0;
   EXPECT_FALSE(pair_path(p, 0, 1, poses, into, poses[1], 20000, &spent).has_value());
   EXPECT_LE(spent, 20000);
+}
+
+// A goal a hair off the searches' grid: each search stops at the pose it stands on, next to the
+// goal, and the stage once accepted that (a move that brings nobody home) every round, for ever.
+TEST(Finish, AGoalOffTheGridThatNoSearchReachesEndsTheStage) {
+  const Scene s = two_units(JointPose{std::numbers::pi, 0.5 * std::numbers::pi});
+  Problem p = make_problem(s, PlannerParams{});
+  p.kind[0] = GoalKind::kTarget;
+  const JointPose here{quantize_angle(s.start[0].alpha), quantize_angle(s.start[0].beta)};
+  std::vector<JointPose> goal{here, s.start[1]};
+  goal[0].beta += 1e-7;  // about 6e-6 degrees: off the 1e-6 degree grid of every pose
+  Trajectory tr;
+  tr.positioners = 2;
+  for (int k = 0; k < 3; ++k) {
+    tr.times.push_back(0.05 * k);
+    tr.alpha.insert(tr.alpha.end(), {here.alpha, s.start[1].alpha});
+    tr.beta.insert(tr.beta.end(), {here.beta, s.start[1].beta});
+  }
+  const Finish f = finish(p, goal, tr, 200);
+  EXPECT_EQ(f.brought, 0);
+  EXPECT_LE(tr.samples(), 201u);
 }
 
 TEST(Finish, BringsHomeWhatTheForwardDescentLeavesShort) {

@@ -543,6 +543,12 @@ DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const Planne
   planned.min_clearance_mm = c.min_clearance_mm;
   planned.makespan_s = driven.makespan_s;
   const size_t last = planned.trajectory.samples() - 1;
+  planned.steps = static_cast<int>(last);
+  // The report's convergence over time, of the driven move's samples (the plan's had its own).
+  planned.converged_count.assign(last + 1, 0);
+  for (size_t k = 0; k <= last; ++k)
+    for (size_t i = 0; i < scene.arms.size(); ++i)
+      planned.converged_count[k] += fiber_on_target(scene, i, planned.trajectory.pose(k, i));
   for (size_t i = 0; i < scene.arms.size(); ++i)
     if (planned.outcome[i] == Outcome::kConverged &&
         !fiber_on_target(scene, i, planned.trajectory.pose(last, i)))

@@ -136,6 +136,8 @@ std::string plan_report_json(const Problem& p, const PlanResult& r, const DriveR
                      {"singular", rounded(p.zones[l].singular)}});
   j["zones"] = zones;
   ordered_json curve = ordered_json::array();
+  FIBERTWIN_DEMAND(r.converged_count.size() <= r.trajectory.samples(),
+                   "plan report: a convergence count for a sample the move does not have");
   for (size_t k = 0; k < r.converged_count.size(); ++k)
     curve.push_back({rounded(r.trajectory.times[k]), r.converged_count[k]});
   j["converged_vs_time"] = curve;

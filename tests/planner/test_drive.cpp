@@ -160,6 +160,26 @@ TEST(Drive, ALaterLegStartsWhereItsNeighboursHaveStoppedNotWhereThePlaneHas) {
   }
 }
 
+// plan --drive's result describes the driven move, sample for sample: its report's convergence
+// over time once read past the end of the driven move's times, which is shorter than the plan.
+TEST(Drive, TheDrivenResultCountsTheDrivenMovesSamples) {
+  for (uint64_t seed : {1, 2}) {
+    const Scene scene = testing::hex_scene(19, seed);
+    PlannerParams params;
+    PlanResult r = plan(make_problem(scene, params));
+    const size_t planned = r.trajectory.samples();
+    const DriveResult d = drive_in_place(scene, r, params);
+    EXPECT_NE(r.trajectory.samples(), planned) << "seed " << seed;
+    EXPECT_EQ(r.trajectory.alpha, d.trajectory.alpha);
+    EXPECT_EQ(r.converged_count.size(), r.trajectory.samples());
+    EXPECT_EQ(r.steps + 1, static_cast<int>(r.trajectory.samples()));
+    EXPECT_DOUBLE_EQ(r.makespan_s, r.trajectory.times.back());
+    int converged = 0;
+    for (Outcome o : r.outcome) converged += o == Outcome::kConverged;
+    EXPECT_EQ(r.converged_count.back(), converged) << "seed " << seed;
+  }
+}
+
 TEST(Drive, TheSameMoveOnAnyThreadCount) {
   const Driven one = drive_field(37, 3, 1), two = drive_field(37, 3, 2);
   EXPECT_EQ(one.drive.trajectory.alpha, two.drive.trajectory.alpha);

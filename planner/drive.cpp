@@ -431,11 +431,11 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
 
 }  // namespace
 
-// How a later leg is planned, tried in turn until its groups land where its plan ends: as the
-// first, then at half the speed, then with a guard clearance of 0.3 mm. A short plan of a few
-// units can still be one the drive cannot follow (a quick turn close by a neighbour); slower or
-// wider, it follows. Measured on the nine 2016 fields and five random ones (docs/performance.md,
-// "The driver's move").
+// How a later leg is planned, tried in turn until the driven leg puts on target every fiber its
+// plans reach: as the first leg was, then at half the speed, then with 0.3 mm of guard clearance. A
+// short plan of a few units can still be one the drive cannot follow (a quick turn close by a
+// neighbour); slower or wider, it follows. Measured on the nine 2016 fields and five random ones
+// (docs/performance.md, "The driver's move").
 struct LegPlan {
   double speed = 1;
   double clearance_mm = 0;  // 0: the plan's own
@@ -514,7 +514,7 @@ DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const Planner
     result.max_deviation_mm = std::max(result.max_deviation_mm, best.drive.max_deviation_mm);
     ++result.legs;
   }
-  // A leg that ended with everyone holding for a second ends with its last motion.
+  // The move ends with its last motion, not with the second everyone held to end a leg.
   long last_move = 0;
   for (long e : move_ends(result.trajectory)) last_move = std::max(last_move, e);
   result.trajectory.keep_samples(static_cast<size_t>(last_move) + 1);

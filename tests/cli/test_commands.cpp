@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "scenes/scene.h"
 #include "tests/testing/helpers.h"
@@ -105,6 +106,34 @@ TEST(Cli, PlansTheRealMoons2016Field) {
   EXPECT_EQ(out, "");
   ASSERT_EQ(run_fibertwin("check " + scene + " --threads 2 --traj " + dir + "/t.csv", &out), 0)
       << out;
+  EXPECT_NE(out.find("OK: no collision, no violation"), std::string::npos) << out;
+}
+
+// LCO plug plate 12377: robot 926 has no fiber and sits, folded, where robot 982's target pose
+// reaches. It is parked from the start, so 982 reaches its target (it was the plate's one
+// feasible target left short) and every feasible target of the plate is reached.
+TEST(Cli, AnSdssvRobotWithoutAFiberInItsNeighboursWayIsParked) {
+  if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping";
+  const std::string scene =
+      "--model sdssv --layout " +
+      testing::shared_data(
+          "sdssv/fps_calibrations/lco/wok_calibs/duPontFlatCMM/positionerTable.csv") +
+      " --targets " + testing::shared_data("sdssv/coordio/tests/plPlugMapP-12377.par");
+  const std::string dir = testing::temp_dir();
+  std::string out;
+  ASSERT_EQ(
+      run_fibertwin(
+          "plan " + scene + " --quiet --out " + dir + "/t.csv --report " + dir + "/r.json", &out),
+      0)
+      << out;
+  const auto r = nlohmann::json::parse(testing::read_text(dir + "/r.json"));
+  EXPECT_EQ(r["converged"], r["feasible_targets"]);
+  bool parked = false;
+  for (const auto& p : r["parked"]) parked = parked || p["id"] == 926;
+  EXPECT_TRUE(parked) << r["parked"].dump();
+  const auto& ids = r["converged_ids"];
+  EXPECT_NE(std::find(ids.begin(), ids.end(), 982), ids.end());
+  ASSERT_EQ(run_fibertwin("check " + scene + " --traj " + dir + "/t.csv", &out), 0) << out;
   EXPECT_NE(out.find("OK: no collision, no violation"), std::string::npos) << out;
 }
 

@@ -24,16 +24,24 @@ def read(path):
         return f.read()
 
 
-def test_a_plan_is_the_command_lines_bit_for_bit(tmp_path, run_cli):
+def same_as_the_command_line(tmp_path, run_cli, plan, *flags):
+    """`plan` (from Python) writes the trajectory `fibertwin plan FIELD flags` writes, and its
+    report is the command line's but for the planning time."""
     cli_traj, cli_report = tmp_path / "cli.csv", tmp_path / "cli.json"
-    run_cli("plan", *FIELD, "--out", str(cli_traj), "--report", str(cli_report), "--quiet")
-    plan = fibertwin.plan(field())
+    run_cli("plan", *FIELD, *flags, "--out", str(cli_traj), "--report", str(cli_report),
+            "--quiet")
     plan.write(str(tmp_path / "py.csv"))
     assert read(tmp_path / "py.csv") == read(cli_traj)
     ours, theirs = plan.report, json.loads(read(cli_report))
     for report in (ours, theirs):
         report.pop("plan_seconds", None)
     assert ours == theirs
+    return ours
+
+
+def test_a_plan_is_the_command_lines_bit_for_bit(tmp_path, run_cli):
+    plan = fibertwin.plan(field())
+    same_as_the_command_line(tmp_path, run_cli, plan)
     # Any thread count: the same plan.
     two = fibertwin.plan(field(), threads=2)
     assert np.array_equal(two.trajectory.alpha, plan.trajectory.alpha)
@@ -41,17 +49,9 @@ def test_a_plan_is_the_command_lines_bit_for_bit(tmp_path, run_cli):
 
 
 def test_the_drivers_move_is_the_command_lines_and_keeps_every_rule(tmp_path, run_cli):
-    cli_traj, cli_report = tmp_path / "cli.csv", tmp_path / "cli.json"
-    run_cli("plan", *FIELD, "--drive", "--out", str(cli_traj), "--report", str(cli_report),
-            "--quiet")
     driven = fibertwin.plan(field(), drive=True)
-    driven.write(str(tmp_path / "py.csv"))
-    assert read(tmp_path / "py.csv") == read(cli_traj)
-    ours, theirs = driven.report, json.loads(read(cli_report))
-    for report in (ours, theirs):
-        report.pop("plan_seconds", None)
-    assert ours == theirs
-    assert ours["drive"]["rules"] == "moons-waveform"
+    report = same_as_the_command_line(tmp_path, run_cli, driven, "--drive")
+    assert report["drive"]["rules"] == "moons-waveform"
     # One sample per 125 ms segment, where the plan samples every 50 ms.
     assert np.allclose(np.diff(driven.trajectory.times), 0.125)
     run_cli("export", *FIELD, "--traj", str(tmp_path / "py.csv"), "--out",

@@ -122,9 +122,11 @@ TEST(Cli, AnSdssvRobotWithoutAFiberInItsNeighboursWayIsParked) {
   const std::string dir = testing::temp_dir();
   std::string out;
   ASSERT_EQ(
-      run_fibertwin(
-          "plan " + scene + " --quiet --out " + dir + "/t.csv --report " + dir + "/r.json", &out),
+      run_fibertwin("plan " + scene + " --out " + dir + "/t.csv --report " + dir + "/r.json", &out),
       0)
+      << out;
+  EXPECT_NE(out.find("parked: 27 without a target moved out of a neighbour's target pose"),
+            std::string::npos)
       << out;
   const auto r = nlohmann::json::parse(testing::read_text(dir + "/r.json"));
   EXPECT_EQ(r["converged"], r["feasible_targets"]);

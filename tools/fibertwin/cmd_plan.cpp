@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -108,6 +109,11 @@ int run_plan(const PlanOptions& o) {
           scene.model.drive->name.c_str(), driven->landed, scene.arms.size(), driven->makespan_s,
           driven->trajectory.samples() - 1, driven->max_deviation_mm, driven->mean_deviation_mm,
           driven->guard_stops, driven->legs);
+    if (const long parked = std::count(problem.parked.begin(), problem.parked.end(), 1))
+      std::printf(
+          "parked: %ld without a target moved out of a neighbour's target pose, listed in the "
+          "report\n",
+          parked);
     if (!scene.skipped.empty())
       std::printf("skipped: %zu, listed in the report\n", scene.skipped.size());
     if (o.to_datum)

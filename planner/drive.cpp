@@ -454,9 +454,7 @@ DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const Planner
     near[static_cast<size_t>(b)].push_back(static_cast<size_t>(a));
   }
   const auto on_target = [&](const Trajectory& t) {
-    int count = 0;
-    for (size_t i = 0; i < n; ++i) count += fiber_on_target(scene, i, t.pose(t.samples() - 1, i));
-    return count;
+    return fibers_on_target(scene, t, t.samples() - 1);
   };
   // Units that the drive left holding each other (it could not follow a quick turn of the plan
   // that let them pass) get a plan of their own from where they stand, the others holding at
@@ -515,9 +513,7 @@ DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const Planner
     ++result.legs;
   }
   // The move ends with its last motion, not with the second everyone held to end a leg.
-  long last_move = 0;
-  for (long e : move_ends(result.trajectory)) last_move = std::max(last_move, e);
-  result.trajectory.keep_samples(static_cast<size_t>(last_move) + 1);
+  end_with_last_move(result.trajectory);
   result.makespan_s = result.trajectory.times.back();
   return result;
 }
@@ -545,10 +541,7 @@ DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const Planne
   const size_t last = planned.trajectory.samples() - 1;
   planned.steps = static_cast<int>(last);
   // The report's convergence over time, of the driven move's samples (the plan's had its own).
-  planned.converged_count.assign(last + 1, 0);
-  for (size_t k = 0; k <= last; ++k)
-    for (size_t i = 0; i < scene.arms.size(); ++i)
-      planned.converged_count[k] += fiber_on_target(scene, i, planned.trajectory.pose(k, i));
+  planned.converged_count = fibers_on_target(scene, planned.trajectory);
   for (size_t i = 0; i < scene.arms.size(); ++i)
     if (planned.outcome[i] == Outcome::kConverged &&
         !fiber_on_target(scene, i, planned.trajectory.pose(last, i)))

@@ -282,11 +282,7 @@ void finish_stragglers(const Problem& p, const std::vector<JointPose>& goal, lon
         last = k + 1;
         break;
       }
-  auto on_target = [&](const Trajectory& x) {
-    int c = 0;
-    for (size_t i = 0; i < n; ++i) c += fiber_on_target(s, i, x.pose(x.samples() - 1, i));
-    return c;
-  };
+  auto on_target = [&](const Trajectory& x) { return fibers_on_target(s, x, x.samples() - 1); };
   Trajectory cut = t;
   cut.keep_samples(last + 1);
   const Finish f = finish(p, goal, cut, max_steps);
@@ -365,12 +361,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
 
   // What the report derives from the trajectory.
   auto conclude = [&](PlanResult& x) {
-    x.converged_count.resize(x.trajectory.samples());
-    for (size_t k = 0; k < x.trajectory.samples(); ++k) {
-      int c = 0;
-      for (size_t i = 0; i < n; ++i) c += fiber_on_target(s, i, x.trajectory.pose(k, i));
-      x.converged_count[k] = c;
-    }
+    x.converged_count = fibers_on_target(s, x.trajectory);
     x.makespan_s = x.trajectory.times.back();
     classify_outcomes(p, last_poses(x.trajectory), x.outcome, x.final_error_mm);
     for (double& c : x.min_clearance_mm)

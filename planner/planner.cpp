@@ -41,6 +41,19 @@ bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose) {
          scene.model.positioning_tolerance_mm;
 }
 
+int fibers_on_target(const Scene& scene, const Trajectory& trajectory, size_t k) {
+  int count = 0;
+  for (size_t i = 0; i < trajectory.positioners; ++i)
+    count += fiber_on_target(scene, i, trajectory.pose(k, i));
+  return count;
+}
+
+std::vector<int> fibers_on_target(const Scene& scene, const Trajectory& trajectory) {
+  std::vector<int> out(trajectory.samples());
+  for (size_t k = 0; k < out.size(); ++k) out[k] = fibers_on_target(scene, trajectory, k);
+  return out;
+}
+
 namespace {
 
 using PairGradient = DnfStepper::PairGradient;

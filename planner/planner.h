@@ -145,4 +145,9 @@ void classify_outcomes(const Problem& problem, const std::vector<JointPose>& fin
 /// Does the fiber of positioner i lie within the model's tolerance of its target at `pose`?
 bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose);
 
+/// The fibers on their targets (fiber_on_target) at sample `k` of `trajectory`.
+int fibers_on_target(const Scene& scene, const Trajectory& trajectory, size_t k);
+/// The same at every sample: the report's convergence over time.
+std::vector<int> fibers_on_target(const Scene& scene, const Trajectory& trajectory);
+
 }  // namespace fibertwin

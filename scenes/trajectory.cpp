@@ -31,6 +31,12 @@ std::vector<long> move_ends(const Trajectory& tr) {
   return last;
 }
 
+void end_with_last_move(Trajectory& tr) {
+  long last = 0;
+  for (long e : move_ends(tr)) last = std::max(last, e);
+  tr.keep_samples(static_cast<size_t>(last) + 1);
+}
+
 Trajectory played_backwards(const Trajectory& t) {
   Trajectory out;
   out.positioners = t.positioners;

@@ -36,6 +36,10 @@ std::vector<long> move_starts(const Trajectory& trajectory);
 /// Per positioner, the sample at which its last move ends; 0 for one that never moves.
 std::vector<long> move_ends(const Trajectory& trajectory);
 
+/// Drops the samples after the last move of any positioner ends (all but the first if none
+/// moves): the move ends with its last motion.
+void end_with_last_move(Trajectory& trajectory);
+
 /// The same move played backwards: sample k is sample m - 1 - k, at time T - t[m - 1 - k] (T the
 /// last time). The same poses pass by at the same speeds, so a move that is collision free and
 /// within the speed limits stays so: what brings the positioners from the datum to their

@@ -523,9 +523,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
       }
     }
   }
-  long end = 0;
-  for (long m : move_ends(tr)) end = std::max(end, m);
-  tr.keep_samples(static_cast<size_t>(end) + 1);
+  end_with_last_move(tr);
   for (size_t i = 0; i < n; ++i) out.brought += was_short[i] && poses[i] == goal[i];
   for (size_t i : shortfall())
     if (!LatticeSearch(p, i, poses, movable_neighbours(p, i)).path(poses[i], goal[i], kMaxNodes))

@@ -52,9 +52,7 @@ Trajectory join_groups(const Trajectory& tr, const Trajectory& next,
       out.beta.push_back(q.beta);
     }
   }
-  long last_move = 0;
-  for (long e : move_ends(out)) last_move = std::max(last_move, e);
-  out.keep_samples(static_cast<size_t>(last_move) + 1);
+  end_with_last_move(out);
   return out;
 }
 

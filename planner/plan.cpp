@@ -294,6 +294,7 @@ void finish_stragglers(const Problem& p, const std::vector<JointPose>& goal, lon
   min_clearances(p, t, r.min_clearance_mm);
   r.finished = f.brought;
   r.stepped_aside = f.stepped;
+  r.folded_aside = f.folded;
   r.walled_in = f.walled_in;
   bool home = true;
   for (size_t i = 0; i < n; ++i)

@@ -41,6 +41,7 @@ struct PlanResult {
   int parity_retries = 0;   ///< open parities the way back tried the other way
   int finished = 0;         ///< brought home by the finishing searches (finish.h)
   int stepped_aside = 0;    ///< neighbours that stepped aside for one of them
+  int folded_aside = 0;     ///< of those, the ones that folded out of its way
   double compacted_s = 0;   ///< how much compaction shortened the move (compact.h)
   std::vector<size_t> walled_in;    ///< left short with no path past fixed neighbours (finish.h)
   std::string strategy_used;        ///< "reverse" or "forward" (the better of the two, see params)

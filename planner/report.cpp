@@ -95,6 +95,7 @@ std::string plan_report_json(const Problem& p, const PlanResult& r, const DriveR
   j["parity_retries"] = r.parity_retries;
   j["finished"] = r.finished;
   j["stepped_aside"] = r.stepped_aside;
+  j["folded_aside"] = r.folded_aside;
   j["compacted_s"] = r.compacted_s;
   j["strategy_used"] = r.strategy_used;
   j["parity_flips"] = p.parity_flips;

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "models/envelope.h"
+#include "planner/internal/fold_through.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/lattice.h"
 #include "planner/internal/pair_search.h"
@@ -37,6 +38,9 @@ constexpr int kReturnNodes = 5000;
 constexpr long kMaxPairNodes = 1000000;
 constexpr long kPairBudgetPerPositioner = 10000;
 constexpr long kMinPairNodes = 10000;
+// Those left short that may try folding their neighbours out of the way (group_action), in all
+// the rounds of one stage, per positioner of the field: each try is up to a few dozen searches.
+constexpr long kGroupTriesPerPositioner = 8;  // per 100
 
 // One positioner's part of an action: a path from where it stands, started at sample `at` (a
 // timed path) or when schedule() decides (-1).
@@ -54,6 +58,7 @@ struct Part {
 struct Action {
   std::vector<Part> parts;
   int stepped = 0;  // neighbours that step aside
+  int folded = 0;   // of those, the ones that fold
 };
 
 // The neighbours of `i` that can step aside: all but the disabled (one without a target, or with
@@ -169,6 +174,36 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
       return a;
     }
     if (pair_nodes - pair_spent < kMinPairNodes) break;
+  }
+  return std::nullopt;
+}
+
+// Last, where neither alone, nor with a few stepping aside, nor two together find a way: those
+// in i's way fold where they stand, first those its path through them touches, then all its
+// movable neighbours.
+std::optional<Action> group_action(const Problem& p, size_t i, const std::vector<JointPose>& poses,
+                                   const std::vector<JointPose>& goal,
+                                   const std::vector<uint8_t>& short_of) {
+  std::vector<std::vector<size_t>> groups;
+  const LatticeSearch through(p, i, poses, movable_neighbours(p, i));
+  if (auto mine = through.path(poses[i], goal[i], kMaxNodes))
+    groups.push_back(through.touched(*mine));
+  std::vector<size_t> near;
+  for (int k : p.pairs_of[i]) near.push_back(p.other(k, i));
+  std::sort(near.begin(), near.end());
+  groups.push_back(near);
+  for (const std::vector<size_t>& g : groups) {
+    auto parts = fold_aside(p, i, g, poses, goal, short_of, kMaxNodes);
+    if (!parts) continue;
+    Action a{{}, 0};
+    std::vector<size_t> helpers;
+    for (auto& [who, path] : *parts) {
+      if (who != i && std::find(helpers.begin(), helpers.end(), who) == helpers.end())
+        helpers.push_back(who);
+      a.parts.push_back(Part{who, std::move(path), -1, who == i});
+    }
+    a.stepped = a.folded = static_cast<int>(helpers.size());
+    return a;
   }
   return std::nullopt;
 }
@@ -439,6 +474,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
   const std::vector<size_t> first_short = shortfall();
   long timed_left = kTimedBudgetPerPositioner * static_cast<long>(n);
   long pair_left = kPairBudgetPerPositioner * static_cast<long>(n);
+  long group_left = kGroupTriesPerPositioner * static_cast<long>(n) / 100;
   if (first_short.empty()) return out;
   // Each one left short holds from where it stopped gaining, so its move can start early.
   std::vector<long> moved = move_ends(tr);
@@ -474,6 +510,16 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
       found[k] = plan_action(p, ask[k], tr, moved, max_steps, timed_nodes, spent[k], pair_nodes,
                              pair_spent[k], poses, goal, short_of);
     });
+    // Those that found nothing fold their neighbours, the first in priority order while the
+    // stage's tries last (decided before the searches: the same for any thread count).
+    std::vector<size_t> helpless;
+    for (size_t k = 0; k < ask.size(); ++k)
+      if (!found[k]) helpless.push_back(k);
+    helpless.resize(std::min<size_t>(helpless.size(), static_cast<size_t>(group_left)));
+    group_left -= static_cast<long>(helpless.size());
+    parallel_for(p.params.threads, static_cast<long>(helpless.size()), 1, [&](long k) {
+      found[helpless[k]] = group_action(p, ask[helpless[k]], poses, goal, short_of);
+    });
     for (int x : spent) timed_left -= x;
     for (long x : pair_spent) pair_left -= x;
     for (size_t i : ask) stale[i] = 0;
@@ -508,6 +554,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
         moved[t.part->who] = std::max(moved[t.part->who], t.end());
       }
       out.stepped += a->stepped;
+      out.folded += a->folded;
       ++chosen;
     }
     if (chosen == 0) break;

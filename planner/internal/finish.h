@@ -21,6 +21,7 @@ namespace fibertwin {
 struct Finish {
   int brought = 0;  ///< positioners brought to their goals
   int stepped = 0;  ///< neighbours that stepped aside for one
+  int folded = 0;   ///< of those, the ones that folded out of its way (fold_through.h)
   /// Those left short that no path reaches from where they stand, at the search's resolution,
   /// even with every neighbour that can move out of the way: fixed neighbours wall them in.
   std::vector<size_t> walled_in;

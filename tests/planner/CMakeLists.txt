@@ -5,4 +5,5 @@ target_compile_definitions(test_planner PRIVATE FIBERTWIN_SOURCE_DIR="${CMAKE_SO
 # tools/test leaves label `heavy` out, so that build does not compile them (CI time).
 if(NOT FIBERTWIN_SANITIZE)
   fibertwin_test(test_planner_fields test_fields.cpp test_reverse_fields.cpp LABELS heavy)
+  target_compile_definitions(test_planner_fields PRIVATE FIBERTWIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

@@ -9,6 +9,7 @@
 #include "models/units.h"
 #include "planner/check.h"
 #include "planner/internal/finish.h"
+#include "planner/internal/fold_through.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/lattice.h"
 #include "planner/internal/pair_search.h"
@@ -182,6 +183,86 @@ TEST(PairSearch, NoneWhereTheTwoGoalsClash) {
   long spent = 0;
   EXPECT_FALSE(pair_path(p, 0, 1, poses, into, poses[1], 20000, &spent).has_value());
   EXPECT_LE(spent, 20000);
+}
+
+// Played one after another, each part from where the ones before left everyone, the others
+// holding.
+Trajectory one_after_another(const std::vector<JointPose>& poses,
+                             const std::vector<std::pair<size_t, StepPath>>& parts, double dt) {
+  Trajectory t;
+  t.positioners = poses.size();
+  std::vector<JointPose> now = poses;
+  const auto record = [&] {
+    t.times.push_back(static_cast<double>(t.times.size()) * dt);
+    for (const JointPose& q : now) t.alpha.push_back(q.alpha), t.beta.push_back(q.beta);
+  };
+  record();
+  for (const auto& [who, path] : parts)
+    for (size_t k = 1; k < path.size(); ++k) {
+      now[who] = path[k];
+      record();
+    }
+  return t;
+}
+
+// Two units, both enabled, the second's arm bent towards the first.
+Scene two_enabled() {
+  Layout l;
+  l.origin = "test layout";
+  l.positioners = {
+      testing::layout_entry(1, {0, 0}),
+      testing::layout_entry(2, {kPitch, 0}, JointPose{std::numbers::pi, 0.5 * std::numbers::pi})};
+  return make_scene(load_model("moons"), l, TargetSet{}, "two units");
+}
+
+// The neighbour folds its arm where its alpha stands, the mover goes, and the neighbour unfolds to
+// where it was: played in that order, the move keeps the limits and the clearance.
+TEST(FoldAside, TheOneInTheWayFoldsAndComesBack) {
+  const Scene s = two_enabled();
+  const Problem p = make_problem(s, PlannerParams{});
+  std::vector<JointPose> poses = s.start;
+  for (JointPose& q : poses) q = {quantize_angle(q.alpha), quantize_angle(q.beta)};
+  std::vector<JointPose> goal = poses;
+  goal[0] = {quantize_angle(10 * kRadPerDeg), quantize_angle(40 * kRadPerDeg)};
+  const auto parts = fold_aside(p, 0, {1}, poses, goal, {1, 0}, 60000);
+  ASSERT_TRUE(parts.has_value());
+  ASSERT_EQ(parts->size(), 3u);
+  EXPECT_EQ((*parts)[0].first, 1u);
+  EXPECT_EQ((*parts)[0].second.back(), (JointPose{poses[1].alpha, folded_beta(s.arms[1])}))
+      << "folded where its alpha stands";
+  EXPECT_NE(poses[1].beta, folded_beta(s.arms[1]));
+  EXPECT_EQ((*parts)[1].first, 0u);
+  EXPECT_EQ((*parts)[2].first, 1u);
+  const Trajectory t = one_after_another(poses, *parts, p.params.dt_s);
+  EXPECT_EQ(t.pose(t.samples() - 1, 0), goal[0]);
+  EXPECT_EQ(t.pose(t.samples() - 1, 1), poses[1]);
+  const CheckResult c = check_trajectory(s, t);
+  EXPECT_TRUE(c.ok()) << c.collisions.size() << " collisions, " << c.violations.size()
+                      << " violations";
+  EXPECT_GE(c.min_clearance_mm[0], p.params.guard_clearance_mm - 1e-4);
+}
+
+// Where the mover's goal is in the neighbour's way back, a neighbour with a target of its own
+// cannot fold aside for it; one without a target stays folded.
+TEST(FoldAside, OnlyOneWithoutATargetMayStayFolded) {
+  const Scene s = two_enabled();
+  Problem p = make_problem(s, PlannerParams{});
+  std::vector<JointPose> poses = s.start;
+  for (JointPose& q : poses) q = {quantize_angle(q.alpha), quantize_angle(q.beta)};
+  std::vector<JointPose> goal = poses;
+  // Where the neighbour's arm stands, clear of it folded.
+  goal[0] = {quantize_angle(-80 * kRadPerDeg), quantize_angle(50 * kRadPerDeg)};
+  ASSERT_LT(pose_clearance(s, 0, goal[0], 1, poses[1]), p.params.guard_clearance_mm);
+  ASSERT_GT(pose_clearance(s, 0, goal[0], 1, {poses[1].alpha, folded_beta(s.arms[1])}), 10.0);
+  p.kind[1] = GoalKind::kHold;
+  const auto stays = fold_aside(p, 0, {1}, poses, goal, {1, 0}, 60000);
+  ASSERT_TRUE(stays.has_value());
+  ASSERT_EQ(stays->size(), 2u);
+  EXPECT_EQ(stays->back().first, 0u);
+  EXPECT_EQ(stays->back().second.back(), goal[0]);
+  EXPECT_TRUE(check_trajectory(s, one_after_another(poses, *stays, p.params.dt_s)).ok());
+  p.kind[1] = GoalKind::kTarget;
+  EXPECT_FALSE(fold_aside(p, 0, {1}, poses, goal, {1, 0}, 60000).has_value());
 }
 
 // A goal a hair off the searches' grid: each search stops at the pose it stands on, next to the

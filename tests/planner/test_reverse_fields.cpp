@@ -7,6 +7,7 @@
 
 #include "planner/check.h"
 #include "planner/planner.h"
+#include "scenes/generate.h"
 #include "scenes/scene.h"
 #include "tests/testing/helpers.h"
 
@@ -83,6 +84,24 @@ TEST(Finish, OnAFullFieldTheNeighbourStepsAsideWhereItCanComeBack) {
   const PlanResult r = plan(make_problem(s, PlannerParams{}));
   EXPECT_TRUE(r.deadlocks.empty()) << r.deadlocks.size() << " left short";
   EXPECT_GE(r.finished, 1);
+  EXPECT_TRUE(check_trajectory(s, r.trajectory).ok());
+}
+
+// On SDSS-V's geometry one robot of this field was left short (269 of 270 feasible): its way home
+// passed through more of its neighbours than step aside one by one to a place off its path. They
+// fold their beta arms where their alphas stand, it goes home among them, and they unfold.
+TEST(Finish, OnSdssvGeometryTheNeighboursInTheWayFoldAndUnfold) {
+  const Model model =
+      load_model(std::string(FIBERTWIN_SOURCE_DIR) + "/models/examples/sdssv-kaiju.json");
+  const Layout layout = hex_layout(271, model.pitch_mm);
+  FieldOptions field;
+  field.seed = 8;
+  const Scene s = make_scene(model, layout, random_field(model, layout, field), "sdssv");
+  const PlanResult r = plan(make_problem(s, PlannerParams{}));
+  EXPECT_EQ(converged(r), 270);
+  EXPECT_TRUE(r.deadlocks.empty()) << r.deadlocks.size() << " left short";
+  EXPECT_GE(r.folded_aside, 1);
+  EXPECT_LE(r.folded_aside, r.stepped_aside);
   EXPECT_TRUE(check_trajectory(s, r.trajectory).ok());
 }
 

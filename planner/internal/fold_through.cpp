@@ -1,0 +1,94 @@
+#include "planner/internal/fold_through.h"
+
+#include <algorithm>
+
+#include "models/units.h"
+
+namespace fibertwin {
+
+double folded_beta(const Arm& arm) {
+  return quantize_angle(arm.beta.datum);
+}
+
+std::optional<std::vector<std::pair<size_t, StepPath>>> fold_aside(
+    const Problem& p, size_t i, const std::vector<size_t>& group,
+    const std::vector<JointPose>& poses, const std::vector<JointPose>& goal,
+    const std::vector<uint8_t>& short_of, int max_nodes) {
+  const Scene& s = *p.scene;
+  std::vector<std::pair<size_t, StepPath>> out;
+  std::vector<JointPose> now = poses;
+  // Folds, in passes: one whose fold waits on another's goes after it.
+  std::vector<size_t> folded, pending;
+  std::vector<uint8_t> in_group(p.size(), 0);
+  for (size_t x : group)
+    if (x != i && p.movable(x)) pending.push_back(x), in_group[x] = 1;
+  in_group[i] = 1;
+  const auto fold = [&](size_t x) {
+    const JointPose in{now[x].alpha, folded_beta(s.arms[x])};
+    if (in == now[x]) return true;
+    auto path = LatticeSearch(p, x, now).path(now[x], in, max_nodes);
+    if (!path) return false;
+    now[x] = in;
+    if (x != i) folded.push_back(x);
+    out.emplace_back(x, std::move(*path));
+    return true;
+  };
+  const auto passes = [&] {
+    for (bool progress = true; progress && !pending.empty();) {
+      progress = false;
+      std::vector<size_t> later;
+      for (size_t x : pending) {
+        if (fold(x))
+          progress = true;
+        else
+          later.push_back(x);
+      }
+      pending = std::move(later);
+    }
+  };
+  passes();
+  // Where some cannot fold, i may stand in their way: it folds first too.
+  if (!pending.empty() && fold(i)) passes();
+  // Or others beyond the group do: those their fold passes through fold first, where they can.
+  if (!pending.empty()) {
+    std::vector<uint8_t> soft(p.size(), 0);
+    for (size_t x = 0; x < p.size(); ++x) soft[x] = !in_group[x] && p.movable(x);
+    for (size_t x : std::vector<size_t>(pending)) {
+      const LatticeSearch through(p, x, now, soft);
+      const JointPose in{now[x].alpha, folded_beta(s.arms[x])};
+      if (auto path = through.path(now[x], in, max_nodes))
+        for (size_t y : through.touched(*path))
+          if (!in_group[y] && fold(y)) in_group[y] = 1;
+    }
+    passes();
+  }
+  auto mine = LatticeSearch(p, i, now).path(now[i], goal[i], max_nodes);
+  if (!mine) return std::nullopt;
+  now[i] = goal[i];
+  out.emplace_back(i, std::move(*mine));
+  // Unfolds, last folded first, in passes likewise.
+  std::reverse(folded.begin(), folded.end());
+  for (bool progress = true; progress && !folded.empty();) {
+    progress = false;
+    std::vector<size_t> later;
+    for (size_t x : folded) {
+      const LatticeSearch back(p, x, now);
+      std::optional<StepPath> path;
+      if (short_of[x]) path = back.path(now[x], goal[x], max_nodes);
+      if (!path) path = back.path(now[x], poses[x], max_nodes);
+      if (path) {
+        now[x] = path->back();
+        out.emplace_back(x, std::move(*path));
+        progress = true;
+      } else {
+        later.push_back(x);
+      }
+    }
+    folded = std::move(later);
+  }
+  for (size_t x : folded)
+    if (p.kind[x] == GoalKind::kTarget && !short_of[x]) return std::nullopt;
+  return out;
+}
+
+}  // namespace fibertwin

@@ -200,7 +200,9 @@ std::optional<Action> group_action(const Problem& p, size_t i, const std::vector
     for (auto& [who, path] : *parts) {
       if (who != i && std::find(helpers.begin(), helpers.end(), who) == helpers.end())
         helpers.push_back(who);
-      a.parts.push_back(Part{who, std::move(path), -1, who == i});
+      // Only i's way home may become a timed path (not its fold, where it folds first).
+      const bool home = who == i && path.back() == goal[i];
+      a.parts.push_back(Part{who, std::move(path), -1, home});
     }
     a.stepped = a.folded = static_cast<int>(helpers.size());
     return a;

@@ -76,13 +76,15 @@ std::vector<uint8_t> movable_neighbours(const Problem& p, size_t i) {
 // its way stepping aside first, one after another, and returning after in the opposite order (to
 // their own goals if they are short of them too, else to where they were; one without a target
 // that cannot return stays aside). Where one cannot come back past `i` arrived, the same again
-// with each stepping aside to a place it can come back from.
+// with each stepping aside to a place it can come back from. `in_way` gets the neighbours its
+// path through the movable ones touches, where it searched one.
 std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& tr,
                                   const std::vector<long>& moved, long max_steps, int timed_nodes,
                                   int& spent, long pair_nodes, long& pair_spent,
                                   const std::vector<JointPose>& poses,
                                   const std::vector<JointPose>& goal,
-                                  const std::vector<uint8_t>& short_of) {
+                                  const std::vector<uint8_t>& short_of,
+                                  std::vector<size_t>& in_way) {
   const long since = moved[i];
   // First alone, through its neighbours as they move: it may slip by before they arrive.
   if (timed_nodes >= kMinTimedNodes)
@@ -95,6 +97,7 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
   auto mine = through.path(poses[i], goal[i], kMaxNodes);
   if (!mine) return std::nullopt;
   const std::vector<size_t> helpers = through.touched(*mine);
+  in_way = helpers;
   if (helpers.empty() || helpers.size() > kMaxAsked) return std::nullopt;
   // A helper returns to its own goal if it is short of it too, else to where it was.
   const auto way_back = [&](size_t j, const LatticeSearch& back, const JointPose& from, int nodes) {
@@ -179,15 +182,14 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
 }
 
 // Last, where neither alone, nor with a few stepping aside, nor two together find a way: those
-// in i's way fold where they stand, first those its path through them touches, then all its
-// movable neighbours.
-std::optional<Action> group_action(const Problem& p, size_t i, const std::vector<JointPose>& poses,
+// in i's way fold where they stand, first `in_way` (those plan_action's path through them
+// touched), then all its movable neighbours.
+std::optional<Action> group_action(const Problem& p, size_t i, const std::vector<size_t>& in_way,
+                                   const std::vector<JointPose>& poses,
                                    const std::vector<JointPose>& goal,
                                    const std::vector<uint8_t>& short_of) {
   std::vector<std::vector<size_t>> groups;
-  const LatticeSearch through(p, i, poses, movable_neighbours(p, i));
-  if (auto mine = through.path(poses[i], goal[i], kMaxNodes))
-    groups.push_back(through.touched(*mine));
+  if (!in_way.empty()) groups.push_back(in_way);
   std::vector<size_t> near;
   for (int k : p.pairs_of[i]) near.push_back(p.other(k, i));
   std::sort(near.begin(), near.end());
@@ -508,9 +510,10 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
         std::min(kMaxPairNodes, pair_left / std::max<long>(1, static_cast<long>(ask.size())));
     std::vector<int> spent(ask.size(), 0);
     std::vector<long> pair_spent(ask.size(), 0);
+    std::vector<std::vector<size_t>> in_way(ask.size());
     parallel_for(p.params.threads, static_cast<long>(ask.size()), 1, [&](long k) {
       found[k] = plan_action(p, ask[k], tr, moved, max_steps, timed_nodes, spent[k], pair_nodes,
-                             pair_spent[k], poses, goal, short_of);
+                             pair_spent[k], poses, goal, short_of, in_way[k]);
     });
     // Those that found nothing fold their neighbours, the first in priority order while the
     // stage's tries last (decided before the searches: the same for any thread count).
@@ -520,7 +523,8 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
     helpless.resize(std::min<size_t>(helpless.size(), static_cast<size_t>(group_left)));
     group_left -= static_cast<long>(helpless.size());
     parallel_for(p.params.threads, static_cast<long>(helpless.size()), 1, [&](long k) {
-      found[helpless[k]] = group_action(p, ask[helpless[k]], poses, goal, short_of);
+      const size_t x = helpless[k];
+      found[x] = group_action(p, ask[x], in_way[x], poses, goal, short_of);
     });
     for (int x : spent) timed_left -= x;
     for (long x : pair_spent) pair_left -= x;

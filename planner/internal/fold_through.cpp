@@ -23,8 +23,25 @@ std::optional<std::vector<std::pair<size_t, StepPath>>> fold_aside(
   for (size_t x : group)
     if (x != i && p.movable(x)) pending.push_back(x), in_group[x] = 1;
   in_group[i] = 1;
+  const auto folded_here = [&](size_t x) {
+    return JointPose{now[x].alpha, folded_beta(s.arms[x])};
+  };
+  // Each of `list` tried in turn, again while any succeeds; `list` keeps those that never did.
+  const auto in_passes = [](std::vector<size_t>& list, const auto& try_one) {
+    for (bool progress = true; progress && !list.empty();) {
+      progress = false;
+      std::vector<size_t> later;
+      for (size_t x : list) {
+        if (try_one(x))
+          progress = true;
+        else
+          later.push_back(x);
+      }
+      list = std::move(later);
+    }
+  };
   const auto fold = [&](size_t x) {
-    const JointPose in{now[x].alpha, folded_beta(s.arms[x])};
+    const JointPose in = folded_here(x);
     if (in == now[x]) return true;
     auto path = LatticeSearch(p, x, now).path(now[x], in, max_nodes);
     if (!path) return false;
@@ -33,19 +50,7 @@ std::optional<std::vector<std::pair<size_t, StepPath>>> fold_aside(
     out.emplace_back(x, std::move(*path));
     return true;
   };
-  const auto passes = [&] {
-    for (bool progress = true; progress && !pending.empty();) {
-      progress = false;
-      std::vector<size_t> later;
-      for (size_t x : pending) {
-        if (fold(x))
-          progress = true;
-        else
-          later.push_back(x);
-      }
-      pending = std::move(later);
-    }
-  };
+  const auto passes = [&] { in_passes(pending, fold); };
   passes();
   // Where some cannot fold, i may stand in their way: it folds first too.
   if (!pending.empty() && fold(i)) passes();
@@ -55,8 +60,7 @@ std::optional<std::vector<std::pair<size_t, StepPath>>> fold_aside(
     for (size_t x = 0; x < p.size(); ++x) soft[x] = !in_group[x] && p.movable(x);
     for (size_t x : std::vector<size_t>(pending)) {
       const LatticeSearch through(p, x, now, soft);
-      const JointPose in{now[x].alpha, folded_beta(s.arms[x])};
-      if (auto path = through.path(now[x], in, max_nodes))
+      if (auto path = through.path(now[x], folded_here(x), max_nodes))
         for (size_t y : through.touched(*path))
           if (!in_group[y] && fold(y)) in_group[y] = 1;
     }
@@ -68,24 +72,16 @@ std::optional<std::vector<std::pair<size_t, StepPath>>> fold_aside(
   out.emplace_back(i, std::move(*mine));
   // Unfolds, last folded first, in passes likewise.
   std::reverse(folded.begin(), folded.end());
-  for (bool progress = true; progress && !folded.empty();) {
-    progress = false;
-    std::vector<size_t> later;
-    for (size_t x : folded) {
-      const LatticeSearch back(p, x, now);
-      std::optional<StepPath> path;
-      if (short_of[x]) path = back.path(now[x], goal[x], max_nodes);
-      if (!path) path = back.path(now[x], poses[x], max_nodes);
-      if (path) {
-        now[x] = path->back();
-        out.emplace_back(x, std::move(*path));
-        progress = true;
-      } else {
-        later.push_back(x);
-      }
-    }
-    folded = std::move(later);
-  }
+  in_passes(folded, [&](size_t x) {
+    const LatticeSearch back(p, x, now);
+    std::optional<StepPath> path;
+    if (short_of[x]) path = back.path(now[x], goal[x], max_nodes);
+    if (!path) path = back.path(now[x], poses[x], max_nodes);
+    if (!path) return false;
+    now[x] = path->back();
+    out.emplace_back(x, std::move(*path));
+    return true;
+  });
   for (size_t x : folded)
     if (p.kind[x] == GoalKind::kTarget && !short_of[x]) return std::nullopt;
   return out;

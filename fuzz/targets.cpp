@@ -10,6 +10,9 @@
 #include <iostream>
 #include <iterator>
 #include <memory>
+#include <set>
+#include <string>
+#include <system_error>
 
 #include <nlohmann/json.hpp>
 
@@ -33,11 +36,27 @@ namespace fibertwin::fuzz {
 
 namespace {
 
+// The scratch paths this process made, removed when it exits normally (after a broken
+// invariant it aborts, and they stay to look at).
+struct Scratch {
+  std::set<std::string> paths;
+  ~Scratch() {
+    for (const std::string& p : paths) {
+      std::error_code ignored;
+      std::filesystem::remove_all(p, ignored);
+      std::filesystem::remove(p + ".journal", ignored);
+    }
+  }
+};
+
 // Readers take paths: one scratch file per process, rewritten for every input.
 std::string scratch_file(const std::string& suffix) {
+  static Scratch made;
   const char* dir = std::getenv("TMPDIR");
-  return std::string(dir && *dir ? dir : "/tmp") + "/fibertwin-fuzz-" + std::to_string(::getpid()) +
-         suffix;
+  const std::string path = std::string(dir && *dir ? dir : "/tmp") + "/fibertwin-fuzz-" +
+                           std::to_string(::getpid()) + suffix;
+  made.paths.insert(path);
+  return path;
 }
 
 std::string as_file(const uint8_t* data, size_t size, const std::string& suffix) {

@@ -2,7 +2,7 @@
 # SIGKILL, numerical safety on degenerate scenes, property tests on random small scenes, and the
 # replay of the fuzzers' regression inputs; the one read gate of every reader.
 fibertwin_test(test_reliability test_bad_input.cpp test_atomic.cpp test_numerics.cpp
-  test_properties.cpp test_fuzz_regressions.cpp test_read_gate.cpp)
+  test_properties.cpp test_fuzz_regressions.cpp test_read_gate.cpp test_temp_files.cpp)
 target_link_libraries(test_reliability PRIVATE nlohmann_json::nlohmann_json fibertwin_twin
   fibertwin_render)
 target_compile_definitions(test_reliability PRIVATE

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <system_error>
+#include <vector>
 
 #include "models/model.h"
 #include "scenes/generate.h"
@@ -26,6 +28,34 @@ std::string shared_data(const std::string& relative) {
   return dir.empty() ? std::string() : dir + "/data/" + relative;
 }
 
+namespace {
+
+// The folders temp_dir() made during the running test: removed when it passes (a failing test's
+// are kept to look at), so repeated test runs do not fill the temporary directory.
+std::vector<std::filesystem::path>& made_this_test() {
+  static std::vector<std::filesystem::path> made;
+  return made;
+}
+
+class RemoveTempDirs : public ::testing::EmptyTestEventListener {
+  void OnTestEnd(const ::testing::TestInfo& info) override {
+    if (!info.result()->Failed())
+      for (const std::filesystem::path& p : made_this_test()) {
+        std::error_code ignored;
+        std::filesystem::remove_all(p, ignored);
+      }
+    made_this_test().clear();
+  }
+};
+
+// gtest_main runs the tests: the listener is appended before it starts them.
+const bool kRemovesTempDirs = [] {
+  ::testing::UnitTest::GetInstance()->listeners().Append(new RemoveTempDirs);
+  return true;
+}();
+
+}  // namespace
+
 std::string temp_dir() {
   static std::atomic<int> counter{0};
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -37,6 +67,7 @@ std::string temp_dir() {
       ("fibertwin-" + std::to_string(::getpid()) + "-" + name + "-" + std::to_string(counter++));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
+  made_this_test().push_back(p);
   return p.string();
 }
 

@@ -456,6 +456,7 @@ DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const Planner
   const auto on_target = [&](const Trajectory& t) {
     return fibers_on_target(scene, t, t.samples() - 1);
   };
+  const int wanted = on_target(plan);
   // Units that the drive left holding each other (it could not follow a quick turn of the plan
   // that let them pass) get a plan of their own from where they stand, the others holding at
   // their goals, and that plan is driven in turn: a few legs at most, within the segments left.
@@ -496,7 +497,9 @@ DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const Planner
       j.on = on_target(j.trajectory);
       j.landed = static_cast<int>(std::count(j.there.begin(), j.there.end(), 1));
       reachable = std::max(reachable, on_target(again.trajectory));
-      const bool all = j.on >= reachable;
+      // A leg plan that leaves short a fiber the plan put on target does not end the tries: a
+      // slower plan may bring it (2016 field 8 since compaction before the finishing searches).
+      const bool all = j.on >= std::max(reachable, wanted);
       if (j.on > best.on) best = std::move(j);
       if (all) break;
     }

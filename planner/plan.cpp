@@ -14,6 +14,7 @@
 #include "planner/internal/guard.h"
 #include "planner/internal/overlap.h"
 #include "planner/internal/reverse.h"
+#include "planner/parallel.h"
 #include "planner/planner.h"
 
 namespace fibertwin {
@@ -75,6 +76,9 @@ constexpr int kMaxRounds = 16;
 // The forward plan is tried beside the way back only where the way back leaves at least this
 // share of its targets short (see plan()).
 constexpr double kForwardFallbackShare = 0.10;
+// A move compacted before its finishing searches and longer than this many lower bounds (the
+// makespan issue 10 asks for) is also finished first and compacted after, the shorter kept.
+constexpr double kRetryAbove = 1.5;
 
 // The reverse strategy. Round 1 sends every positioner to its target and plans the way back
 // (leg B). Those it cannot bring home go ahead instead (leg A): forward, while every other
@@ -453,13 +457,54 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       }
     }
   }
-  if (p.params.finish && !finished) finish_plan(r);
-  if (p.params.compact) {
-    if (const long saved = compact(p, r.trajectory); saved > 0) {
-      r.compacted_s = static_cast<double>(saved) * dt;
-      r.steps = static_cast<int>(r.trajectory.samples() - 1);
-      min_clearances(p, r.trajectory, r.min_clearance_mm);
-      conclude(r);
+  auto compact_plan = [&](PlanResult& x) {
+    if (const long saved = compact(p, x.trajectory); saved > 0) {
+      x.compacted_s += static_cast<double>(saved) * dt;
+      x.steps = static_cast<int>(x.trajectory.samples() - 1);
+      min_clearances(p, x.trajectory, x.min_clearance_mm);
+      conclude(x);
+    }
+  };
+  const bool to_finish = p.params.finish && !finished;
+  auto count = [](const PlanResult& x, Outcome o) {
+    return std::count(x.outcome.begin(), x.outcome.end(), o);
+  };
+  if (!p.params.compact) {
+    if (to_finish) finish_plan(r);
+  } else if (!to_finish || count(r, Outcome::kDeadlocked) == 0) {
+    if (to_finish) finish_plan(r);
+    compact_plan(r);
+  } else {
+    // Compacted before the finishing searches, then again. Finished first, the searches bring
+    // the ones left short home beside the way back's late starters, which compaction then cannot
+    // start early; compacted first, the searches often place them only at the short move's end.
+    // So where that leaves the move long, or someone short, the first order is tried too and the
+    // better kept (docs/performance.md, "Compaction before the finishing searches").
+    PlanResult late = r;
+    auto compacted_first = [&] {
+      compact_plan(r);
+      finish_plan(r);
+      compact_plan(r);
+    };
+    auto finished_first = [&] {
+      finish_plan(late);
+      compact_plan(late);
+    };
+    auto both_count = [&] {
+      return r.makespan_s > kRetryAbove * p.lower_bound_s || count(r, Outcome::kDeadlocked) > 0;
+    };
+    if (p.params.threads > 1) {
+      // Both at once, each on a thread of its own (their own loops then run serially): the
+      // finished-first one is kept under the same rule as below, so the plan is the same.
+      parallel_for(2, 2, 1, [&](long k) { k == 0 ? compacted_first() : finished_first(); });
+    } else {
+      compacted_first();
+      if (both_count()) finished_first();
+    }
+    if (both_count()) {
+      const long home = count(r, Outcome::kConverged), home_late = count(late, Outcome::kConverged);
+      if (home_late > home || (home_late == home && late.makespan_s < r.makespan_s))
+        r = std::move(late);
     }
   }
   r.plan_seconds =

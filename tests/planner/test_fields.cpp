@@ -1,5 +1,7 @@
 // Full MOONS focal planes: zero collisions by the independent swept check, and the output does
 // not depend on the number of threads.
+#include <utility>
+
 #include <gtest/gtest.h>
 
 #include "models/bodies.h"
@@ -68,6 +70,33 @@ TEST(Fields, GuardedDefaultFieldReachesEveryFeasibleTarget) {
   const CheckResult c = check_trajectory(scene, r.trajectory, 2);
   EXPECT_TRUE(c.ok()) << c.collisions.size() << " collisions, " << c.violations.size()
                       << " violations";
+}
+
+// Where the way back leaves someone short, compaction runs before the finishing searches as well
+// as after (planner/plan.cpp). Seed 15: the searches then place its last positioners in the
+// compacted move, 1.31 lower bounds, where placed among the way back's late starters they ended
+// it at 1.91. Seed 1: that order leaves its last ones at the move's end (1.70), so the other
+// order is tried too and kept (1.40). With two threads the two orders run at once: the same move.
+TEST(Fields, FinishedInTheCompactedMoveOrBeforeTheShorterIsKept) {
+  for (const auto& [seed, at_most] : {std::pair{15, 1.35}, std::pair{1, 1.45}}) {
+    const Scene scene = random_moons_field(1051, static_cast<uint64_t>(seed));
+    PlannerParams params;
+    params.threads = 2;
+    const Problem problem = make_problem(scene, params);
+    const PlanResult r = plan(problem);
+    EXPECT_LE(r.makespan_s, at_most * problem.lower_bound_s) << "seed " << seed;
+    for (size_t i = 0; i < r.outcome.size(); ++i)
+      EXPECT_TRUE(r.outcome[i] == Outcome::kConverged || r.outcome[i] == Outcome::kInfeasible)
+          << "seed " << seed << ", positioner " << scene.layout.positioners[i].id;
+    const CheckResult c = check_trajectory(scene, r.trajectory, 2);
+    EXPECT_TRUE(c.ok()) << "seed " << seed << ": " << c.collisions.size() << " collisions, "
+                        << c.violations.size() << " violations";
+    params.threads = 1;
+    const PlanResult one = plan(make_problem(scene, params));
+    EXPECT_TRUE(one.trajectory.alpha == r.trajectory.alpha &&
+                one.trajectory.beta == r.trajectory.beta)
+        << "seed " << seed << ": one thread and two plan different moves";
+  }
 }
 
 class Moons2016 : public ::testing::TestWithParam<int> {};

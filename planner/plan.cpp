@@ -475,36 +475,37 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     if (to_finish) finish_plan(r);
     compact_plan(r);
   } else {
-    // Compacted before the finishing searches, then again. Finished first, the searches bring
-    // the ones left short home beside the way back's late starters, which compaction then cannot
-    // start early; compacted first, the searches often place them only at the short move's end.
-    // So where that leaves the move long, or someone short, the first order is tried too and the
-    // better kept (docs/performance.md, "Compaction before the finishing searches").
-    PlanResult late = r;
+    // Compacted, finished, compacted again. Finished in the way back as planned, the searches
+    // bring the ones left short home beside its late starters, which compaction then cannot start
+    // early; compacted first, they often place them only at the short move's end. So where that
+    // move is long, or leaves someone short, it is also finished first and compacted after, and
+    // the better kept (docs/performance.md, "Compaction before the finishing searches").
+    PlanResult other = r;
     auto compacted_first = [&] {
       compact_plan(r);
       finish_plan(r);
       compact_plan(r);
     };
     auto finished_first = [&] {
-      finish_plan(late);
-      compact_plan(late);
+      finish_plan(other);
+      compact_plan(other);
     };
     auto both_count = [&] {
       return r.makespan_s > kRetryAbove * p.lower_bound_s || count(r, Outcome::kDeadlocked) > 0;
     };
     if (p.params.threads > 1) {
-      // Both at once, each on a thread of its own (their own loops then run serially): the
-      // finished-first one is kept under the same rule as below, so the plan is the same.
+      // Both at once, each on a thread of its own (their own loops then run serially); the
+      // finished-first one is kept by the same rule as on one thread, so the plan is the same.
       parallel_for(2, 2, 1, [&](long k) { k == 0 ? compacted_first() : finished_first(); });
     } else {
       compacted_first();
       if (both_count()) finished_first();
     }
     if (both_count()) {
-      const long home = count(r, Outcome::kConverged), home_late = count(late, Outcome::kConverged);
-      if (home_late > home || (home_late == home && late.makespan_s < r.makespan_s))
-        r = std::move(late);
+      const long home = count(r, Outcome::kConverged),
+                 home_other = count(other, Outcome::kConverged);
+      if (home_other > home || (home_other == home && other.makespan_s < r.makespan_s))
+        r = std::move(other);
     }
   }
   r.plan_seconds =

@@ -254,9 +254,16 @@ long compact_once(const Problem& p, Trajectory& tr, long& budget) {
   const long bound = static_cast<long>(std::ceil(p.lower_bound_s / dt - 1e-9));
   int rungs = 0;
   PairLooks looks;
-  for (int tenth = 10;; ++tenth) {
-    const long end = (bound * tenth + 9) / 10;
+  for (long tenth = 10, before = 0;; ++tenth) {
+    // The last sample within `tenth` tenths of the lower bound (none before the bound itself):
+    // rounded up, the rung of 1.5 bounds ended up to two samples later, 1.502-1.508 bounds on 11
+    // of 100 fields.
+    const long end = std::max(
+        bound, static_cast<long>(
+                   std::floor(p.lower_bound_s * static_cast<double>(tenth) / (10 * dt) + 1e-9)));
     if (end >= last) break;
+    if (end <= before) continue;
+    before = end;
     const long shift = last - end;
     // Shifts of their own first; where they leave someone without a way, the common shift with
     // every early mover planned again (as before commit 43ef366: never later than that alone,

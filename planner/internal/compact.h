@@ -17,11 +17,11 @@
 
 namespace fibertwin {
 
-/// Shortens `trajectory` to the first rung of a ladder (the move ending at 1.0, 1.1, 1.2, ...
-/// lower bounds) at which the shifts settle and every positioner planned again finds a timed
-/// path from its start to its final pose within the shortened move, and climbs the ladder again
-/// on the shortened move, up to params.compact_passes times. Every positioner ends where it did.
-/// Returns the samples saved (0: unchanged).
+/// Shortens `trajectory` to the first rung of a ladder (the move ending at the last sample within
+/// 1.0, 1.1, 1.2, ... lower bounds) at which the shifts settle and every positioner planned again
+/// finds a timed path from its start to its final pose within the shortened move, and climbs the
+/// ladder again on the shortened move, up to params.compact_passes times. Every positioner ends
+/// where it did. Returns the samples saved (0: unchanged).
 long compact(const Problem& problem, Trajectory& trajectory);
 
 }  // namespace fibertwin

@@ -80,6 +80,11 @@ constexpr double kForwardFallbackShare = 0.10;
 // makespan issue 10 asks for) is also finished first and compacted after, the shorter kept.
 constexpr double kRetryAbove = 1.5;
 
+// How many positioners of `x` ended with outcome `o`.
+long outcomes(const PlanResult& x, Outcome o) {
+  return std::count(x.outcome.begin(), x.outcome.end(), o);
+}
+
 // The reverse strategy. Round 1 sends every positioner to its target and plans the way back
 // (leg B). Those it cannot bring home go ahead instead (leg A): forward, while every other
 // positioner waits at its start; the next round plans the way back of the rest with them frozen
@@ -401,9 +406,6 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     // Left someone short: the forward plan too, and the better of the two (more converged, then
     // the shorter move). The forward DNF wins where the start is not folded and crowded (paper
     // Fig. 5: a positioner that starts next to its target backs away and returns).
-    auto converged = [](const PlanResult& x) {
-      return std::count(x.outcome.begin(), x.outcome.end(), Outcome::kConverged);
-    };
     // Only where the way back leaves many short: the forward DNF alone leaves 5-9 % of a full
     // MOONS field short, the way back at most 3.3 % of any MOONS field recorded or generated,
     // and 28-43 % of the recorded SDSS-V fields, where the forward plan wins (docs/performance.md,
@@ -448,8 +450,10 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       f.params.finish = finished;
       f.params.compact = false;
       PlanResult forward = plan(f);
-      if (converged(forward) > converged(r) ||
-          (converged(forward) == converged(r) && !finished && forward.makespan_s < r.makespan_s)) {
+      const long home = outcomes(r, Outcome::kConverged),
+                 home_forward = outcomes(forward, Outcome::kConverged);
+      if (home_forward > home ||
+          (home_forward == home && !finished && forward.makespan_s < r.makespan_s)) {
         forward.reverse_rounds = r.reverse_rounds;
         forward.reverse_dropped = r.reverse_dropped;
         forward.strategy_used = "forward";
@@ -466,12 +470,9 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     }
   };
   const bool to_finish = p.params.finish && !finished;
-  auto count = [](const PlanResult& x, Outcome o) {
-    return std::count(x.outcome.begin(), x.outcome.end(), o);
-  };
   if (!p.params.compact) {
     if (to_finish) finish_plan(r);
-  } else if (!to_finish || count(r, Outcome::kDeadlocked) == 0) {
+  } else if (!to_finish || outcomes(r, Outcome::kDeadlocked) == 0) {
     if (to_finish) finish_plan(r);
     compact_plan(r);
   } else {
@@ -491,7 +492,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       compact_plan(other);
     };
     auto both_count = [&] {
-      return r.makespan_s > kRetryAbove * p.lower_bound_s || count(r, Outcome::kDeadlocked) > 0;
+      return r.makespan_s > kRetryAbove * p.lower_bound_s || outcomes(r, Outcome::kDeadlocked) > 0;
     };
     if (p.params.threads > 1) {
       // Both at once, each on a thread of its own (their own loops then run serially); the
@@ -502,8 +503,8 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       if (both_count()) finished_first();
     }
     if (both_count()) {
-      const long home = count(r, Outcome::kConverged),
-                 home_other = count(other, Outcome::kConverged);
+      const long home = outcomes(r, Outcome::kConverged),
+                 home_other = outcomes(other, Outcome::kConverged);
       if (home_other > home || (home_other == home && other.makespan_s < r.makespan_s))
         r = std::move(other);
     }

@@ -99,13 +99,6 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
   const std::vector<size_t> helpers = through.touched(*mine);
   in_way = helpers;
   if (helpers.empty() || helpers.size() > kMaxAsked) return std::nullopt;
-  // A helper returns to its own goal if it is short of it too, else to where it was.
-  const auto way_back = [&](size_t j, const LatticeSearch& back, const JointPose& from, int nodes) {
-    std::optional<StepPath> ret;
-    if (short_of[j]) ret = back.path(from, goal[j], nodes);
-    if (!ret) ret = back.path(from, poses[j], nodes);
-    return ret;
-  };
   // Aside one after another and back in the opposite order; `careful`: each to a place it can
   // come back from once `i` has arrived (those asked before it still aside, those after it
   // back), the nearest such of the first kParkTries clear of i's path, else to the nearest place.
@@ -122,7 +115,8 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
         std::vector<JointPose> then = now;
         then[j] = here;
         then[i] = goal[i];
-        return way_back(j, LatticeSearch(p, j, then), here, kReturnNodes).has_value();
+        return way_back(LatticeSearch(p, j, then), j, here, poses, goal, short_of, kReturnNodes)
+            .has_value();
       };
       auto aside = careful ? LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes, returns)
                            : LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes);
@@ -137,7 +131,8 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
     action.parts.push_back(Part{i, *mine, -1, true});
     for (size_t h = helpers.size(); h-- > 0;) {
       const size_t j = helpers[h];
-      std::optional<StepPath> ret = way_back(j, LatticeSearch(p, j, now), now[j], kMaxNodes);
+      std::optional<StepPath> ret =
+          way_back(LatticeSearch(p, j, now), j, now[j], poses, goal, short_of, kMaxNodes);
       if (!ret) {
         // One without a target of its own, or short of it anyway, may stay where it stepped
         // aside to (and is tried again from there).

@@ -10,6 +10,16 @@ double folded_beta(const Arm& arm) {
   return quantize_angle(arm.beta.datum);
 }
 
+std::optional<StepPath> way_back(const LatticeSearch& back, size_t j, const JointPose& from,
+                                 const std::vector<JointPose>& poses,
+                                 const std::vector<JointPose>& goal,
+                                 const std::vector<uint8_t>& short_of, int max_nodes) {
+  std::optional<StepPath> path;
+  if (short_of[j]) path = back.path(from, goal[j], max_nodes);
+  if (!path) path = back.path(from, poses[j], max_nodes);
+  return path;
+}
+
 std::optional<std::vector<std::pair<size_t, StepPath>>> fold_aside(
     const Problem& p, size_t i, const std::vector<size_t>& group,
     const std::vector<JointPose>& poses, const std::vector<JointPose>& goal,
@@ -73,10 +83,8 @@ std::optional<std::vector<std::pair<size_t, StepPath>>> fold_aside(
   // Unfolds, last folded first, in passes likewise.
   std::reverse(folded.begin(), folded.end());
   in_passes(folded, [&](size_t x) {
-    const LatticeSearch back(p, x, now);
-    std::optional<StepPath> path;
-    if (short_of[x]) path = back.path(now[x], goal[x], max_nodes);
-    if (!path) path = back.path(now[x], poses[x], max_nodes);
+    std::optional<StepPath> path =
+        way_back(LatticeSearch(p, x, now), x, now[x], poses, goal, short_of, max_nodes);
     if (!path) return false;
     now[x] = path->back();
     out.emplace_back(x, std::move(*path));

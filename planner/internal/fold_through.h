@@ -22,6 +22,14 @@ namespace fibertwin {
 /// The beta angle at which `arm` folds: its datum, on the trajectory file's grid.
 double folded_beta(const Arm& arm);
 
+/// The way back of `j`, which stepped aside for another, from `from` among the poses `back`
+/// searches: to its own goal where `short_of` marks it and that is reached, else to where it
+/// stood in `poses`. None if neither is reached within `max_nodes` expanded cells.
+std::optional<StepPath> way_back(const LatticeSearch& back, size_t j, const JointPose& from,
+                                 const std::vector<JointPose>& poses,
+                                 const std::vector<JointPose>& goal,
+                                 const std::vector<uint8_t>& short_of, int max_nodes);
+
 /// Paths, in the order they run, each searched among the poses the ones before it leave: the
 /// movable positioners of `group` that stand in the way fold, `i` goes from its pose in `poses`
 /// to `goal[i]`, and the folded unfold in the opposite order, to their own goals where `short_of`

@@ -254,15 +254,16 @@ long compact_once(const Problem& p, Trajectory& tr, long& budget) {
   const long bound = static_cast<long>(std::ceil(p.lower_bound_s / dt - 1e-9));
   int rungs = 0;
   PairLooks looks;
-  for (long tenth = 10, before = 0;; ++tenth) {
-    // The last sample within `tenth` tenths of the lower bound (none before the bound itself):
-    // rounded up, the rung of 1.5 bounds ended up to two samples later, 1.502-1.508 bounds on 11
-    // of 100 fields.
-    const long end = std::max(
-        bound, static_cast<long>(
-                   std::floor(p.lower_bound_s * static_cast<double>(tenth) / (10 * dt) + 1e-9)));
+  for (long tenth = 10, before = -1;; ++tenth) {
+    // The last sample within `tenth` tenths of the lower bound (rounded up, the rung of 1.5
+    // bounds ended up to two samples later, 1.502-1.508 bounds on 11 of 100 fields), none before
+    // the bound itself, and each a sample past the last at least: where a tenth of the bound is
+    // less than a sample, the climb still ends.
+    const long end =
+        std::max({bound, before + 1,
+                  static_cast<long>(std::floor(
+                      p.lower_bound_s * static_cast<double>(tenth) / (10 * dt) + 1e-9))});
     if (end >= last) break;
-    if (end <= before) continue;
     before = end;
     const long shift = last - end;
     // Shifts of their own first; where they leave someone without a way, the common shift with

@@ -121,6 +121,8 @@ Trajectory way_back(const Problem& p, const std::vector<JointPose>& start, long 
   // clears the neighbours' final poses).
   auto other_parity = [&](size_t i) -> std::optional<JointPose> {
     const Scene& s = *p.scene;
+    // A unit parked clear of a neighbour's goal has no target, and no other parity to try.
+    if (s.target_of[i] < 0) return std::nullopt;
     const Target& t = s.targets.targets[s.target_of[i]];
     if (t.parity || !p.params.parity_retry) return std::nullopt;
     const Parity now = std::sin(goal[i].beta) >= 0 ? Parity::kR : Parity::kL;

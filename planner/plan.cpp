@@ -301,8 +301,9 @@ void finish_stragglers(const Problem& p, const std::vector<JointPose>& goal, lon
   if (after < before || (after == before && cut.samples() >= m)) return;
   t = std::move(cut);
   r.steps = static_cast<int>(t.samples() - 1);
-  // The clearance of the move as it now is (what was cut no longer counts).
-  min_clearances(p, t, r.min_clearance_mm);
+  // The clearance of the move as it now is (what was cut no longer counts): measured once, at the
+  // end of plan(), on the move kept.
+  r.min_clearance_mm.clear();
   r.finished = f.brought;
   r.stepped_aside = f.stepped;
   r.folded_aside = f.folded;
@@ -467,7 +468,7 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
     if (const long saved = compact(p, x.trajectory); saved > 0) {
       x.compacted_s += static_cast<double>(saved) * dt;
       x.steps = static_cast<int>(x.trajectory.samples() - 1);
-      min_clearances(p, x.trajectory, x.min_clearance_mm);
+      x.min_clearance_mm.clear();  // measured at the end, as after finish_stragglers
       conclude(x);
     }
   };
@@ -510,6 +511,13 @@ PlanResult plan(const Problem& p, const ProgressFn& progress) {
       if (home_other > home || (home_other == home && other.makespan_s < r.makespan_s))
         r = std::move(other);
     }
+  }
+  // Emptied where the finishing searches or compaction changed the move: the least clearances of
+  // the move kept, measured once (a tenth of the default field's plan, measured after each).
+  if (r.min_clearance_mm.empty()) {
+    min_clearances(p, r.trajectory, r.min_clearance_mm);
+    for (double& c : r.min_clearance_mm)
+      if (c > 1e299) c = 0;
   }
   r.plan_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <map>
 #include <optional>
 #include <tuple>
+#include <unordered_map>
 
 #include "planner/internal/guard.h"
 #include "planner/internal/timed_search.h"
@@ -159,6 +162,76 @@ struct Tried {
   int spent;
 };
 
+// The timed searches of one compact() call, remembered over its rungs and climbs: a climb that
+// saved a sample or two asks most of the last climb's searches again among the same moves (the
+// default field's second compaction: 60 000 states again, a tenth of the plan). An answer is
+// reused only where the search, run again with the cap it is given now, would give it: the same
+// path and the same count of states, so the budget and the plan are what they were without it.
+class SearchMemo {
+ public:
+  std::optional<StepPath> path(const TimedSearch& search, size_t mover, const JointPose& from,
+                               const JointPose& to, long end, int cap,
+                               const std::vector<JointPose>& around, int& spent) {
+    const uint64_t key = digest(mover, from, to, end, around, 0x9e3779b97f4a7c15ULL);
+    const uint64_t check = digest(mover, from, to, end, around, 0xc2b2ae3d27d4eb4fULL);
+    std::vector<Entry>& bucket = entries_[key];
+    auto e = std::find_if(bucket.begin(), bucket.end(),
+                          [&](const Entry& x) { return x.check == check; });
+    if (e != bucket.end()) {
+      // A search pops the same states in the same order whatever its cap: within a cap smaller
+      // than what it took, it stops after cap + 1 of them, empty-handed.
+      const bool known = e->found || e->spent <= e->cap || cap <= e->cap;
+      if (known && cap < e->spent) {
+        spent = cap + 1;
+        return std::nullopt;
+      }
+      // A path is proved again (two digests alike by chance must not place a colliding move).
+      if (known && !e->found) {
+        spent = e->spent;
+        return std::nullopt;
+      }
+      if (known && search.follows(e->path, 0)) {
+        spent = e->spent;
+        return e->path;
+      }
+    }
+    std::optional<StepPath> out = search.path(from, 0, to, end, cap, &spent);
+    Entry fresh{check, cap, spent, out.has_value(), out ? *out : StepPath{}};
+    if (e != bucket.end())
+      *e = std::move(fresh);
+    else
+      bucket.push_back(std::move(fresh));
+    return out;
+  }
+
+ private:
+  struct Entry {
+    uint64_t check;
+    int cap, spent;
+    bool found;
+    StepPath path;
+  };
+  static uint64_t digest(size_t mover, const JointPose& from, const JointPose& to, long end,
+                         const std::vector<JointPose>& around, uint64_t h) {
+    auto mix = [&h](uint64_t v) {
+      h ^= v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+      h *= 0xff51afd7ed558ccdULL;
+      h ^= h >> 33;
+    };
+    auto bits = [](double d) {
+      uint64_t u;
+      std::memcpy(&u, &d, sizeof u);
+      return u;
+    };
+    mix(mover);
+    mix(static_cast<uint64_t>(end));
+    for (const JointPose* q : {&from, &to}) mix(bits(q->alpha)), mix(bits(q->beta));
+    for (const JointPose& q : around) mix(bits(q.alpha)), mix(bits(q.beta));
+    return h;
+  }
+  std::unordered_map<uint64_t, std::vector<Entry>> entries_;
+};
+
 // The move ending at sample `end` with every positioner not `again` shifted as `shifts` has it
 // and those `again` planned anew, one after another, the longest moves first: each as it moved
 // before if that still keeps clear and ends in time, else with its longest wait shortened by
@@ -168,7 +241,7 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
                               const std::vector<long>& first, const std::vector<long>& stops,
                               long end, long common, const std::vector<long>& shifts,
                               const std::vector<uint8_t>& again, long& budget,
-                              std::vector<Tried>& tried) {
+                              std::vector<Tried>& tried, SearchMemo& memo) {
   const size_t n = p.size();
   const long last = static_cast<long>(tr.samples()) - 1;
   const double dt = tr.times[1] - tr.times[0];
@@ -232,7 +305,8 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
     }
     const bool searched = !path && cap > 0;
     if (searched) {
-      path = search.path(tr.pose(0, i), 0, tr.pose(static_cast<size_t>(last), i), end, cap, &spent);
+      path = memo.path(search, i, tr.pose(0, i), tr.pose(static_cast<size_t>(last), i), end, cap,
+                       around, spent);
       budget -= spent;
     }
     tried.push_back({i, std::move(around), path, searched ? cap : 0, spent});
@@ -242,10 +316,8 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
   return out;
 }
 
-}  // namespace
-
 // One climb of the ladder on `tr`, its searches spending `budget`: the samples saved.
-long compact_once(const Problem& p, Trajectory& tr, long& budget) {
+long compact_once(const Problem& p, Trajectory& tr, long& budget, SearchMemo& memo) {
   const size_t n = p.size();
   const long last = static_cast<long>(tr.samples()) - 1;
   if (last <= 0 || n == 0) return 0;
@@ -286,7 +358,7 @@ long compact_once(const Problem& p, Trajectory& tr, long& budget) {
       if (!counted && ++rungs > kMaxRungs) return 0;
       counted = true;
       std::optional<Trajectory> out =
-          fit(p, tr, first, stops, end, shift, shifts, again, budget, tried);
+          fit(p, tr, first, stops, end, shift, shifts, again, budget, tried, memo);
       if (!out) continue;
       tr = std::move(*out);
       return shift;
@@ -295,13 +367,16 @@ long compact_once(const Problem& p, Trajectory& tr, long& budget) {
   return 0;
 }
 
+}  // namespace
+
 // Climbs of the ladder (params.compact_passes), each on the move the last one shortened, until
 // one saves nothing: a move compacted once has new early movers and new waits (on seeds 1-20 a
 // second climb took the makespan from 1.69 to 1.51 lower bounds on average, a third to 1.505).
 long compact(const Problem& p, Trajectory& tr) {
   long budget = kBudgetPerPositioner * static_cast<long>(p.size()), saved = 0;
+  SearchMemo memo;
   for (int pass = 0; pass < p.params.compact_passes; ++pass) {
-    const long once = compact_once(p, tr, budget);
+    const long once = compact_once(p, tr, budget, memo);
     if (once == 0) break;
     saved += once;
   }

@@ -72,6 +72,127 @@ std::vector<uint8_t> movable_neighbours(const Problem& p, size_t i) {
   return soft;
 }
 
+// plan_action's ways with neighbours stepping aside: its path through the `soft` ones, those it
+// touches aside one after another and back, or, with one, the two together. `fixed` gets the
+// first that had no place aside at all.
+std::optional<Action> way_through(const Problem& p, size_t i, const std::vector<long>& moved,
+                                  long pair_nodes, long& pair_spent,
+                                  const std::vector<JointPose>& poses,
+                                  const std::vector<JointPose>& goal,
+                                  const std::vector<uint8_t>& short_of,
+                                  const std::vector<uint8_t>& soft, std::vector<size_t>* in_way,
+                                  std::optional<size_t>& fixed) {
+  const LatticeSearch through(p, i, poses, soft);
+  auto mine = through.path(poses[i], goal[i], kMaxNodes);
+  if (!mine) return std::nullopt;
+  const std::vector<size_t> helpers = through.touched(*mine);
+  if (in_way) *in_way = helpers;
+  if (helpers.empty() || helpers.size() > kMaxAsked) return std::nullopt;
+  // Aside one after another and back in the opposite order; `careful`: each to a place it can
+  // come back from once `i` has arrived (those asked before it still aside, those after it
+  // back), the nearest such of the first kParkTries clear of i's path, else to the nearest place.
+  // `first_parks` is false when the first helper has no place aside at all: then neither has it
+  // carefully (but the two may still pass moving together).
+  bool first_parks = true;
+  std::optional<size_t> stuck;  // the first that could not step aside, or not come back
+  const auto in_turn = [&](bool careful) -> std::optional<Action> {
+    Action action{{}, static_cast<int>(helpers.size())};
+    std::vector<JointPose> now = poses;
+    for (size_t j : helpers) {
+      int tries = 0;
+      const auto returns = [&](const JointPose& here) {
+        if (++tries >= kParkTries) return true;
+        std::vector<JointPose> then = now;
+        then[j] = here;
+        then[i] = goal[i];
+        return way_back(LatticeSearch(p, j, then), j, here, poses, goal, short_of, kReturnNodes)
+            .has_value();
+      };
+      auto aside = careful ? LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes, returns)
+                           : LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes);
+      if (!aside) {
+        if (j == helpers.front()) first_parks = false;
+        if (!careful && !fixed) fixed = j;
+        if (!careful && !stuck) stuck = j;
+        return std::nullopt;
+      }
+      now[j] = aside->back();
+      action.parts.push_back(Part{j, std::move(*aside)});
+    }
+    now[i] = goal[i];
+    action.parts.push_back(Part{i, *mine, -1, true});
+    for (size_t h = helpers.size(); h-- > 0;) {
+      const size_t j = helpers[h];
+      std::optional<StepPath> ret =
+          way_back(LatticeSearch(p, j, now), j, now[j], poses, goal, short_of, kMaxNodes);
+      if (!ret) {
+        // One without a target of its own, or short of it anyway, may stay where it stepped
+        // aside to (and is tried again from there).
+        if (p.kind[j] != GoalKind::kTarget || short_of[j]) continue;
+        if (!careful && !stuck) stuck = j;
+        return std::nullopt;
+      }
+      now[j] = ret->back();
+      action.parts.push_back(Part{j, std::move(*ret)});
+    }
+    return action;
+  };
+  if (auto a = in_turn(false)) return a;
+  if (first_parks)
+    if (auto a = in_turn(true)) return a;
+  // Last, i and one in its way (with no place aside clear of i's path, or none it can come back
+  // from) move together: once both and their neighbours have stopped, a search in the product of
+  // their joint spaces, to i's goal and the other's (or back where it was). With two or three in
+  // the way, the others step aside first, one after another, and come back after.
+  const std::optional<size_t> j = helpers.size() == 1 ? std::optional(helpers.front()) : stuck;
+  if (!j || pair_nodes - pair_spent < kMinPairNodes) return std::nullopt;
+  Action a{{}, static_cast<int>(helpers.size())};
+  std::vector<JointPose> now = poses;
+  std::vector<size_t> others;
+  for (size_t h : helpers) {
+    if (h == *j) continue;
+    auto aside = LatticeSearch(p, h, now).park(now[h], i, *mine, kMaxNodes);
+    if (!aside) return std::nullopt;
+    now[h] = aside->back();
+    a.parts.push_back(Part{h, std::move(*aside)});
+    others.push_back(h);
+  }
+  long start = std::max(moved[i], moved[*j]);
+  for (size_t x : {i, *j})
+    for (int k : p.pairs_of[x]) start = std::max(start, moved[p.other(k, x)]);
+  // Its own goal first if it is short of it too.
+  std::vector<JointPose> ends;
+  if (short_of[*j]) ends.push_back(goal[*j]);
+  ends.push_back(poses[*j]);
+  for (const JointPose& to : ends) {
+    long used = 0;
+    auto both = pair_path(p, i, *j, now, goal[i], to, pair_nodes - pair_spent, &used);
+    pair_spent += used;
+    if (both) {
+      Part first{*j, std::move(both->second), start};
+      first.first_of = static_cast<long>(i);
+      a.parts.push_back(std::move(first));
+      a.parts.push_back(Part{i, std::move(both->first), start});
+      now[i] = goal[i];
+      now[*j] = to;
+      for (size_t h = others.size(); h-- > 0;) {
+        const size_t o = others[h];
+        std::optional<StepPath> ret =
+            way_back(LatticeSearch(p, o, now), o, now[o], poses, goal, short_of, kMaxNodes);
+        if (!ret) {
+          if (p.kind[o] != GoalKind::kTarget || short_of[o]) continue;
+          return std::nullopt;
+        }
+        now[o] = ret->back();
+        a.parts.push_back(Part{o, std::move(*ret)});
+      }
+      return a;
+    }
+    if (pair_nodes - pair_spent < kMinPairNodes) break;
+  }
+  return std::nullopt;
+}
+
 // How `i` gets to its goal with everyone else where they are: alone, or with the neighbours in
 // its way stepping aside first, one after another, and returning after in the opposite order (to
 // their own goals if they are short of them too, else to where they were; one without a target
@@ -93,87 +214,19 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
       return Action{{Part{i, std::move(*path), since}}, 0};
   if (auto path = LatticeSearch(p, i, poses).path(poses[i], goal[i], kMaxNodes))
     return Action{{Part{i, std::move(*path)}}, 0};
-  const LatticeSearch through(p, i, poses, movable_neighbours(p, i));
-  auto mine = through.path(poses[i], goal[i], kMaxNodes);
-  if (!mine) return std::nullopt;
-  const std::vector<size_t> helpers = through.touched(*mine);
-  in_way = helpers;
-  if (helpers.empty() || helpers.size() > kMaxAsked) return std::nullopt;
-  // Aside one after another and back in the opposite order; `careful`: each to a place it can
-  // come back from once `i` has arrived (those asked before it still aside, those after it
-  // back), the nearest such of the first kParkTries clear of i's path, else to the nearest place.
-  // `first_parks` is false when the first helper has no place aside at all: then neither has it
-  // carefully (but the two may still pass moving together).
-  bool first_parks = true;
-  const auto in_turn = [&](bool careful) -> std::optional<Action> {
-    Action action{{}, static_cast<int>(helpers.size())};
-    std::vector<JointPose> now = poses;
-    for (size_t j : helpers) {
-      int tries = 0;
-      const auto returns = [&](const JointPose& here) {
-        if (++tries >= kParkTries) return true;
-        std::vector<JointPose> then = now;
-        then[j] = here;
-        then[i] = goal[i];
-        return way_back(LatticeSearch(p, j, then), j, here, poses, goal, short_of, kReturnNodes)
-            .has_value();
-      };
-      auto aside = careful ? LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes, returns)
-                           : LatticeSearch(p, j, now).park(now[j], i, *mine, kMaxNodes);
-      if (!aside) {
-        if (j == helpers.front()) first_parks = false;
-        return std::nullopt;
-      }
-      now[j] = aside->back();
-      action.parts.push_back(Part{j, std::move(*aside)});
-    }
-    now[i] = goal[i];
-    action.parts.push_back(Part{i, *mine, -1, true});
-    for (size_t h = helpers.size(); h-- > 0;) {
-      const size_t j = helpers[h];
-      std::optional<StepPath> ret =
-          way_back(LatticeSearch(p, j, now), j, now[j], poses, goal, short_of, kMaxNodes);
-      if (!ret) {
-        // One without a target of its own, or short of it anyway, may stay where it stepped
-        // aside to (and is tried again from there).
-        if (p.kind[j] != GoalKind::kTarget || short_of[j]) continue;
-        return std::nullopt;
-      }
-      now[j] = ret->back();
-      action.parts.push_back(Part{j, std::move(*ret)});
-    }
-    return action;
-  };
-  if (auto a = in_turn(false)) return a;
-  if (first_parks)
-    if (auto a = in_turn(true)) return a;
-  // Last, with one in the way (with no place aside clear of i's path, or none it can come back
-  // from), the two move together: once both and their neighbours have stopped, a search in the
-  // product of their joint spaces, to i's goal and the other's (or back where it was).
-  if (helpers.size() != 1 || pair_nodes < kMinPairNodes) return std::nullopt;
-  const size_t j = helpers.front();
-  long start = std::max(moved[i], moved[j]);
-  for (size_t x : {i, j})
-    for (int k : p.pairs_of[x]) start = std::max(start, moved[p.other(k, x)]);
-  // Its own goal first if it is short of it too.
-  std::vector<JointPose> ends;
-  if (short_of[j]) ends.push_back(goal[j]);
-  ends.push_back(poses[j]);
-  for (const JointPose& to : ends) {
-    long used = 0;
-    auto both = pair_path(p, i, j, poses, goal[i], to, pair_nodes - pair_spent, &used);
-    pair_spent += used;
-    if (both) {
-      Part first{j, std::move(both->second), start};
-      first.first_of = static_cast<long>(i);
-      Action a{{}, 1};
-      a.parts.push_back(std::move(first));
-      a.parts.push_back(Part{i, std::move(both->first), start});
+  // A neighbour with no place aside at all, however its way home goes, is as fixed as a disabled
+  // one: the search goes round it instead (SDSS-V 1027 seed 5: the one path through its movable
+  // neighbours crossed a folded one, which cannot fold further, and a path round it needed only
+  // the other to step aside).
+  std::vector<uint8_t> soft = movable_neighbours(p, i);
+  for (size_t round = 0;; ++round) {
+    std::optional<size_t> fixed;
+    if (auto a = way_through(p, i, moved, pair_nodes, pair_spent, poses, goal, short_of, soft,
+                             round == 0 ? &in_way : nullptr, fixed))
       return a;
-    }
-    if (pair_nodes - pair_spent < kMinPairNodes) break;
+    if (!fixed || round + 1 >= kMaxAsked) return std::nullopt;
+    soft[*fixed] = 0;
   }
-  return std::nullopt;
 }
 
 // Last, where neither alone, nor with a few stepping aside, nor two together find a way: those
@@ -383,10 +436,15 @@ std::optional<std::vector<Timed>> schedule(const Problem& p, const Trajectory& t
       };
       const long earliest =
           std::max(last_move(moved, plan, part.who), last_move(moved, plan, other.who));
+      // At the latest once their neighbours have stopped, those stepping aside for them too.
+      long latest = part.at;
+      for (size_t w : {part.who, other.who})
+        for (int k : p.pairs_of[w])
+          latest = std::max(latest, last_move(moved, plan, p.other(k, w)));
       bool placed = false;
-      for (long start = earliest; start < part.at && !placed; start += kStartStride)
+      for (long start = earliest; start < latest && !placed; start += kStartStride)
         placed = place_both(start);
-      if (!placed && !place_both(part.at)) return std::nullopt;
+      if (!placed && !place_both(latest)) return std::nullopt;
       ++x;
       continue;
     }

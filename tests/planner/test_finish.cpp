@@ -14,6 +14,7 @@
 #include "planner/internal/lattice.h"
 #include "planner/internal/pair_search.h"
 #include "planner/planner.h"
+#include "scenes/generate.h"
 #include "scenes/scene.h"
 #include "tests/testing/helpers.h"
 
@@ -267,6 +268,96 @@ TEST(FoldAside, OnlyOneWithoutATargetMayStayFolded) {
 
 // A goal a hair off the searches' grid: each search stops at the pose it stands on, next to the
 // goal, and the stage once accepted that (a move that brings nobody home) every round, for ever.
+// A random field of SDSS-V's geometry as kaiju plans it (1027 robots, parities given): the robots
+// within three pitches of `centre`, every one on its target but those of `short_of` (id, pose in
+// degrees), as a plan of that field left them, and the finishing stage run on them.
+struct Cluster {
+  Scene scene;
+  Problem problem;
+  Trajectory tr;
+  std::vector<size_t> short_of;  // their indices
+};
+
+Cluster sdssv_cluster(uint64_t seed, int centre,
+                      const std::vector<std::pair<int, JointPose>>& short_of) {
+  const Model model =
+      load_model(std::string(FIBERTWIN_SOURCE_DIR) + "/models/examples/sdssv-kaiju.json");
+  const Layout full = hex_layout(1027, model.pitch_mm);
+  FieldOptions field;
+  field.seed = seed;
+  const TargetSet all = random_field(model, full, field);
+  const auto base_of = [&](int id) {
+    for (const LayoutEntry& e : full.positioners)
+      if (e.id == id) return e.base;
+    return Vec2(1e9, 1e9);
+  };
+  const auto near_centre = [&](int id) {
+    return (base_of(id) - base_of(centre)).norm() < 3 * model.pitch_mm;
+  };
+  Layout near;
+  near.origin = "sdssv 1027 around one robot";
+  TargetSet targets;
+  targets.origin = "sdssv 1027";
+  for (const LayoutEntry& e : full.positioners)
+    if (near_centre(e.id)) near.positioners.push_back(e);
+  for (const Target& t : all.targets)
+    if (near_centre(t.id)) targets.targets.push_back(t);
+  Cluster c{make_scene(model, near, targets, "sdssv cluster"), {}, {}, {}};
+  c.problem = make_problem(c.scene, PlannerParams{});
+  const size_t n = c.problem.size();
+  std::vector<JointPose> at = c.problem.goal;
+  for (const auto& [id, deg] : short_of)
+    for (size_t i = 0; i < n; ++i)
+      if (c.scene.layout.positioners[i].id == id) {
+        EXPECT_EQ(c.problem.kind[i], GoalKind::kTarget) << id;
+        at[i] = {quantize_angle(deg.alpha * kRadPerDeg), quantize_angle(deg.beta * kRadPerDeg)};
+        c.short_of.push_back(i);
+      }
+  EXPECT_EQ(c.short_of.size(), short_of.size());
+  c.tr.positioners = n;
+  for (int k = 0; k < 2; ++k) {
+    c.tr.times.push_back(0.05 * k);
+    for (const JointPose& q : at) c.tr.alpha.push_back(q.alpha), c.tr.beta.push_back(q.beta);
+  }
+  return c;
+}
+
+TEST(Finish, ANeighbourWithNowhereToStepIsGoneRound) {
+  // Seed 5: the move left robot 838 folded and its neighbour 850 at its start. 838's one path
+  // through its neighbours crossed 850 as well as 937, and 850, folded, had no place aside clear
+  // of it; the path round 850 needs only 937 to step aside (and 850's target is free once 838
+  // has gone).
+  Cluster c = sdssv_cluster(5, 838, {{838, {2.399998, 182.999997}}, {850, {0, 180}}});
+  const Finish f = finish(c.problem, c.problem.goal, c.tr, 2000);
+  EXPECT_EQ(f.brought, 2);
+  EXPECT_GE(f.stepped, 1);
+  for (size_t i : c.short_of) EXPECT_EQ(c.tr.pose(c.tr.samples() - 1, i), c.problem.goal[i]);
+  const CheckResult check = check_trajectory(c.scene, c.tr);
+  EXPECT_TRUE(check.collisions.empty()) << check.collisions.size() << " collisions";
+}
+
+TEST(Finish, TheOthersStepAsideWhileTheOneThatCannotComeBackMovesWithIt) {
+  // Seed 3: robot 246 at its start, its path through 204 and 228, and 228 can step aside but
+  // not come back once 246 has arrived: 204 steps aside, 228 and 246 move together, 204 returns.
+  Cluster c = sdssv_cluster(3, 246, {{246, {0, 180}}});
+  const Finish f = finish(c.problem, c.problem.goal, c.tr, 2000);
+  EXPECT_EQ(f.brought, 1);
+  EXPECT_EQ(f.stepped, 2);
+  std::vector<int> moved;
+  for (size_t i = 0; i < c.problem.size(); ++i)
+    for (size_t k = 1; k < c.tr.samples(); ++k)
+      if (c.tr.pose(k, i) != c.tr.pose(0, i)) {
+        moved.push_back(c.scene.layout.positioners[i].id);
+        break;
+      }
+  EXPECT_EQ(moved, (std::vector<int>{204, 228, 246}));
+  EXPECT_EQ(c.tr.pose(c.tr.samples() - 1, c.short_of[0]), c.problem.goal[c.short_of[0]]);
+  for (size_t i = 0; i < c.problem.size(); ++i)
+    EXPECT_EQ(c.tr.pose(c.tr.samples() - 1, i), c.problem.goal[i]) << "robot " << i;
+  const CheckResult check = check_trajectory(c.scene, c.tr);
+  EXPECT_TRUE(check.collisions.empty()) << check.collisions.size() << " collisions";
+}
+
 TEST(Finish, AGoalOffTheGridThatNoSearchReachesEndsTheStage) {
   const Scene s = two_units(JointPose{std::numbers::pi, 0.5 * std::numbers::pi});
   Problem p = make_problem(s, PlannerParams{});

@@ -87,15 +87,17 @@ TEST(Finish, OnAFullFieldTheNeighbourStepsAsideWhereItCanComeBack) {
   EXPECT_TRUE(check_trajectory(s, r.trajectory).ok());
 }
 
-// On SDSS-V's geometry one robot of this field was left short (269 of 270 feasible): its way home
-// passed through more of its neighbours than step aside one by one to a place off its path. They
-// fold their beta arms where their alphas stand, it goes home among them, and they unfold.
+// On SDSS-V's geometry a robot of this field finds no way home past its neighbours but through
+// their folds: they fold their beta arms where their alphas stand, it goes home among them, and
+// they unfold. (Seed 8 was such a field until the searches also went round a neighbour with
+// nowhere to step and let the others step aside for two moving together: then none of seeds
+// 1-16 but 7 folds.)
 TEST(Finish, OnSdssvGeometryTheNeighboursInTheWayFoldAndUnfold) {
   const Model model =
       load_model(std::string(FIBERTWIN_SOURCE_DIR) + "/models/examples/sdssv-kaiju.json");
   const Layout layout = hex_layout(271, model.pitch_mm);
   FieldOptions field;
-  field.seed = 8;
+  field.seed = 7;
   const Scene s = make_scene(model, layout, random_field(model, layout, field), "sdssv");
   const PlanResult r = plan(make_problem(s, PlannerParams{}));
   EXPECT_EQ(converged(r), 270);

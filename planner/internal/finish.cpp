@@ -26,8 +26,12 @@ constexpr int kMaxTimedNodes = 40000;
 constexpr long kTimedBudgetPerPositioner = 400;
 // A search allowed fewer states than this is not started.
 constexpr int kMinTimedNodes = 1000;
-// Neighbours asked to step aside for one positioner.
-constexpr size_t kMaxAsked = 3;
+// Neighbours asked to step aside for one positioner (3 left SDSS-V 1027 seed 4's robot 398
+// short: its path crossed 4).
+constexpr size_t kMaxAsked = 4;
+// Paths through the movable neighbours one positioner tries, each round those with no place
+// aside (way_through's `fixed`).
+constexpr size_t kMaxPaths = 3;
 // Places aside a neighbour tries, each with a search back of at most kReturnNodes cells, before
 // it takes the nearest one whatever its way back.
 constexpr int kParkTries = 8;
@@ -142,7 +146,7 @@ std::optional<Action> way_through(const Problem& p, size_t i, const std::vector<
     if (auto a = in_turn(true)) return a;
   // Last, i and one in its way (with no place aside clear of i's path, or none it can come back
   // from) move together: once both and their neighbours have stopped, a search in the product of
-  // their joint spaces, to i's goal and the other's (or back where it was). With two or three in
+  // their joint spaces, to i's goal and the other's (or back where it was). With two or more in
   // the way, the others step aside first, one after another, and come back after.
   const std::optional<size_t> j = helpers.size() == 1 ? std::optional(helpers.front()) : stuck;
   if (!j || pair_nodes - pair_spent < kMinPairNodes) return std::nullopt;
@@ -224,7 +228,7 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
     if (auto a = way_through(p, i, moved, pair_nodes, pair_spent, poses, goal, short_of, soft,
                              round == 0 ? &in_way : nullptr, fixed))
       return a;
-    if (!fixed || round + 1 >= kMaxAsked) return std::nullopt;
+    if (!fixed || round + 1 >= kMaxPaths) return std::nullopt;
     soft[*fixed] = 0;
   }
 }

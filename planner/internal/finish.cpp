@@ -99,6 +99,24 @@ std::optional<Action> way_through(const Problem& p, size_t i, const std::vector<
   // carefully (but the two may still pass moving together).
   bool first_parks = true;
   std::optional<size_t> stuck;  // the first that could not step aside, or not come back
+  // Those of `aside` back from where they stepped aside to, last first, among `now`, their parts
+  // added to `action`. One without a target of its own, or short of it anyway, may stay where it
+  // stepped aside to (and is tried again from there); any other that cannot come back is returned.
+  const auto come_back = [&](const std::vector<size_t>& aside, std::vector<JointPose>& now,
+                             Action& action) -> std::optional<size_t> {
+    for (size_t h = aside.size(); h-- > 0;) {
+      const size_t j = aside[h];
+      std::optional<StepPath> ret =
+          way_back(LatticeSearch(p, j, now), j, now[j], poses, goal, short_of, kMaxNodes);
+      if (!ret) {
+        if (p.kind[j] != GoalKind::kTarget || short_of[j]) continue;
+        return j;
+      }
+      now[j] = ret->back();
+      action.parts.push_back(Part{j, std::move(*ret)});
+    }
+    return std::nullopt;
+  };
   const auto in_turn = [&](bool careful) -> std::optional<Action> {
     Action action{{}, static_cast<int>(helpers.size())};
     std::vector<JointPose> now = poses;
@@ -125,19 +143,9 @@ std::optional<Action> way_through(const Problem& p, size_t i, const std::vector<
     }
     now[i] = goal[i];
     action.parts.push_back(Part{i, *mine, -1, true});
-    for (size_t h = helpers.size(); h-- > 0;) {
-      const size_t j = helpers[h];
-      std::optional<StepPath> ret =
-          way_back(LatticeSearch(p, j, now), j, now[j], poses, goal, short_of, kMaxNodes);
-      if (!ret) {
-        // One without a target of its own, or short of it anyway, may stay where it stepped
-        // aside to (and is tried again from there).
-        if (p.kind[j] != GoalKind::kTarget || short_of[j]) continue;
-        if (!careful && !stuck) stuck = j;
-        return std::nullopt;
-      }
-      now[j] = ret->back();
-      action.parts.push_back(Part{j, std::move(*ret)});
+    if (const std::optional<size_t> left = come_back(helpers, now, action)) {
+      if (!careful && !stuck) stuck = left;
+      return std::nullopt;
     }
     return action;
   };
@@ -179,17 +187,7 @@ std::optional<Action> way_through(const Problem& p, size_t i, const std::vector<
       a.parts.push_back(Part{i, std::move(both->first), start});
       now[i] = goal[i];
       now[*j] = to;
-      for (size_t h = others.size(); h-- > 0;) {
-        const size_t o = others[h];
-        std::optional<StepPath> ret =
-            way_back(LatticeSearch(p, o, now), o, now[o], poses, goal, short_of, kMaxNodes);
-        if (!ret) {
-          if (p.kind[o] != GoalKind::kTarget || short_of[o]) continue;
-          return std::nullopt;
-        }
-        now[o] = ret->back();
-        a.parts.push_back(Part{o, std::move(*ret)});
-      }
+      if (come_back(others, now, a)) return std::nullopt;
       return a;
     }
     if (pair_nodes - pair_spent < kMinPairNodes) break;

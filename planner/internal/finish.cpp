@@ -40,8 +40,14 @@ constexpr int kReturnNodes = 5000;
 // all those of one finishing stage, per positioner of the field (so the stage stays O(N)). On the
 // guarded MOONS field the four it found took 22 000 to 600 000.
 constexpr long kMaxPairNodes = 1000000;
+// The same for one asked again, once nothing else is left to try, because its search ran out of
+// its share: SDSS-V 4921 seed 1's robots 1030 and 3924 needed 3.1 and 4.5 million.
+constexpr long kMaxRetryPairNodes = 4000000;
 constexpr long kPairBudgetPerPositioner = 10000;
 constexpr long kMinPairNodes = 10000;
+// Neighbours of both that may fold first, where two cannot pass moving together as the others
+// stand.
+constexpr size_t kMaxBeside = 2;
 // Those left short that may try folding their neighbours out of the way (group_action), in all
 // the rounds of one stage, per positioner of the field: each try is up to a few dozen searches.
 constexpr long kGroupTriesPerPositioner = 8;  // per 100
@@ -176,21 +182,60 @@ std::optional<Action> way_through(const Problem& p, size_t i, const std::vector<
   std::vector<JointPose> ends;
   if (short_of[*j]) ends.push_back(goal[*j]);
   ends.push_back(poses[*j]);
-  for (const JointPose& to : ends) {
-    long used = 0;
-    auto both = pair_path(p, i, *j, now, goal[i], to, pair_nodes - pair_spent, &used);
-    pair_spent += used;
-    if (both) {
-      Part first{*j, std::move(both->second), start};
-      first.first_of = static_cast<long>(i);
-      a.parts.push_back(std::move(first));
-      a.parts.push_back(Part{i, std::move(both->first), start});
-      now[i] = goal[i];
-      now[*j] = to;
-      if (come_back(others, now, a)) return std::nullopt;
-      return a;
+  // The two together among `then`, after `b`'s parts; those of `aside` come back after.
+  const auto together = [&](std::vector<JointPose> then, Action b,
+                            const std::vector<size_t>& aside) -> std::optional<Action> {
+    for (const JointPose& to : ends) {
+      long used = 0;
+      auto both = pair_path(p, i, *j, then, goal[i], to, pair_nodes - pair_spent, &used);
+      pair_spent += used;
+      if (both) {
+        Part first{*j, std::move(both->second), start};
+        first.first_of = static_cast<long>(i);
+        b.parts.push_back(std::move(first));
+        b.parts.push_back(Part{i, std::move(both->first), start});
+        then[i] = goal[i];
+        then[*j] = to;
+        if (come_back(aside, then, b)) return std::nullopt;
+        return b;
+      }
+      if (pair_nodes - pair_spent < kMinPairNodes) break;
     }
+    return std::nullopt;
+  };
+  if (auto both = together(now, a, others)) return both;
+  // Where the two cannot pass with everyone else still, one of the two neighbours nearest both
+  // (on a hex layout, the two beside both) folds first and unfolds after (SDSS-V 1027 and 4921
+  // seed 1: robot 795 and its neighbour 807 pass once 706 has folded).
+  std::vector<std::pair<double, size_t>> beside;
+  const Vec2 bi = p.scene->arms[i].base, bj = p.scene->arms[*j].base;
+  for (int k : p.pairs_of[i]) {
+    const size_t m = p.other(k, i);
+    if (m == *j || !p.movable(m) || std::find(others.begin(), others.end(), m) != others.end())
+      continue;
+    for (int k2 : p.pairs_of[*j])
+      if (p.other(k2, *j) == m) {
+        const Vec2 bm = p.scene->arms[m].base;
+        beside.emplace_back(std::max((bm - bi).norm(), (bm - bj).norm()), m);
+      }
+  }
+  std::sort(beside.begin(), beside.end());
+  beside.resize(std::min(beside.size(), kMaxBeside));
+  for (const auto& [far, m] : beside) {
     if (pair_nodes - pair_spent < kMinPairNodes) break;
+    const JointPose in{now[m].alpha, folded_beta(p.scene->arms[m])};
+    if (now[m] == in) continue;
+    auto fold = LatticeSearch(p, m, now).path(now[m], in, kMaxNodes);
+    if (!fold) continue;
+    std::vector<JointPose> then = now;
+    then[m] = in;
+    Action b = a;
+    b.parts.push_back(Part{m, std::move(*fold)});
+    ++b.stepped;
+    ++b.folded;
+    std::vector<size_t> aside = others;
+    aside.push_back(m);
+    if (auto both = together(std::move(then), std::move(b), aside)) return both;
   }
   return std::nullopt;
 }
@@ -551,18 +596,31 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
                               std::abs(goal[i].beta - poses[i].beta) / arm.beta.max_speed);
     return static_cast<long>(std::floor(t / dt));
   };
+  // The share of the pair budget each one's search of two at once last ran out of (0: it did not).
+  std::vector<long> ran_out(n, 0);
   for (std::vector<size_t> todo = shortfall(); !todo.empty(); todo = shortfall()) {
     // Searches only for those whose surroundings changed since they last found nothing.
     // (One that could not arrive within the cap even alone, from when it stopped, is not asked.)
     std::vector<size_t> ask;
     for (size_t i : todo)
       if (stale[i] && moved[i] + alone_steps(i) <= max_steps) ask.push_back(i);
+    long pair_nodes =
+        std::min(kMaxPairNodes, pair_left / std::max<long>(1, static_cast<long>(ask.size())));
+    if (ask.empty()) {
+      // Once nothing else is left to try, those whose search of two at once ran out of its share
+      // (a few hundred asked at once on SDSS-V 4921) again with a larger one: each one's share
+      // only grows, so this ends.
+      for (size_t i : todo)
+        if (ran_out[i] > 0) ask.push_back(i);
+      pair_nodes = std::min(kMaxRetryPairNodes,
+                            pair_left / std::max<long>(1, static_cast<long>(ask.size())));
+      std::erase_if(ask, [&](size_t i) { return ran_out[i] >= pair_nodes; });
+      if (ask.empty()) break;
+    }
     std::vector<std::optional<Action>> found(ask.size());
     // The budget shared evenly and counted after the round: the same for any thread count.
     const int timed_nodes = static_cast<int>(std::min<long>(
         kMaxTimedNodes, timed_left / std::max<long>(1, static_cast<long>(ask.size()))));
-    const long pair_nodes =
-        std::min(kMaxPairNodes, pair_left / std::max<long>(1, static_cast<long>(ask.size())));
     std::vector<int> spent(ask.size(), 0);
     std::vector<long> pair_spent(ask.size(), 0);
     std::vector<std::vector<size_t>> in_way(ask.size());
@@ -583,7 +641,10 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
     });
     for (int x : spent) timed_left -= x;
     for (long x : pair_spent) pair_left -= x;
-    for (size_t i : ask) stale[i] = 0;
+    for (size_t k = 0; k < ask.size(); ++k) {
+      stale[ask[k]] = 0;
+      ran_out[ask[k]] = !found[k] && pair_spent[k] > pair_nodes - kMinPairNodes ? pair_nodes : 0;
+    }
     // Accept, in priority order, the actions whose positioners cannot touch those of another.
     std::vector<uint8_t> busy(n, 0);
     int chosen = 0;
@@ -618,7 +679,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
       out.folded += a->folded;
       ++chosen;
     }
-    if (chosen == 0) break;
+    if (chosen == 0) continue;  // to those whose searches ran out, if any
     refresh();
     // Those near a positioner that moved search again.
     for (size_t i = 0; i < n; ++i) {

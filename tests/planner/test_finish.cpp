@@ -358,6 +358,20 @@ TEST(Finish, TheOthersStepAsideWhileTheOneThatCannotComeBackMovesWithIt) {
   EXPECT_TRUE(check.collisions.empty()) << check.collisions.size() << " collisions";
 }
 
+TEST(Finish, ANeighbourBesideBothFoldsSoThatTwoCanPass) {
+  // Seed 1: robot 795 short of its target, its way through 807, and the two cannot pass moving
+  // together as the others stand; once 706 (beside both) has folded they can, and 706 unfolds.
+  Cluster c = sdssv_cluster(1, 795, {{795, {2.400001, 182.999997}}});
+  const Finish f = finish(c.problem, c.problem.goal, c.tr, 2000);
+  EXPECT_EQ(f.brought, 1);
+  EXPECT_GE(f.folded, 1);
+  for (size_t i = 0; i < c.problem.size(); ++i)
+    EXPECT_EQ(c.tr.pose(c.tr.samples() - 1, i), c.problem.goal[i])
+        << "robot " << c.scene.layout.positioners[i].id;
+  const CheckResult check = check_trajectory(c.scene, c.tr);
+  EXPECT_TRUE(check.collisions.empty()) << check.collisions.size() << " collisions";
+}
+
 TEST(Finish, AGoalOffTheGridThatNoSearchReachesEndsTheStage) {
   const Scene s = two_units(JointPose{std::numbers::pi, 0.5 * std::numbers::pi});
   Problem p = make_problem(s, PlannerParams{});

@@ -43,6 +43,9 @@ constexpr long kMaxPairNodes = 1000000;
 // The same for one asked again, once nothing else is left to try, because its search ran out of
 // its share: SDSS-V 4921 seed 1's robots 1030 and 3924 needed 3.1 and 4.5 million.
 constexpr long kMaxRetryPairNodes = 4000000;
+// And greedier: what a search that exhausted its share failed to find is deeper, not wider (3924
+// in 2.3 million at 30, not in 4 million at 10; 1030 in 1.0 million instead of 3.1).
+constexpr long kRetryPairGreed = 30;
 constexpr long kPairBudgetPerPositioner = 10000;
 constexpr long kMinPairNodes = 10000;
 // Neighbours of both that may fold first, where two cannot pass moving together as the others
@@ -86,7 +89,7 @@ std::vector<uint8_t> movable_neighbours(const Problem& p, size_t i) {
 // touches aside one after another and back, or, with one, the two together. `fixed` gets the
 // first that had no place aside at all.
 std::optional<Action> way_through(const Problem& p, size_t i, const std::vector<long>& moved,
-                                  long pair_nodes, long& pair_spent,
+                                  long pair_nodes, long pair_greed, long& pair_spent,
                                   const std::vector<JointPose>& poses,
                                   const std::vector<JointPose>& goal,
                                   const std::vector<uint8_t>& short_of,
@@ -187,7 +190,8 @@ std::optional<Action> way_through(const Problem& p, size_t i, const std::vector<
                             const std::vector<size_t>& aside) -> std::optional<Action> {
     for (const JointPose& to : ends) {
       long used = 0;
-      auto both = pair_path(p, i, *j, then, goal[i], to, pair_nodes - pair_spent, &used);
+      auto both =
+          pair_path(p, i, *j, then, goal[i], to, pair_nodes - pair_spent, &used, pair_greed);
       pair_spent += used;
       if (both) {
         Part first{*j, std::move(both->second), start};
@@ -248,7 +252,7 @@ std::optional<Action> way_through(const Problem& p, size_t i, const std::vector<
 // path through the movable ones touches, where it searched one.
 std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& tr,
                                   const std::vector<long>& moved, long max_steps, int timed_nodes,
-                                  int& spent, long pair_nodes, long& pair_spent,
+                                  int& spent, long pair_nodes, long pair_greed, long& pair_spent,
                                   const std::vector<JointPose>& poses,
                                   const std::vector<JointPose>& goal,
                                   const std::vector<uint8_t>& short_of,
@@ -268,8 +272,8 @@ std::optional<Action> plan_action(const Problem& p, size_t i, const Trajectory& 
   std::vector<uint8_t> soft = movable_neighbours(p, i);
   for (size_t round = 0;; ++round) {
     std::optional<size_t> fixed;
-    if (auto a = way_through(p, i, moved, pair_nodes, pair_spent, poses, goal, short_of, soft,
-                             round == 0 ? &in_way : nullptr, fixed))
+    if (auto a = way_through(p, i, moved, pair_nodes, pair_greed, pair_spent, poses, goal, short_of,
+                             soft, round == 0 ? &in_way : nullptr, fixed))
       return a;
     if (!fixed || round + 1 >= kMaxPaths) return std::nullopt;
     soft[*fixed] = 0;
@@ -606,6 +610,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
       if (stale[i] && moved[i] + alone_steps(i) <= max_steps) ask.push_back(i);
     long pair_nodes =
         std::min(kMaxPairNodes, pair_left / std::max<long>(1, static_cast<long>(ask.size())));
+    long pair_greed = kPairGreed;
     if (ask.empty()) {
       // Once nothing else is left to try, those whose search of two at once ran out of its share
       // (a few hundred asked at once on SDSS-V 4921) again with a larger one: each one's share
@@ -614,6 +619,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
         if (ran_out[i] > 0) ask.push_back(i);
       pair_nodes = std::min(kMaxRetryPairNodes,
                             pair_left / std::max<long>(1, static_cast<long>(ask.size())));
+      pair_greed = kRetryPairGreed;
       std::erase_if(ask, [&](size_t i) { return ran_out[i] >= pair_nodes; });
       if (ask.empty()) break;
     }
@@ -626,7 +632,7 @@ Finish finish(const Problem& p, const std::vector<JointPose>& goal, Trajectory& 
     std::vector<std::vector<size_t>> in_way(ask.size());
     parallel_for(p.params.threads, static_cast<long>(ask.size()), 1, [&](long k) {
       found[k] = plan_action(p, ask[k], tr, moved, max_steps, timed_nodes, spent[k], pair_nodes,
-                             pair_spent[k], poses, goal, short_of, in_way[k]);
+                             pair_greed, pair_spent[k], poses, goal, short_of, in_way[k]);
     });
     // Those that found nothing fold their neighbours, the first in priority order while the
     // stage's tries last (decided before the searches: the same for any thread count).

@@ -13,11 +13,6 @@ namespace fibertwin {
 
 namespace {
 
-// How much more the search trusts its estimate of what is left than what it has spent: weighted
-// best-first, so it runs towards the goals instead of filling the product space (on the guarded
-// MOONS field plain A* expanded 1.5-10 times as many pairs of cells; the paths, once shortcut,
-// were no shorter).
-constexpr long kGreed = 10;
 // Cells of the lattice one move spans: moves of 4° instead of 2° found all four pairs of the
 // guarded MOONS field in 0.02-0.6 million pairs of cells, where 2° found two in 3 million (6°
 // found one).
@@ -127,7 +122,7 @@ std::optional<std::pair<StepPath, StepPath>> pair_path(const Problem& p, size_t 
                                                        const std::vector<JointPose>& poses,
                                                        const JointPose& goal_a,
                                                        const JointPose& goal_b, long max_nodes,
-                                                       long* spent) {
+                                                       long* spent, long greed) {
   if (spent) *spent = 0;
   Side sa(p, a, b, poses, goal_a), sb(p, b, a, poses, goal_b);
   sa.win = sa.grid.window(JointGrid::units(poses[a]));
@@ -151,7 +146,7 @@ std::optional<std::pair<StepPath, StepPath>> pair_path(const Problem& p, size_t 
     best[key] = g;
     nodes.push_back({ca, cb, g, parent});
     const long h = sa.to_goal(ca) + sb.to_goal(cb);
-    open.emplace(g + kGreed * h, h, static_cast<long>(nodes.size()) - 1);
+    open.emplace(g + greed * h, h, static_cast<long>(nodes.size()) - 1);
   };
   push(sa.win->home(), sb.win->home(), 0, -1);
   long expanded = 0;

@@ -17,17 +17,24 @@
 
 namespace fibertwin {
 
+/// pair_path's weight of its estimate by default: it runs towards the goals instead of filling
+/// the product space (on the guarded MOONS field plain A* expanded 1.5-10 times as many pairs of
+/// cells; the paths, once shortcut, were no shorter).
+inline constexpr long kPairGreed = 10;
+
 /// Paths for `a` from its pose in `poses` to `goal_a` and for `b` from its pose to `goal_b`
 /// (each exactly), of equal length, sample by sample, within the speed limits and hard stops.
 /// The search (best-first on the product of the two lattices, `spent` receiving the pairs of
 /// cells it expanded; none within `max_nodes`) moves one of the two at a time, the other holding,
 /// each move swept clear of the other and of every other positioner held at `poses` by the guard
 /// clearance; its waypoints are then joined by straight moves of both at once wherever every step
-/// of those keeps the guard's rule.
+/// of those keeps the guard's rule. `greed` weights the estimate of what is left against what is
+/// spent: the greedier search runs deeper towards the goals, to longer paths.
 std::optional<std::pair<StepPath, StepPath>> pair_path(const Problem& problem, size_t a, size_t b,
                                                        const std::vector<JointPose>& poses,
                                                        const JointPose& goal_a,
                                                        const JointPose& goal_b, long max_nodes,
-                                                       long* spent = nullptr);
+                                                       long* spent = nullptr,
+                                                       long greed = kPairGreed);
 
 }  // namespace fibertwin

@@ -61,24 +61,66 @@ struct Shifted {
   }
 };
 
+// The frames of each positioner at every sample of one trajectory, each computed once, when
+// first asked for: the pairs of one positioner, at every shift, ask for the same ones (the frames
+// computed again were a fifth of the default field's plan). Only the samples from just before it
+// first moves to where it stops are kept, only for those asked about, and only the directions
+// (the rest is arm_frame's own arithmetic on them, so the frames are the same to the bit).
+class FrameCache {
+ public:
+  FrameCache(const Problem& p, const Trajectory& tr) : p_(p), tr_(tr), of_(p.size()) {}
+  ArmFrame at(size_t i, long k) {
+    Frames& f = of_[i];
+    if (f.dirs.empty()) fill(i, f);
+    const auto& [alpha_dir, beta_dir] =
+        f.dirs[static_cast<size_t>(std::clamp(k, f.from, f.to) - f.from)];
+    const Arm& arm = p_.scene->arms[i];
+    ArmFrame out;
+    out.alpha_dir = alpha_dir;
+    out.beta_dir = beta_dir;
+    out.elbow = arm.base + arm.l1 * alpha_dir;
+    out.fixed_radius = arm.fixed_radius;
+    return out;
+  }
+
+ private:
+  struct Frames {
+    long from = 0, to = 0;  // before `from` it stands where it is at `from`, after `to` at `to`
+    std::vector<std::pair<Vec2, Vec2>> dirs;
+  };
+  void fill(size_t i, Frames& f) const {
+    const long last = static_cast<long>(tr_.samples()) - 1;
+    const auto pose = [&](long k) { return tr_.pose(static_cast<size_t>(k), i); };
+    while (f.from < last && pose(f.from + 1) == pose(0)) ++f.from;
+    f.to = last;
+    while (f.to > f.from && pose(f.to - 1) == pose(last)) --f.to;
+    f.dirs.reserve(static_cast<size_t>(f.to - f.from + 1));
+    for (long k = f.from; k <= f.to; ++k) {
+      const ArmFrame a = arm_frame(p_.scene->arms[i], pose(k));
+      f.dirs.emplace_back(a.alpha_dir, a.beta_dir);
+    }
+  }
+  const Problem& p_;
+  const Trajectory& tr_;
+  std::vector<Frames> of_;
+};
+
 // Does pair `pk` keep the guard's rule at every step with its two members shifted as `sh` has
 // them? Before the first of them moves both hold their starts, after the last stops their ends:
 // poses the way back already had side by side.
-bool pair_clear(const Problem& p, const Shifted& sh, int pk, const std::vector<long>& first,
-                const std::vector<long>& stops) {
+bool pair_clear(const Problem& p, const Shifted& sh, FrameCache& frames, int pk,
+                const std::vector<long>& first, const std::vector<long>& stops) {
   const auto [ia, ib] = p.pairs[static_cast<size_t>(pk)];
   const size_t a = static_cast<size_t>(ia), b = static_cast<size_t>(ib);
   const long from = std::max(0L, std::min(first[a] - sh.shift[a], first[b] - sh.shift[b]));
   const long to = std::max(stops[a] - sh.shift[a], stops[b] - sh.shift[b]);
   const Arm& arm_a = p.scene->arms[a];
   const Arm& arm_b = p.scene->arms[b];
-  JointPose qa = sh.at(a, from), qb = sh.at(b, from);
-  ArmFrame fa = arm_frame(arm_a, qa), fb = arm_frame(arm_b, qb);
   for (long k = from; k < to; ++k) {
-    const JointPose na = sh.at(a, k + 1), nb = sh.at(b, k + 1);
-    if (!pair_step_clear(p, Motion{&arm_a, qa, na}, fa, Motion{&arm_b, qb, nb}, fb)) return false;
-    if (na != qa) qa = na, fa = arm_frame(arm_a, qa);
-    if (nb != qb) qb = nb, fb = arm_frame(arm_b, qb);
+    const long ka = std::min(k + sh.shift[a], sh.last), kb = std::min(k + sh.shift[b], sh.last);
+    const Motion ma{&arm_a, sh.at(a, k), sh.at(a, k + 1)};
+    const Motion mb{&arm_b, sh.at(b, k), sh.at(b, k + 1)};
+    if (!pair_step_clear(p, ma, frames.at(a, ka), mb, frames.at(b, kb))) return false;
   }
   return true;
 }
@@ -95,7 +137,7 @@ using PairLooks = std::map<std::tuple<int, long, long>, bool>;
 // the shifts do not settle.
 bool settle_shifts(const Problem& p, const Trajectory& tr, const std::vector<long>& first,
                    const std::vector<long>& stops, long end, long common, std::vector<long>& shift,
-                   std::vector<uint8_t>& again, PairLooks& looks) {
+                   std::vector<uint8_t>& again, PairLooks& looks, FrameCache& frames) {
   const size_t n = p.size();
   const long last = static_cast<long>(tr.samples()) - 1;
   std::vector<long> need(n, 0);
@@ -125,7 +167,7 @@ bool settle_shifts(const Problem& p, const Trajectory& tr, const std::vector<lon
       if (again[j] || first[j] == kNever || shift[i] == shift[j]) continue;
       const auto [ia, ib] = p.pairs[static_cast<size_t>(pk)];
       const auto [look, fresh] = looks.try_emplace({pk, shift[ia], shift[ib]}, false);
-      if (fresh) look->second = pair_clear(p, sh, pk, first, stops);
+      if (fresh) look->second = pair_clear(p, sh, frames, pk, first, stops);
       if (look->second) continue;
       const size_t lo = shift[i] < shift[j] ? i : j, hi = lo == i ? j : i;
       size_t moved;
@@ -326,6 +368,7 @@ long compact_once(const Problem& p, Trajectory& tr, long& budget, SearchMemo& me
   const long bound = static_cast<long>(std::ceil(p.lower_bound_s / dt - 1e-9));
   int rungs = 0;
   PairLooks looks;
+  FrameCache frames(p, tr);
   for (long tenth = 10, before = -1;; ++tenth) {
     // The last sample within `tenth` tenths of the lower bound (rounded up, the rung of 1.5
     // bounds ended up to two samples later, 1.502-1.508 bounds on 11 of 100 fields), none before
@@ -347,7 +390,7 @@ long compact_once(const Problem& p, Trajectory& tr, long& budget, SearchMemo& me
       std::vector<long> shifts(n, 0);
       std::vector<uint8_t> again(n, 0);
       if (own) {
-        if (!settle_shifts(p, tr, first, stops, end, shift, shifts, again, looks)) continue;
+        if (!settle_shifts(p, tr, first, stops, end, shift, shifts, again, looks, frames)) continue;
       } else {
         for (size_t i = 0; i < n; ++i) {
           again[i] = first[i] < shift;

@@ -24,14 +24,20 @@ struct ArmFrame {
   double fixed_radius = -1;  ///< Arm::fixed_radius: >= 0 for a fixed round obstacle
 };
 
-inline ArmFrame arm_frame(const Arm& arm, const JointPose& pose) {
-  const double a = arm.orient + pose.alpha, phi = a + pose.beta;
+/// The frame of an arm whose two arms point along `alpha_dir` and `beta_dir` (arm_frame's own
+/// construction, for those that keep the directions of many poses).
+inline ArmFrame arm_frame_of(const Arm& arm, const Vec2& alpha_dir, const Vec2& beta_dir) {
   ArmFrame f;
-  f.alpha_dir = Vec2(std::cos(a), std::sin(a));
-  f.beta_dir = Vec2(std::cos(phi), std::sin(phi));
+  f.alpha_dir = alpha_dir;
+  f.beta_dir = beta_dir;
   f.elbow = arm.base + arm.l1 * f.alpha_dir;
   f.fixed_radius = arm.fixed_radius;
   return f;
+}
+
+inline ArmFrame arm_frame(const Arm& arm, const JointPose& pose) {
+  const double a = arm.orient + pose.alpha, phi = a + pose.beta;
+  return arm_frame_of(arm, Vec2(std::cos(a), std::sin(a)), Vec2(std::cos(phi), std::sin(phi)));
 }
 
 /// The capsule of `layer` for an arm in frame `f`: the one construction of a capsule. A fixed

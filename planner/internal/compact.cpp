@@ -65,7 +65,7 @@ struct Shifted {
 // first asked for: the pairs of one positioner, at every shift, ask for the same ones (the frames
 // computed again were a fifth of the default field's plan). Only the samples from just before it
 // first moves to where it stops are kept, only for those asked about, and only the directions
-// (the rest is arm_frame's own arithmetic on them, so the frames are the same to the bit).
+// (arm_frame_of makes the rest of them as arm_frame does, so they are the same to the bit).
 class FrameCache {
  public:
   FrameCache(const Problem& p, const Trajectory& tr) : p_(p), tr_(tr), of_(p.size()) {}
@@ -74,13 +74,7 @@ class FrameCache {
     if (f.dirs.empty()) fill(i, f);
     const auto& [alpha_dir, beta_dir] =
         f.dirs[static_cast<size_t>(std::clamp(k, f.from, f.to) - f.from)];
-    const Arm& arm = p_.scene->arms[i];
-    ArmFrame out;
-    out.alpha_dir = alpha_dir;
-    out.beta_dir = beta_dir;
-    out.elbow = arm.base + arm.l1 * alpha_dir;
-    out.fixed_radius = arm.fixed_radius;
-    return out;
+    return arm_frame_of(p_.scene->arms[i], alpha_dir, beta_dir);
   }
 
  private:

@@ -21,6 +21,11 @@ namespace {
 constexpr size_t kMaxEarly = 40;
 // States one of their timed searches may expand.
 constexpr int kMaxNodes = 20000;
+// Orders in which those planned again are tried for one shift: the longest moves first, then the
+// one that found no way first. Of two that must pass in one order (one arrives home through where
+// the other will stand), the longest-first order often places the wrong one first (100 MOONS
+// fields of docs/performance.md: 7 moves shorter, seed 18 open 1.80 to 1.40 lower bounds).
+constexpr int kOrders = 2;
 // Rungs of the ladder tried (8 before shifts of their own, which make more rungs worth a try:
 // with those alone, 100 fields end at 1.91 lower bounds on average at 8 rungs, 1.73 at 16).
 constexpr int kMaxRungs = 16;
@@ -28,6 +33,10 @@ constexpr int kMaxRungs = 16;
 // the cost stays O(N) however many shifts fail (300 lost 0.09 bounds on seeds 1-20, 900 gained
 // nothing).
 constexpr long kBudgetPerPositioner = 600;
+// The same for the searches of orders after the first (kOrders), apart: drawn from the first
+// order's budget, they left later climbs short of states (SDSS-V 271 seed 3: 1.50 to 1.70 lower
+// bounds; apart, 1.47).
+constexpr long kReorderBudgetPerPositioner = 600;
 constexpr long kNever = LONG_MAX;  // move_starts() of one that never moves
 
 // `i`'s move to `stop` in `tr` with `shift` samples of its longest wait left out: what comes
@@ -186,6 +195,12 @@ bool settle_shifts(const Problem& p, const Trajectory& tr, const std::vector<lon
   return true;
 }
 
+// States the timed searches may still expand: those of the first order tried for a shift, and
+// those of the others (kOrders).
+struct Budget {
+  long first_order, other_orders;
+};
+
 // One positioner's way found, or not, among its neighbours moving as `around` has them (sample by
 // sample, neighbour after neighbour): the same moves around it give the same answer, so the
 // second try of a rung (the common shift) asks again only where they differ. On the 100 fields
@@ -272,11 +287,12 @@ class SearchMemo {
 // and those `again` planned anew, one after another, the longest moves first: each as it moved
 // before if that still keeps clear and ends in time, else with its longest wait shortened by
 // `common`, else by a timed search among the others as they now move (within `budget` states,
-// which it spends). None if one of them finds no way.
+// which it spends). Where one finds no way, the same again with it first (kOrders). None if one
+// still finds no way.
 std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
                               const std::vector<long>& first, const std::vector<long>& stops,
                               long end, long common, const std::vector<long>& shifts,
-                              const std::vector<uint8_t>& again, long& budget,
+                              const std::vector<uint8_t>& again, Budget& budget,
                               std::vector<Tried>& tried, SearchMemo& memo) {
   const size_t n = p.size();
   const long last = static_cast<long>(tr.samples()) - 1;
@@ -306,8 +322,10 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
       out.beta[static_cast<size_t>(k) * n + i] = q.beta;
     }
   };
-  for (size_t i : early) {
-    const int cap = budget > 0 ? static_cast<int>(std::min<long>(kMaxNodes, budget)) : 0;
+  long* left = &budget.first_order;
+  // Places `i` (its way into `out`), its search spending `*left`; false if it finds none.
+  auto place = [&](size_t i) {
+    const int cap = *left > 0 ? static_cast<int>(std::min<long>(kMaxNodes, *left)) : 0;
     std::vector<JointPose> around;
     for (int pk : p.pairs_of[i])
       for (long k = 0; k <= end; ++k)
@@ -316,13 +334,11 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
       return t.mover == i && t.around == around &&
              (t.path ? t.cap == 0 || t.spent <= cap : t.cap >= cap);
     });
-    std::optional<StepPath> path;
     if (seen != tried.end()) {
-      path = seen->path;
-      if (!path) return std::nullopt;
-      put(*path, i);
-      continue;
+      if (seen->path) put(*seen->path, i);
+      return seen->path.has_value();
     }
+    std::optional<StepPath> path;
     const TimedSearch search(p, i, out);
     const long stop = stops[i];
     int spent = 0;
@@ -343,17 +359,27 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
     if (searched) {
       path = memo.path(search, i, tr.pose(0, i), tr.pose(static_cast<size_t>(last), i), end, cap,
                        around, spent);
-      budget -= spent;
+      *left -= spent;
     }
     tried.push_back({i, std::move(around), path, searched ? cap : 0, spent});
-    if (!path) return std::nullopt;
-    put(*path, i);
+    if (path) put(*path, i);
+    return path.has_value();
+  };
+  for (int order = 1;; ++order) {
+    size_t placed = 0;
+    while (placed < early.size() && place(early[placed])) ++placed;
+    if (placed == early.size()) return out;
+    if (placed == 0 || order == kOrders) return std::nullopt;
+    // The one that found no way goes first, those placed before it back to their starts.
+    for (size_t m = 0; m < placed; ++m) put(StepPath{tr.pose(0, early[m])}, early[m]);
+    left = &budget.other_orders;
+    const auto at = early.begin() + static_cast<std::ptrdiff_t>(placed);
+    std::rotate(early.begin(), at, at + 1);
   }
-  return out;
 }
 
 // One climb of the ladder on `tr`, its searches spending `budget`: the samples saved.
-long compact_once(const Problem& p, Trajectory& tr, long& budget, SearchMemo& memo) {
+long compact_once(const Problem& p, Trajectory& tr, Budget& budget, SearchMemo& memo) {
   const size_t n = p.size();
   const long last = static_cast<long>(tr.samples()) - 1;
   if (last <= 0 || n == 0) return 0;
@@ -410,7 +436,9 @@ long compact_once(const Problem& p, Trajectory& tr, long& budget, SearchMemo& me
 // one saves nothing: a move compacted once has new early movers and new waits (on seeds 1-20 a
 // second climb took the makespan from 1.69 to 1.51 lower bounds on average, a third to 1.505).
 long compact(const Problem& p, Trajectory& tr) {
-  long budget = kBudgetPerPositioner * static_cast<long>(p.size()), saved = 0;
+  Budget budget{kBudgetPerPositioner * static_cast<long>(p.size()),
+                kReorderBudgetPerPositioner * static_cast<long>(p.size())};
+  long saved = 0;
   SearchMemo memo;
   for (int pass = 0; pass < p.params.compact_passes; ++pass) {
     const long once = compact_once(p, tr, budget, memo);

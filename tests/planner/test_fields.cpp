@@ -99,6 +99,29 @@ TEST(Fields, FinishedInTheCompactedMoveOrBeforeTheShorterIsKept) {
   }
 }
 
+// Compaction plans a few positioners again, one after another (planner/internal/compact.cpp): on
+// seed 18 with open parities the longest move first leaves the next without a way at every rung
+// below 1.8 lower bounds, and with the one that found no way first the move ends at 1.40.
+TEST(Fields, CompactionTriesTheOneThatFoundNoWayFirst) {
+  const Model model = load_model("moons");
+  const Layout layout = hex_layout(1051, model.pitch_mm);
+  FieldOptions o;
+  o.seed = 18;
+  o.open_parities = true;
+  const Scene scene = make_scene(model, layout, random_field(model, layout, o), "open");
+  PlannerParams params;
+  params.threads = 2;
+  const Problem problem = make_problem(scene, params);
+  const PlanResult r = plan(problem);
+  EXPECT_LE(r.makespan_s, 1.45 * problem.lower_bound_s);
+  for (size_t i = 0; i < r.outcome.size(); ++i)
+    EXPECT_TRUE(r.outcome[i] == Outcome::kConverged || r.outcome[i] == Outcome::kInfeasible)
+        << "positioner " << scene.layout.positioners[i].id;
+  const CheckResult c = check_trajectory(scene, r.trajectory, 2);
+  EXPECT_TRUE(c.ok()) << c.collisions.size() << " collisions, " << c.violations.size()
+                      << " violations";
+}
+
 class Moons2016 : public ::testing::TestWithParam<int> {};
 
 TEST_P(Moons2016, RecordedFieldIsCollisionFree) {

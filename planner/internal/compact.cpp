@@ -19,23 +19,26 @@ namespace {
 
 // Positioners planned again for one shift: beyond this many the shift is not tried.
 constexpr size_t kMaxEarly = 40;
-// States one of their timed searches may expand.
-constexpr int kMaxNodes = 20000;
+// States one of their timed searches may expand. 20000 until 2026-12-25 (docs/performance.md,
+// "Compaction's searches given room"): SDSS-V's moves are longer in samples than MOONS's, and at
+// 20000 states with 600 per positioner its searches ran out where a way was there (20 fields of
+// 271: 1.88 lower bounds on average, 1.52 at 80000 and 2400).
+constexpr int kMaxNodes = 80000;
 // Orders in which those planned again are tried for one shift: the longest moves first, then the
 // one that found no way first. Of two that must pass in one order (one arrives home through where
 // the other will stand), the longest-first order often places the wrong one first (100 MOONS
-// fields of docs/performance.md: 7 moves shorter, seed 18 open 1.80 to 1.40 lower bounds).
+// fields of docs/performance.md: 8 moves shorter, seed 44 open 1.70 to 1.40 lower bounds).
 constexpr int kOrders = 2;
 // Rungs of the ladder tried (8 before shifts of their own, which make more rungs worth a try:
 // with those alone, 100 fields end at 1.91 lower bounds on average at 8 rungs, 1.73 at 16).
 constexpr int kMaxRungs = 16;
 // States all of compaction's searches may expand, per positioner of the field, over all climbs:
-// the cost stays O(N) however many shifts fail (300 lost 0.09 bounds on seeds 1-20, 900 gained
-// nothing).
-constexpr long kBudgetPerPositioner = 600;
+// the cost stays O(N) however many shifts fail (at 20000 states a search: 300 lost 0.09 bounds on
+// seeds 1-20, 900 gained nothing).
+constexpr long kBudgetPerPositioner = 2400;
 // The same for the searches of orders after the first (kOrders), apart: drawn from the first
-// order's budget, they left later climbs short of states (SDSS-V 271 seed 3: 1.50 to 1.70 lower
-// bounds; apart, 1.47).
+// order's budget, they left later climbs short of states (at 20000 states a search, SDSS-V 271
+// seed 3: 1.50 to 1.70 lower bounds; apart, 1.47).
 constexpr long kReorderBudgetPerPositioner = 600;
 constexpr long kNever = LONG_MAX;  // move_starts() of one that never moves
 

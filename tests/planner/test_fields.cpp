@@ -100,13 +100,13 @@ TEST(Fields, FinishedInTheCompactedMoveOrBeforeTheShorterIsKept) {
 }
 
 // Compaction plans a few positioners again, one after another (planner/internal/compact.cpp): on
-// seed 18 with open parities the longest move first leaves the next without a way at every rung
-// below 1.8 lower bounds, and with the one that found no way first the move ends at 1.40.
+// seed 44 with open parities the longest move first leaves the next without a way at every rung
+// below 1.7 lower bounds, and with the one that found no way first the move ends at 1.40.
 TEST(Fields, CompactionTriesTheOneThatFoundNoWayFirst) {
   const Model model = load_model("moons");
   const Layout layout = hex_layout(1051, model.pitch_mm);
   FieldOptions o;
-  o.seed = 18;
+  o.seed = 44;
   o.open_parities = true;
   const Scene scene = make_scene(model, layout, random_field(model, layout, o), "open");
   PlannerParams params;

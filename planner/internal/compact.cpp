@@ -68,9 +68,9 @@ struct Shifted {
   const Trajectory& tr;
   const std::vector<long>& shift;
   long last;
-  JointPose at(size_t i, long k) const {
-    return tr.pose(static_cast<size_t>(std::min(k + shift[i], last)), i);
-  }
+  // The sample of `tr` where positioner i is at sample k.
+  long sample(size_t i, long k) const { return std::min(k + shift[i], last); }
+  JointPose at(size_t i, long k) const { return tr.pose(static_cast<size_t>(sample(i, k)), i); }
 };
 
 // The frames of each positioner at every sample of one trajectory, each computed once, when
@@ -123,10 +123,10 @@ bool pair_clear(const Problem& p, const Shifted& sh, FrameCache& frames, int pk,
   const Arm& arm_a = p.scene->arms[a];
   const Arm& arm_b = p.scene->arms[b];
   for (long k = from; k < to; ++k) {
-    const long ka = std::min(k + sh.shift[a], sh.last), kb = std::min(k + sh.shift[b], sh.last);
     const Motion ma{&arm_a, sh.at(a, k), sh.at(a, k + 1)};
     const Motion mb{&arm_b, sh.at(b, k), sh.at(b, k + 1)};
-    if (!pair_step_clear(p, ma, frames.at(a, ka), mb, frames.at(b, kb))) return false;
+    if (!pair_step_clear(p, ma, frames.at(a, sh.sample(a, k)), mb, frames.at(b, sh.sample(b, k))))
+      return false;
   }
   return true;
 }

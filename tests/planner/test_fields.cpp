@@ -16,11 +16,12 @@
 namespace fibertwin {
 namespace {
 
-Scene random_moons_field(int n, uint64_t seed) {
+Scene random_moons_field(int n, uint64_t seed, bool open_parities = false) {
   const Model model = load_model("moons");
   const Layout layout = hex_layout(n, model.pitch_mm);
   FieldOptions o;
   o.seed = seed;
+  o.open_parities = open_parities;
   return make_scene(model, layout, random_field(model, layout, o), "random");
 }
 
@@ -103,12 +104,7 @@ TEST(Fields, FinishedInTheCompactedMoveOrBeforeTheShorterIsKept) {
 // seed 44 with open parities the longest move first leaves the next without a way at every rung
 // below 1.7 lower bounds, and with the one that found no way first the move ends at 1.40.
 TEST(Fields, CompactionTriesTheOneThatFoundNoWayFirst) {
-  const Model model = load_model("moons");
-  const Layout layout = hex_layout(1051, model.pitch_mm);
-  FieldOptions o;
-  o.seed = 44;
-  o.open_parities = true;
-  const Scene scene = make_scene(model, layout, random_field(model, layout, o), "open");
+  const Scene scene = random_moons_field(1051, 44, true);
   PlannerParams params;
   params.threads = 2;
   const Problem problem = make_problem(scene, params);

@@ -35,6 +35,13 @@ const DriveRules& segment_rules(const Model& model, const std::string& what) {
     throw InputError(what + ": the model '" + model.name +
                          "' has no drive rule set (a \"drive\" object, docs/formats.md)",
                      ExitCode::kUsage);
+  if (model.drive->kind == DriveRules::Kind::kMoveTable)
+    throw InputError(
+        what + ": the model '" + model.name + "' has the move-table rule set '" +
+            model.drive->name +
+            "', whose tables are made from any plan that passes check: write them with "
+            "fibertwin export --traj",
+        ExitCode::kUsage);
   if (model.drive->kind == DriveRules::Kind::kPoints)
     throw InputError(
         what + ": the model '" + model.name + "' has the point-list rule set '" +

@@ -269,6 +269,63 @@ std::vector<BodyLink> read_bodies(const StrictReader& r) {
   return links;
 }
 
+// DESI's firmware (docs/method.md, "DESI's move tables"): the numbers at the motor, as the
+// firmware and DESI's posmodel count them, turned into radians and seconds at the joint.
+DriveRules read_move_table_rules(const StrictReader& r, const Model& m) {
+  const json& d = r.root()["drive"];
+  r.only_keys(d, "drive",
+              {"name", "kind", "gear_ratio", "cruise_motor_rpm", "cruise_step_motor_deg",
+               "creep_step_motor_deg", "creep_speed_motor_deg_s", "ramp_motor_deg",
+               "min_cruise_motor_deg", "max_rows", "max_pause_ms", "backlash_deg",
+               "alpha_backlash_dir", "beta_backlash_dir", "final_creep"});
+  const auto in = [&](const char* key, double lo, double hi) {
+    const double v = r.number(d, "drive", key);
+    if (!(v >= lo && v <= hi))
+      r.fail(std::string("drive.") + key,
+             "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v;
+  };
+  const auto whole = [&](const char* key, double lo, double hi) {
+    const double v = in(key, lo, hi);
+    if (v != std::floor(v)) r.fail(std::string("drive.") + key, "must be a whole number");
+    return static_cast<int>(v);
+  };
+  DriveRules rules;
+  rules.name = r.text(d, "drive", "name");
+  rules.kind = DriveRules::Kind::kMoveTable;
+  rules.gear_ratio = in("gear_ratio", 1, 1e5);
+  const double motor = kRadPerDeg / rules.gear_ratio;  // rad at the joint per motor degree
+  rules.cruise_speed = in("cruise_motor_rpm", 1, 1e6) * 360.0 / 60.0 * motor;
+  rules.cruise_step = in("cruise_step_motor_deg", 1e-3, 360) * motor;
+  rules.creep_step = in("creep_step_motor_deg", 1e-4, 360) * motor;
+  rules.creep_speed = in("creep_speed_motor_deg_s", 1e-3, 1e6) * motor;
+  rules.ramp = in("ramp_motor_deg", 0, 1e5) * motor;
+  rules.min_cruise = in("min_cruise_motor_deg", 0, 1e5) * motor;
+  rules.max_rows = whole("max_rows", 3, 1e5);
+  rules.max_pause_ms = whole("max_pause_ms", 1, 1e9);
+  rules.backlash = in("backlash_deg", 0, 30) * kRadPerDeg;
+  rules.backlash_dir[0] = whole("alpha_backlash_dir", -1, 1);
+  rules.backlash_dir[1] = whole("beta_backlash_dir", -1, 1);
+  for (int joint = 0; joint < 2; ++joint)
+    if (rules.backlash_dir[joint] == 0)
+      r.fail(joint ? "drive.beta_backlash_dir" : "drive.alpha_backlash_dir", "must be +1 or -1");
+  if (!d.contains("final_creep") || !d["final_creep"].is_boolean())
+    r.fail("drive.final_creep", "missing or not true/false");
+  rules.final_creep = d["final_creep"].get<bool>();
+  if (!(rules.creep_speed < rules.cruise_speed))
+    r.fail("drive.creep_speed_motor_deg_s", "creep must be slower than cruise");
+  // The firmware's cruise is the only speed a long move has: a joint the model holds slower
+  // could not run a table the model's own check passes.
+  for (const JointLimits* limits : {&m.alpha, &m.beta})
+    if (rules.cruise_speed > limits->max_speed * (1 + 1e-9))
+      r.fail("drive.cruise_motor_rpm",
+             "cruise is " + std::to_string(rules.cruise_speed / kRadPerDeg) +
+                 " deg/s at the joint, above the model's " +
+                 (limits == &m.alpha ? "alpha" : "beta") + ".max_speed_deg_s " +
+                 std::to_string(limits->max_speed / kRadPerDeg));
+  return rules;
+}
+
 DriveRules read_drive(const StrictReader& r, const Model& m) {
   const json& d = r.root()["drive"];
   if (!d.is_object()) r.fail("drive", "expected an object");
@@ -284,7 +341,9 @@ DriveRules read_drive(const StrictReader& r, const Model& m) {
     rules.max_error = max_error_deg * kRadPerDeg;
     return rules;
   }
-  if (kind != "segments") r.fail("drive.kind", "expected \"segments\" or \"points\"");
+  if (kind == "move-table") return read_move_table_rules(r, m);
+  if (kind != "segments")
+    r.fail("drive.kind", "expected \"segments\", \"points\" or \"move-table\"");
   r.only_keys(d, "drive",
               {"name", "kind", "segment_s", "max_segments", "min_steps", "max_steps",
                "max_step_change", "alpha_steps_per_rev", "beta_steps_per_rev"});

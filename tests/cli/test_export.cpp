@@ -86,7 +86,7 @@ TEST(Export, APlanThatBreaksTheRulesIsNotExported) {
   EXPECT_NE(out.find("segment grid"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/w.json"));
   EXPECT_EQ(run_fibertwin("check" + kField + " --motor --traj " + dir + "/p.csv", &out), 1) << out;
-  EXPECT_EQ(run_fibertwin("export --model desi --hex 7 --random-targets 1 --traj " + dir +
+  EXPECT_EQ(run_fibertwin("export --model pfs --hex 7 --random-targets 1 --traj " + dir +
                               "/p.csv --out " + dir + "/w.json",
                           &out),
             2)
@@ -242,6 +242,97 @@ TEST(Export, RecordedFieldsDriveWithinTheRules) {
     ++fields;
   }
   EXPECT_GE(fields, 28);
+}
+
+// DESI's rule set is a move table (models/builtin/desi.json): any plan becomes per positioner rows
+// of motor steps and pauses, within the firmware's rules, whose replay check and the twin pass.
+TEST(Export, ADesiPlanBecomesMoveTablesThatReplayCleanly) {
+  const std::string dir = testing::temp_dir();
+  const std::string scene = " --model desi --hex 37 --random-targets 3";
+  std::string out;
+  ASSERT_EQ(run_fibertwin("plan" + scene + " --quiet --out " + dir + "/p.csv"), 0);
+  ASSERT_EQ(run_fibertwin("check" + scene + " --traj " + dir + "/p.csv", &out), 0) << out;
+  const std::string converged = out.substr(out.find("converged"), 40);
+  ASSERT_EQ(
+      run_fibertwin("export" + scene + " --traj " + dir + "/p.csv --out " + dir + "/t.json", &out),
+      0)
+      << out;
+  EXPECT_NE(out.find("collision free by check"), std::string::npos) << out;
+  const std::string text = testing::read_text(dir + "/t.json");
+  EXPECT_EQ(text.rfind("{\"format\":\"fibertwin-move-table/1\"", 0), 0u) << text;
+  EXPECT_NE(text.find("\"speed_mode_T\": [\""), std::string::npos) << text;
+  ASSERT_EQ(run_fibertwin("export" + scene + " --check " + dir + "/t.json", &out), 0) << out;
+  EXPECT_NE(out.find("OK: every row keeps the rules"), std::string::npos) << out;
+  ASSERT_EQ(run_fibertwin("export" + scene + " --replay " + dir + "/t.json --out " + dir + "/r.csv",
+                          &out),
+            0)
+      << out;
+  ASSERT_EQ(run_fibertwin("check" + scene + " --traj " + dir + "/r.csv", &out), 0) << out;
+  EXPECT_NE(out.find(converged), std::string::npos) << out << "\nplan: " << converged;
+  EXPECT_EQ(run_fibertwin("validate" + scene + " --traj " + dir + "/r.csv", &out), 0) << out;
+  // Another rule set's format is not DESI's, and a DESI plan needs no driven move.
+  EXPECT_EQ(run_fibertwin("export" + scene + " --traj " + dir + "/p.csv --format points --out " +
+                              dir + "/s.json",
+                          &out),
+            2)
+      << out;
+  EXPECT_EQ(run_fibertwin("plan" + scene + " --drive --out " + dir + "/d.csv", &out), 2) << out;
+  EXPECT_NE(out.find("move-table rule set 'desi-move-table'"), std::string::npos) << out;
+}
+
+TEST(Export, ABrokenMoveTableFailsNamingTheRowAndTheRule) {
+  const std::string dir = testing::temp_dir();
+  const std::string scene = " --model desi --hex 7 --random-targets 1";
+  std::string out;
+  ASSERT_EQ(run_fibertwin("plan" + scene + " --quiet --out " + dir + "/p.csv"), 0);
+  ASSERT_EQ(run_fibertwin("export" + scene + " --quiet --traj " + dir + "/p.csv --out " + dir +
+                          "/t.json"),
+            0);
+  // Positioner 1's first cruise row cut to 10 steps (33 motor degrees): too short to cruise.
+  std::string text = testing::read_text(dir + "/t.json");
+  const size_t unit = text.find("{\"id\": 1,");
+  const size_t modes = text.find("\"speed_mode_T\": [", unit) + 17;
+  const size_t cruise =
+      std::count(text.begin() + static_cast<long>(modes),
+                 text.begin() + static_cast<long>(text.find("\"cruise\"", modes)), ',');
+  const size_t steps = text.find("\"motor_steps_T\": [", unit) + 18;
+  size_t at = steps;
+  for (size_t k = 0; k < cruise; ++k) at = text.find(", ", at) + 2;
+  text.replace(at, text.find_first_of(",]", at) - at, "10");
+  testing::write_text(dir + "/broken.json", text);
+  EXPECT_EQ(run_fibertwin("export" + scene + " --check " + dir + "/broken.json", &out), 1) << out;
+  EXPECT_NE(out.find("positioner 1 alpha row " + std::to_string(cruise)), std::string::npos) << out;
+  EXPECT_NE(out.find("cruise too short"), std::string::npos) << out;
+  EXPECT_NE(out.find("FAILED"), std::string::npos) << out;
+  EXPECT_EQ(
+      run_fibertwin("export" + scene + " --replay " + dir + "/broken.json --out " + dir + "/r.csv",
+                    &out),
+      1)
+      << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/r.csv"));
+}
+
+// DESI's real focal plane (desimeter's metrology, every unit's calibrated arms and ranges): the
+// plan of a full random field becomes move tables within the firmware's rules whose replay is
+// collision free. Left out of the sanitizer run (tools/test).
+TEST(Export, TheRealDesiFocalPlaneBecomesMoveTables) {
+  const std::string desi = testing::shared_data("desi/");
+  if (desi.empty()) GTEST_SKIP() << "../shared/data/desi is absent";
+  const std::string dir = testing::temp_dir();
+  const std::string scene = " --model desi --layout '" + desi +
+                            "desimeter/py/desimeter/data/fp-metrology.csv+" + desi +
+                            "fpoffline/nb/LinThetaAnalysis/calib-20260303.csv' --random-targets 1";
+  std::string out;
+  ASSERT_EQ(run_fibertwin("plan" + scene + " --threads 2 --quiet --out " + dir + "/p.csv"), 0);
+  // The export checks the replay itself, every layer widened by what the firmware's motion may
+  // stray between its samples (the replay through check is the small fields' test above).
+  ASSERT_EQ(
+      run_fibertwin("export" + scene + " --traj " + dir + "/p.csv --out " + dir + "/t.json", &out),
+      0)
+      << out;
+  EXPECT_NE(out.find("5000 positioners"), std::string::npos) << out;
+  EXPECT_NE(out.find("collision free by check"), std::string::npos) << out;
+  EXPECT_EQ(run_fibertwin("export" + scene + " --check " + dir + "/t.json", &out), 0) << out;
 }
 
 }  // namespace

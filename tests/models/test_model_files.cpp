@@ -9,6 +9,7 @@
 #include "models/error.h"
 #include "models/internal/builtin_models.h"
 #include "models/model.h"
+#include "models/units.h"
 #include "tests/testing/helpers.h"
 
 namespace fibertwin {
@@ -16,10 +17,14 @@ namespace {
 
 using nlohmann::json;
 
-json moons_json() {
+json builtin_json(const std::string& name) {
   for (const BuiltinModel& b : builtin_models())
-    if (b.name == "moons") return json::parse(b.json);
+    if (b.name == name) return json::parse(b.json);
   return {};
+}
+
+json moons_json() {
+  return builtin_json("moons");
 }
 
 TEST(ModelFiles, EveryBuiltinNumberCitesADeclaredSource) {
@@ -173,6 +178,36 @@ TEST(ModelFiles, TheDriveRulesAreReadAndChecked) {
                                   "no speed both starts from rest");
   FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(edited("cadence", 1), "m.json"), InputError,
                                   "drive.cadence");
+}
+
+// DESI's firmware numbers, stated at the motor, read at the joint: 9900 RPM through 337.36:1 is
+// 176.07 deg/s, a ramp of 673.2 motor degrees 1.995 deg.
+TEST(ModelFiles, TheMoveTableRulesAreReadAtTheJoint) {
+  const Model m = load_model("desi");
+  ASSERT_TRUE(m.drive.has_value());
+  EXPECT_EQ(m.drive->kind, DriveRules::Kind::kMoveTable);
+  EXPECT_NEAR(m.drive->cruise_speed / kRadPerDeg, 176.0733, 1e-4);
+  EXPECT_NEAR(m.drive->ramp / kRadPerDeg, 1.9955, 1e-4);
+  EXPECT_NEAR(m.drive->creep_speed / kRadPerDeg, 2.6678, 1e-4);
+  EXPECT_EQ(m.drive->max_rows, 50);
+  EXPECT_EQ(m.drive->backlash_dir[0], -1);
+  EXPECT_TRUE(m.drive->final_creep);
+  const auto edited = [](const char* key, json value) {
+    json j = builtin_json("desi");
+    j["drive"][key] = value;
+    return j.dump();
+  };
+  // A cruise faster than the model lets a joint run: no table of it could pass check.
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(edited("cruise_motor_rpm", 12000), "m.json"),
+                                  InputError, "drive.cruise_motor_rpm");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(edited("alpha_backlash_dir", 0), "m.json"),
+                                  InputError, "drive.alpha_backlash_dir");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(edited("max_rows", 2.5), "m.json"), InputError,
+                                  "drive.max_rows");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(edited("final_creep", 1), "m.json"), InputError,
+                                  "drive.final_creep");
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(parse_model(edited("kind", "rows"), "m.json"), InputError,
+                                  "\"move-table\"");
 }
 
 }  // namespace

@@ -7,8 +7,10 @@
 #include "models/error.h"
 #include "models/units.h"
 #include "planner/check.h"
+#include "planner/move_table_export.h"
 #include "planner/point_export.h"
 #include "scenes/atomic_file.h"
+#include "scenes/move_table.h"
 #include "scenes/point_paths.h"
 #include "scenes/waveform.h"
 #include "tools/fibertwin/commands.h"
@@ -85,6 +87,57 @@ int run_points(const ExportOptions& o, const Scene& scene) {
   return 0;
 }
 
+// The model's rule set is DESI's move tables: any plan that passes check becomes one, made to
+// its firmware's rows and proved again by replaying them.
+int run_move_table(const ExportOptions& o, const Scene& scene) {
+  const DriveRules& rules = *scene.model.drive;
+  if (!o.format.empty() && o.format != "desi-move-table")
+    throw InputError("export: the model's rule set " + rules.name +
+                         " is a move table: --format desi-move-table (or none)",
+                     ExitCode::kUsage);
+  if (!o.check.empty() || !o.replay.empty()) {
+    const std::string& file = o.check.empty() ? o.replay : o.check;
+    const MoveTable table = read_move_table(file);
+    const std::vector<WaveformViolation> v = move_table_violations(scene, table);
+    if (!o.check.empty()) {
+      if (!o.quiet) {
+        size_t rows = 0;
+        for (const MoveTable::Unit& u : table.units) rows += u.rows.size();
+        std::printf("%s: %zu positioners, %zu rows, rule set %s\n", file.c_str(),
+                    table.units.size(), rows, rules.name.c_str());
+      }
+      const int code = report(v, o.quiet);
+      if (!o.quiet) std::printf("%s\n", code == 0 ? "OK: every row keeps the rules" : "FAILED");
+      return code;
+    }
+    if (!v.empty()) {
+      if (!o.quiet) std::printf("%s breaks its rules; nothing written\n", file.c_str());
+      return report(v, o.quiet);
+    }
+    const Trajectory tr = move_table_trajectory(table, scene, file);
+    write_trajectory(o.out, tr, scene.layout);
+    if (!o.quiet)
+      std::printf(
+          "%s: replayed as the firmware runs it, %.3f s in samples of %.3f s: %s (check "
+          "and validate it)\n",
+          file.c_str(), tr.times.back(), kMoveTableSampleS, o.out.c_str());
+    return 0;
+  }
+  const Trajectory plan = read_trajectory(o.traj, scene.layout);
+  const MoveTableExport e = export_move_table(scene, plan, 1, o.traj);
+  write_move_table(o.out, e.table, rules);
+  if (!o.quiet)
+    std::printf(
+        "%s: %zu positioners, %zu rows (at most %zu of %d in a table; %d positioners given "
+        "shorter rows to stay clear, %zu without antibacklash), %.2f s as the firmware runs it "
+        "(plan %.2f s), collision free by check (min clearance %.4f mm at the replay's samples, "
+        "%.4f mm for the motion between them; %d rounds): %s\n",
+        o.traj.c_str(), e.table.units.size(), e.rows, e.max_rows, rules.max_rows, e.refined,
+        e.backlash_skipped.size(), e.makespan_s, plan.times.back(), e.min_clearance_mm,
+        e.min_clearance_mm - 2 * e.margin_mm, e.rounds, o.out.c_str());
+  return 0;
+}
+
 int run_export(const ExportOptions& o) {
   const int modes = !o.traj.empty() + !o.check.empty() + !o.replay.empty();
   if (modes != 1)
@@ -98,6 +151,7 @@ int run_export(const ExportOptions& o) {
                          "' has no drive rule set (a \"drive\" object, docs/formats.md)",
                      ExitCode::kUsage);
   if (scene.model.drive->kind == DriveRules::Kind::kPoints) return run_points(o, scene);
+  if (scene.model.drive->kind == DriveRules::Kind::kMoveTable) return run_move_table(o, scene);
   const DriveRules& rules = segment_rules(scene.model, "export");
   if (!o.format.empty() && o.format != "moons-waveform" && o.format != "steps-table")
     throw InputError("export: --format " + o.format + " is not one of the model's rule set " +
@@ -160,7 +214,8 @@ void add_export_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "export",
       "write a trajectory as the driver's move (--traj: a waveform of a plan --drive, or the "
-      "point lists of any plan), check one against the model's rule set (--check), or replay "
+      "point lists or move tables of any plan), check one against the model's rule set (--check), "
+      "or replay "
       "one as a trajectory (--replay)");
   add_scene_options(*cmd, o->scene);
   cmd->add_option("--traj", o->traj, "trajectory CSV to convert");
@@ -169,9 +224,11 @@ void add_export_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--format", o->format,
                   "moons-waveform (JSON, the driver's segments) or steps-table (CSV id,motor,t_s,"
                   "steps) for a segment rule set; points (per joint [degrees, seconds] lists) "
-                  "for a point-list one (sdssv). Default: the model's own; --check and "
+                  "for a point-list one (sdssv); desi-move-table (DESI's rows of motor steps and "
+                  "pauses) for a move-table one (desi). Default: the model's own; --check and "
                   "--replay read the JSON forms")
-      ->check(CLI::IsMember({"moons-waveform", "steps-table", "points"}, CLI::ignore_case));
+      ->check(CLI::IsMember({"moons-waveform", "steps-table", "points", "desi-move-table"},
+                            CLI::ignore_case));
   cmd->add_option("--out", o->out, "the file to write");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code says it");
   cmd->callback(guarded(exit_code, [o] { return run_export(*o); }));

@@ -1,0 +1,320 @@
+#include "planner/move_table_export.h"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "models/drive.h"
+#include "models/error.h"
+#include "models/model.h"
+#include "planner/check.h"
+
+namespace fibertwin {
+
+namespace {
+
+// Plan samples per row at first: 0.4 s at the plan's 0.05 s, 20 rows for a DESI move of 8 s,
+// within the firmware's 50 with room for the rows that refining adds.
+constexpr long kFirstStride = 8;
+
+// How one positioner's rows are made: at which plan samples a row begins, after which of them
+// a turn too short to cruise creeps instead of waiting, and whether it ends with antibacklash.
+struct Recipe {
+  std::set<long> keys;
+  std::set<long> eager;
+  bool backlash = true;
+  bool refined = false;
+};
+
+// One positioner's rows as built, each with the plan samples it spans (-1 for the automatic
+// rows after the plan's) and, once the clock is set, when it starts.
+struct Built {
+  std::vector<MoveTable::Row> rows;
+  std::vector<long> from, to;
+  std::vector<double> start_s;
+};
+
+bool holds(const MoveTable::Row& r) {
+  return r.axis[0].steps == 0 && r.axis[1].steps == 0;
+}
+
+// The axis for a turn from `q` as axis_for makes it, its end kept within [lo, hi]: the turn is
+// cut to the range, and a step that rounding puts past it is given back.
+MoveTable::Axis turn(const DriveRules& rules, double q, double want, bool allow_cruise, double lo,
+                     double hi) {
+  want = std::clamp(q + want, lo, hi) - q;
+  MoveTable::Axis a = axis_for(rules, want, allow_cruise);
+  const auto outside = [&] {
+    const double end = q + axis_motion(rules, a).distance;
+    return end > hi || end < lo;
+  };
+  while (a.steps != 0 && outside()) a.steps += a.steps > 0 ? -1 : 1;
+  // Given back below what cruises: the same turn in creep steps.
+  if (a.cruise && std::abs(a.steps) * rules.cruise_step <= rules.min_cruise) {
+    a = axis_for(rules, want, false);
+    while (a.steps != 0 && outside()) a.steps += a.steps > 0 ? -1 : 1;
+  }
+  return a;
+}
+
+Built build(const Scene& scene, const Trajectory& plan, size_t i, const Recipe& recipe) {
+  const DriveRules& rules = *scene.model.drive;
+  const Arm& arm = scene.arms[i];
+  const double lo[2] = {arm.alpha.min, arm.beta.min}, hi[2] = {arm.alpha.max, arm.beta.max};
+  const long last = static_cast<long>(plan.samples()) - 1;
+  const auto at = [&](long k, int joint) {
+    const JointPose p = plan.pose(static_cast<size_t>(k), i);
+    return joint == 0 ? p.alpha : p.beta;
+  };
+  double q[2] = {at(0, 0), at(0, 1)};
+  bool moved[2] = {false, false};
+  Built b;
+  const auto push = [&](const MoveTable::Row& row, long from, long to) {
+    for (int joint = 0; joint < 2; ++joint) {
+      q[joint] += axis_motion(rules, row.axis[joint]).distance;
+      moved[joint] |= row.axis[joint].steps != 0;
+    }
+    b.rows.push_back(row);
+    b.from.push_back(from);
+    b.to.push_back(to);
+  };
+  for (auto it = recipe.keys.begin(); std::next(it) != recipe.keys.end(); ++it) {
+    const long from = *it, to = *std::next(it);
+    // What the plan's rows leave, the final creep takes with the antibacklash backup; without
+    // one, the last row.
+    const bool small = (to == last && !rules.final_creep) || recipe.eager.count(from);
+    MoveTable::Row row;
+    for (int joint = 0; joint < 2; ++joint) {
+      const double want = at(to, joint) - q[joint];
+      // A turn too short to cruise would creep at 1.5 % of cruise speed, holding every unit's
+      // next row back: it waits, and the next row takes it with its own.
+      if (small || std::abs(want) > 2 * rules.ramp + rules.min_cruise)
+        row.axis[joint] = turn(rules, q[joint], want, true, lo[joint], hi[joint]);
+    }
+    push(row, from, to);
+  }
+  // What DESI's software adds after the rows (posmovetable's _calculate_true_moves): a backup
+  // against the final approach's direction on each joint that moved, then a creep to the goal.
+  bool backed = false;
+  if (rules.backlash > 0 && recipe.backlash && (moved[0] || moved[1])) {
+    MoveTable::Row row;
+    for (int joint = 0; joint < 2; ++joint)
+      if (moved[joint])
+        row.axis[joint] = turn(rules, q[joint], -rules.backlash_dir[joint] * rules.backlash, true,
+                               lo[joint], hi[joint]);
+    backed = !holds(row);
+    if (backed) push(row, -1, -1);
+  }
+  if (rules.final_creep || backed) {
+    MoveTable::Row row;
+    for (int joint = 0; joint < 2; ++joint)
+      row.axis[joint] =
+          turn(rules, q[joint], at(last, joint) - q[joint], false, lo[joint], hi[joint]);
+    if (!holds(row)) push(row, -1, -1);
+  }
+  return b;
+}
+
+// The clock: a row of the plan's samples k..k' ends no earlier than their time apart after the
+// row before it, nor before the slowest unit's row ending at k' has made its move; each unit
+// then pauses (in whole ms) until that time. The automatic rows follow without pauses.
+void set_clock(const DriveRules& rules, const Trajectory& plan, std::vector<Built>& built) {
+  const size_t m = plan.samples();
+  std::vector<std::vector<std::pair<size_t, size_t>>> ending(m);
+  for (size_t i = 0; i < built.size(); ++i) {
+    built[i].start_s.assign(built[i].rows.size(), 0);
+    for (size_t r = 0; r < built[i].rows.size(); ++r)
+      if (built[i].to[r] >= 0) ending[static_cast<size_t>(built[i].to[r])].push_back({i, r});
+  }
+  std::vector<double> s(built.size(), 0);
+  double clock = 0;
+  for (size_t k = 1; k < m; ++k) {
+    clock += plan.times[k] - plan.times[k - 1];
+    for (auto [i, r] : ending[k])
+      clock = std::max(clock, s[i] + row_move_time(rules, built[i].rows[r]));
+    for (auto [i, r] : ending[k]) {
+      MoveTable::Row& row = built[i].rows[r];
+      const double move = row_move_time(rules, row);
+      built[i].start_s[r] = s[i];
+      row.pause_ms = std::max(0, static_cast<int>(std::ceil((clock - s[i] - move) * 1e3 - 1e-6)));
+      s[i] += move + 1e-3 * row.pause_ms;
+    }
+  }
+  for (size_t i = 0; i < built.size(); ++i)
+    for (size_t r = 0; r < built[i].rows.size(); ++r)
+      if (built[i].to[r] < 0) {
+        built[i].start_s[r] = s[i];
+        s[i] += row_move_time(rules, built[i].rows[r]);
+      }
+}
+
+// The rows a driver takes: a row that holds both joints becomes pause (of the row before it, or
+// a leading row of no steps, as DESI's hardware tables carry a prepause), within the longest
+// pause; nothing after the last move.
+std::vector<MoveTable::Row> driver_rows(const DriveRules& rules, const Built& b) {
+  std::vector<MoveTable::Row> out;
+  for (const MoveTable::Row& row : b.rows) {
+    if (!holds(row)) {
+      out.push_back(row);
+      continue;
+    }
+    int pause = row.pause_ms;
+    while (pause > 0) {
+      if (out.empty() || out.back().pause_ms == rules.max_pause_ms) out.emplace_back();
+      const int take = std::min(pause, rules.max_pause_ms - out.back().pause_ms);
+      out.back().pause_ms += take;
+      pause -= take;
+    }
+  }
+  while (!out.empty() && holds(out.back())) out.pop_back();
+  if (!out.empty()) out.back().pause_ms = 0;
+  return out;
+}
+
+// Changes the recipe of a unit where its replay touched at `t`: the row then halved, else its
+// short turns crept, else (in the automatic rows) no antibacklash; where that row has nothing
+// left, the one before it, which brought the unit there (with the turns it left for later).
+// False when no row up to t has anything left.
+bool refine(const Built& b, Recipe& recipe, double t) {
+  if (b.rows.empty()) return false;
+  const auto after = std::upper_bound(b.start_s.begin(), b.start_s.end(), t);
+  size_t r = after == b.start_s.begin() ? 0 : static_cast<size_t>(after - b.start_s.begin()) - 1;
+  for (;; --r) {
+    if (b.from[r] < 0) {
+      if (recipe.backlash) {
+        recipe.backlash = false;
+        return true;
+      }
+    } else if (b.to[r] - b.from[r] >= 2) {
+      recipe.refined = true;
+      return recipe.keys.insert((b.from[r] + b.to[r]) / 2).second;
+    } else if (recipe.eager.insert(b.from[r]).second) {
+      recipe.refined = true;
+      return true;
+    }
+    if (r == 0) return false;
+  }
+}
+
+// Between two samples of the replay a joint strays from the chord that check sweeps by at most
+// a dt^2 / 8 where it ramps (a the ramps' acceleration: its speed is continuous, even where a
+// row starts or ends), or creep dt / 4 where a creep starts or stops. A body then strays by at
+// most that times its lever from each joint; the replay is checked with every envelope layer
+// that much wider, so that clear in check is clear for the firmware's motion between samples.
+double replay_margin_mm(const Scene& scene) {
+  const DriveRules& r = *scene.model.drive;
+  const double dt = kMoveTableSampleS;
+  const double cruise = r.ramp > 0 ? r.cruise_speed * r.cruise_speed / (2 * r.ramp) * dt * dt / 8
+                                   : r.cruise_speed * dt / 4;
+  const double stray = std::max(cruise, r.creep_speed * dt / 4);
+  double beta_lever = 0, alpha_arm = 0;
+  for (const EnvelopeLayer& l : scene.model.layers)
+    beta_lever = std::max(beta_lever, std::max(std::abs(l.s0_mm), std::abs(l.s1_mm)) + l.radius_mm);
+  for (const Arm& a : scene.arms) alpha_arm = std::max(alpha_arm, a.l1);
+  return stray * (alpha_arm + 2 * beta_lever);
+}
+
+std::string first_problem(const CheckResult& c) {
+  if (!c.collisions.empty())
+    return "positioners " + std::to_string(c.collisions[0].id_a) + " and " +
+           std::to_string(c.collisions[0].id_b) + " collide at " +
+           std::to_string(c.collisions[0].t_s) + " s";
+  return "positioner " + std::to_string(c.violations[0].id) + ": " + c.violations[0].what;
+}
+
+}  // namespace
+
+MoveTableExport export_move_table(const Scene& scene, const Trajectory& plan, int threads,
+                                  const std::string& origin) {
+  FIBERTWIN_DEMAND(scene.model.drive && scene.model.drive->kind == DriveRules::Kind::kMoveTable,
+                   "export_move_table: the model has no move-table rule set");
+  const DriveRules& rules = *scene.model.drive;
+  const CheckResult planned = check_trajectory(scene, plan, threads);
+  if (!planned.collisions.empty() || !planned.violations.empty())
+    throw InputError(origin, 0,
+                     "the plan fails check (" + first_problem(planned) +
+                         "; fibertwin check --traj lists all); nothing written",
+                     ExitCode::kCollision);
+  const size_t n = scene.layout.positioners.size();
+  std::map<int, size_t> index;
+  for (size_t i = 0; i < n; ++i) index[scene.layout.positioners[i].id] = i;
+  const long last = static_cast<long>(plan.samples()) - 1;
+  const std::vector<long> starts = move_starts(plan), ends = move_ends(plan);
+  std::vector<Recipe> recipe(n);
+  for (size_t i = 0; i < n; ++i) {
+    recipe[i].keys = {0, last};
+    if (starts[i] == LONG_MAX) continue;
+    // On one grid for all: each row's end can hold the clock back, and rows that end apart
+    // would each add theirs.
+    for (long k = starts[i] / kFirstStride * kFirstStride; k < ends[i]; k += kFirstStride)
+      recipe[i].keys.insert(k);
+  }
+  Scene strict = scene;
+  const double margin = replay_margin_mm(scene);
+  for (EnvelopeLayer& l : strict.model.layers) l.radius_mm += margin;
+  MoveTableExport out;
+  out.margin_mm = margin;
+  for (;;) {
+    ++out.rounds;
+    std::vector<Built> built(n);
+    for (size_t i = 0; i < n; ++i)
+      if (!scene.layout.positioners[i].obstacle_radius) built[i] = build(scene, plan, i, recipe[i]);
+    set_clock(rules, plan, built);
+    out.table = MoveTable{rules.name, scene.model.name, {}};
+    for (size_t i = 0; i < n; ++i) {
+      if (scene.layout.positioners[i].obstacle_radius) continue;
+      out.table.units.push_back(
+          {scene.layout.positioners[i].id, plan.pose(0, i), driver_rows(rules, built[i]), {}});
+    }
+    const Trajectory replay = move_table_trajectory(out.table, scene, origin);
+    const CheckResult c = check_trajectory(strict, replay, threads);
+    std::vector<std::pair<int, double>> touched;  // (id, t)
+    for (const CheckResult::Collision& x : c.collisions) {
+      touched.push_back({x.id_a, x.t_s});
+      touched.push_back({x.id_b, x.t_s});
+    }
+    for (const CheckResult::Violation& x : c.violations) touched.push_back({x.id, x.t_s});
+    if (touched.empty()) {
+      out.makespan_s = replay.times.back();
+      out.min_clearance_mm =
+          *std::min_element(c.min_clearance_mm.begin(), c.min_clearance_mm.end()) + 2 * margin;
+      break;
+    }
+    bool changed = false;
+    for (auto [id, t] : touched) {
+      const size_t i = index.at(id);
+      if (!scene.layout.positioners[i].obstacle_radius) changed |= refine(built[i], recipe[i], t);
+    }
+    if (!changed)
+      throw InputError(origin, 0,
+                       "no move table of " + rules.name + " follows the plan clear of collision (" +
+                           first_problem(c) +
+                           " with rows of one plan sample, short turns crept and no "
+                           "antibacklash); nothing written",
+                       ExitCode::kCollision);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    out.refined += recipe[i].refined;
+    if (!recipe[i].backlash) out.backlash_skipped.push_back(scene.layout.positioners[i].id);
+  }
+  for (const MoveTable::Unit& u : out.table.units) {
+    out.rows += u.rows.size();
+    out.max_rows = std::max(out.max_rows, u.rows.size());
+  }
+  const std::vector<WaveformViolation> v = move_table_violations(scene, out.table);
+  for (const WaveformViolation& x : v)
+    if (x.rule != "max rows")
+      throw InternalError("export: a move table built here breaks its rules: " + x.message());
+  if (!v.empty())
+    throw InputError(origin, 0,
+                     "positioner " + std::to_string(v[0].id) + " needs " +
+                         std::to_string(static_cast<long>(v[0].value)) + " rows, more than the " +
+                         std::to_string(rules.max_rows) + " of " + rules.name +
+                         " (a plan with fewer turns, or firmware that holds more); nothing written",
+                     ExitCode::kCollision);
+  return out;
+}
+
+}  // namespace fibertwin

@@ -289,3 +289,23 @@ def test_sdssv_point_lists_are_the_command_lines_in_jaegers_form(tmp_path, run_c
     assert info["points"] == sum(len(j["alpha"]) + len(j["beta"]) for j in lists.values())
     with pytest.raises(fibertwin.InputError):
         fibertwin.point_lists(field(), fibertwin.plan(field()).trajectory)  # MOONS: segments
+
+
+def test_desi_move_tables_are_the_command_lines_in_desis_hardware_form(tmp_path, run_cli):
+    args = ["--model", "desi", "--hex", "19", "--random-targets", "2"]
+    run_cli("plan", *args, "--out", str(tmp_path / "p.csv"), "--quiet")
+    run_cli("export", *args, "--traj", str(tmp_path / "p.csv"), "--out", str(tmp_path / "t.json"),
+            "--quiet")
+    scene = fibertwin.load_scene(model="desi", hex=19, random_targets=2)
+    tables, info = fibertwin.move_tables(scene, fibertwin.plan(scene).trajectory)
+    assert info["rules"] == "desi-move-table" and info["max_rows"] <= 50
+    assert sorted(tables) == list(range(1, 20))
+    cli = {p["id"]: p for p in json.loads(read(tmp_path / "t.json"))["positioners"]}
+    for pid, table in tables.items():
+        for key in ("motor_steps_T", "speed_mode_T", "motor_steps_P", "speed_mode_P", "postpause"):
+            assert table[key] == cli[pid][key]
+        assert table["nrows"] == cli[pid]["nrows"]
+        assert table["move_time"] == pytest.approx(cli[pid]["move_time"], abs=1e-6)
+    assert info["rows"] == sum(t["nrows"] for t in tables.values())
+    with pytest.raises(fibertwin.InputError):
+        fibertwin.move_tables(field(), fibertwin.plan(field()).trajectory)  # MOONS: segments

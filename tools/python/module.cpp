@@ -18,6 +18,7 @@
 #include "planner/check.h"
 #include "planner/decollide.h"
 #include "planner/drive.h"
+#include "planner/move_table_export.h"
 #include "planner/parallel.h"
 #include "planner/param_table.h"
 #include "planner/planner.h"
@@ -369,6 +370,63 @@ void bind_checks(py::module_& m) {
       "fibertwin export for a point-list rule set (sdssv): (per positioner id its 'alpha' and "
       "'beta' lists of (degrees, seconds), as jaeger takes them; what was kept: points, units "
       "brought closer, the lists' least clearance). The lists' move is checked collision free.");
+  m.def(
+      "move_tables",
+      [](const Scene& scene, const Trajectory& t, int threads) {
+        if (!scene.model.drive || scene.model.drive->kind != DriveRules::Kind::kMoveTable)
+          throw InputError("move_tables: the model '" + scene.model.name +
+                               "' has no move-table rule set (desi has one: docs/formats.md)",
+                           ExitCode::kUsage);
+        const DriveRules& rules = *scene.model.drive;
+        const int workers = checked_threads(threads);
+        MoveTableExport e;
+        {
+          py::gil_scoped_release unlocked;
+          e = export_move_table(scene, t, workers, "move_tables: the trajectory");
+        }
+        // DESI's hardware tables (posmovetable's for_hardware): per positioner id lists of the
+        // rows' fields.
+        py::dict tables;
+        for (const MoveTable::Unit& u : e.table.units) {
+          py::dict table;
+          const char* steps[2] = {"motor_steps_T", "motor_steps_P"};
+          const char* modes[2] = {"speed_mode_T", "speed_mode_P"};
+          for (int joint = 0; joint < 2; ++joint) {
+            py::list n, mode;
+            for (const MoveTable::Row& r : u.rows) {
+              n.append(r.axis[joint].steps);
+              mode.append(r.axis[joint].cruise ? "cruise" : "creep");
+            }
+            table[steps[joint]] = n;
+            table[modes[joint]] = mode;
+          }
+          py::list times, pauses;
+          for (const MoveTable::Row& r : u.rows) {
+            times.append(row_move_time(rules, r));
+            pauses.append(r.pause_ms);
+          }
+          table["move_time"] = times;
+          table["postpause"] = pauses;
+          table["nrows"] = u.rows.size();
+          table["start_deg"] =
+              py::make_tuple(u.start.alpha / kRadPerDeg, u.start.beta / kRadPerDeg);
+          tables[py::int_(u.id)] = table;
+        }
+        py::dict info;
+        info["rules"] = rules.name;
+        info["rows"] = e.rows;
+        info["max_rows"] = e.max_rows;
+        info["refined"] = e.refined;
+        info["backlash_skipped"] = e.backlash_skipped;
+        info["makespan_s"] = e.makespan_s;
+        info["min_clearance_mm"] = e.min_clearance_mm;
+        return py::make_tuple(tables, info);
+      },
+      py::arg("scene"), py::arg("trajectory"), py::arg("threads") = 1,
+      "fibertwin export for a move-table rule set (desi): (per positioner id DESI's hardware "
+      "table: motor_steps_T/P, speed_mode_T/P, move_time, postpause, nrows, start_deg; what it "
+      "took: rows, max_rows, refined, backlash_skipped, makespan_s, min_clearance_mm). The "
+      "tables, replayed as the firmware runs them, are checked collision free.");
   m.def(
       "validate",
       [](const Scene& scene, const Trajectory& t, double substep_s, double near_margin_mm) {

@@ -11,6 +11,8 @@ the command line's, bit for bit::
     fibertwin.check(scene, plan.trajectory)["ok"]
     # SDSS-V: jaeger's trajectories, {id: {"alpha": [(deg, s), ...], "beta": [...]}}, checked
     lists, info = fibertwin.point_lists(sdssv_scene, sdssv_plan.trajectory)
+    # DESI: the hardware move tables, {id: {"motor_steps_T": [...], ..., "postpause": [...]}}
+    tables, info = fibertwin.move_tables(desi_scene, desi_plan.trajectory)
 
 Errors in the inputs raise :class:`InputError` (a ``ValueError``) with the command line's message
 and its exit code in ``exit_code``. Planning, checking, validating, rendering and ``regress``
@@ -27,6 +29,7 @@ from fibertwin._core import (
     load_scene,
     main,
     model_names,
+    move_tables,
     plan,
     point_lists,
     read_trajectory,
@@ -46,6 +49,7 @@ __all__ = [
     "load_scene",
     "main",
     "model_names",
+    "move_tables",
     "plan",
     "point_lists",
     "read_trajectory",

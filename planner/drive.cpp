@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <optional>
 
 #include "models/drive.h"
 #include "models/envelope.h"
@@ -522,8 +523,28 @@ DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const Planner
 }
 
 DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const PlannerParams& params) {
-  // The driver's move may not follow the plan exactly, so it is checked as any trajectory.
   DriveResult driven = drive_plan(scene, planned.trajectory, params);
+  // Compaction times some passes to the sample, and a drive that follows them late meets the
+  // neighbour the plan had already passed: where the driven move leaves short fibers the plan
+  // put on target, the plan without compaction is driven as well, and the better kept (more
+  // fibers on target, then the shorter move). Measured in docs/performance.md ("The driver's
+  // move": 2016 field 9 and random seed 4).
+  const auto on_target = [&](const Trajectory& t) {
+    return fibers_on_target(scene, t, t.samples() - 1);
+  };
+  std::optional<PlanResult> replan;
+  if (params.compact && on_target(driven.trajectory) < on_target(planned.trajectory)) {
+    PlannerParams plain = params;
+    plain.compact = false;
+    PlanResult other = fibertwin::plan(make_problem(scene, plain));
+    DriveResult d = drive_plan(scene, other.trajectory, params);
+    const int a = on_target(d.trajectory), b = on_target(driven.trajectory);
+    if (a > b || (a == b && d.makespan_s < driven.makespan_s)) {
+      replan = std::move(other);
+      driven = std::move(d);
+    }
+  }
+  // The driver's move may not follow the plan exactly, so it is checked as any trajectory.
   const CheckResult c = check_trajectory(scene, driven.trajectory, params.threads);
   if (!c.collisions.empty() || !c.violations.empty()) {
     const std::string first =
@@ -538,6 +559,7 @@ DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const Planne
         std::to_string(!c.collisions.empty() ? c.collisions[0].t_s : c.violations[0].t_s) +
         " s); nothing written");
   }
+  if (replan) planned = std::move(*replan);
   planned.trajectory = driven.trajectory;
   planned.min_clearance_mm = c.min_clearance_mm;
   planned.makespan_s = driven.makespan_s;

@@ -33,8 +33,10 @@ struct DriveResult {
 /// Throws InputError when the model has no drive rule set.
 DriveResult drive_plan(const Scene& scene, const Trajectory& planned, const PlannerParams& params);
 
-/// `plan --drive`: drive_plan of `planned`'s move, verified by check_trajectory (collisions,
-/// ranges, speeds) and then put in its place (trajectory, makespan, clearances; a converged
+/// `plan --drive`: drive_plan of `planned`'s move — or, where that leaves short fibers the plan
+/// reaches and the plan of `params` without compaction drives to more, of that plan, which then
+/// replaces `planned` — verified by check_trajectory (collisions, ranges, speeds) and then put in
+/// its place (trajectory, makespan, clearances; a converged
 /// positioner the drive leaves off its target becomes deadlocked). Throws InternalError naming the
 /// first failure, leaving `planned` as it was, if the driver's move fails the check.
 DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const PlannerParams& params);

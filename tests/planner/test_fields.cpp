@@ -153,6 +153,26 @@ TEST(Fields, A2016FieldDrivenLandsEveryTargetOfItsPlan) {
   EXPECT_TRUE(v.empty()) << (v.empty() ? "" : v[0].message());
 }
 
+// Field 9's plan passes one unit by another to the sample (compaction), and the drive, which
+// follows it late, leaves one fiber short; the plan without compaction drives every fiber home,
+// so plan --drive (drive_in_place) takes that one.
+TEST(Fields, A2016FieldTheDriveCannotFollowIsDrivenFromItsPlanWithoutCompaction) {
+  if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping";
+  const Scene scene = testing::moons_2016_scene(9);
+  PlannerParams params;
+  params.threads = 2;
+  PlanResult planned = plan(make_problem(scene, params));
+  const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
+  const DriveResult first = drive_plan(scene, planned.trajectory, params);
+  EXPECT_LT(fibers_on_target(scene, first.trajectory, first.trajectory.samples() - 1), reached);
+  const DriveResult d = drive_in_place(scene, planned, params);
+  const CheckResult c = check_trajectory(scene, planned.trajectory, 2);
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.converged, reached);
+  EXPECT_EQ(d.short_ids.size(), 0u);
+  EXPECT_LE(static_cast<int>(planned.trajectory.samples()) - 1, scene.model.drive->max_segments);
+}
+
 TEST(Fields, OutputIsBitIdenticalForOneAndTwoThreads) {
   const Scene scene = random_moons_field(300, 9);
   std::string text[2];

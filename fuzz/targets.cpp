@@ -23,6 +23,7 @@
 #include "scenes/desi.h"
 #include "scenes/generate.h"
 #include "scenes/moons.h"
+#include "scenes/move_table.h"
 #include "scenes/pfs.h"
 #include "scenes/point_paths.h"
 #include "scenes/recorded.h"
@@ -291,7 +292,22 @@ std::vector<std::string> generated_seeds(const std::string& target) {
       points += "{\"id\": " + std::to_string(id) +
                 ", \"alpha\": [[0, 0], [5, 1.5]], \"beta\": [[180, 0], [180, 0.5], [170, 1.5]]}" +
                 (id < 19 ? ",\n" : "\n");
-    return {w + "]}\n", points + "]}\n"};
+    // DESI's move tables for a 7-unit hex: the odd units turn theta 20 deg at cruise and phi
+    // 3 deg in creep after a pause, then back off and creep home.
+    std::string tables =
+        "{\"format\": \"fibertwin-move-table/1\", \"rules\": \"desi-move-table\", "
+        "\"model\": \"desi\",\n\"positioners\": [\n";
+    for (int id = 1; id <= 7; ++id)
+      tables += "{\"id\": " + std::to_string(id) + ", \"start_deg\": [0, 180], " +
+                (id % 2 ? "\"nrows\": 3, \"motor_steps_T\": [0, 1637, 10121], \"speed_mode_T\": "
+                          "[\"creep\", \"cruise\", \"creep\"], \"motor_steps_P\": [0, -10121, "
+                          "0], \"speed_mode_P\": [\"creep\", \"creep\", \"creep\"], "
+                          "\"move_time\": [0, 1.124556, 1.124556], \"postpause\": [250, 10, 0]}"
+                        : "\"nrows\": 0, \"motor_steps_T\": [], \"speed_mode_T\": [], "
+                          "\"motor_steps_P\": [], \"speed_mode_P\": [], \"move_time\": [], "
+                          "\"postpause\": []}") +
+                (id < 7 ? ",\n" : "\n");
+    return {w + "]}\n", points + "]}\n", tables + "]}\n"};
   }
   if (target != "checkpoint") return {};
   std::ifstream in(loop_run().options.checkpoint, std::ios::binary);
@@ -321,6 +337,17 @@ void run_one(const std::string& target, const uint8_t* data, size_t size) {
         const Scene scene = make_scene(sdssv(), sdssv_layout(), TargetSet{});
         const bool legal = point_path_violations(scene, p).empty();
         const Trajectory tr = point_paths_trajectory(p, scene, "fuzz points");
+        for (double a : tr.alpha)
+          if (!std::isfinite(a)) fail("a non-finite angle replayed");
+        if (legal) (void)check_trajectory(scene, tr);
+        return;
+      }
+      if (is_move_table_file(file)) {
+        // Move tables read, checked against DESI's rules and replayed on a 7-unit DESI hex.
+        const MoveTable t = read_move_table(file);
+        static const Scene scene = make_scene(desi(), hex_layout(7, desi().pitch_mm), TargetSet{});
+        const bool legal = move_table_violations(scene, t).empty();
+        const Trajectory tr = move_table_trajectory(t, scene, "fuzz move table");
         for (double a : tr.alpha)
           if (!std::isfinite(a)) fail("a non-finite angle replayed");
         if (legal) (void)check_trajectory(scene, tr);

@@ -103,6 +103,14 @@ Trajectory move_table_trajectory(const MoveTable& table, const Scene& scene,
     double t = 0;
     for (const MoveTable::Row& row : unit[i]->rows)
       t += row_move_time(rules, row) + 1e-3 * row.pause_ms;
+    if (!(t <= kMaxMoveTableS)) {
+      char what[160];
+      std::snprintf(what, sizeof what,
+                    "positioner %d's table runs %.1f s, more than the %.0f s a "
+                    "replay takes",
+                    p.id, t, kMaxMoveTableS);
+      throw InputError(origin, 0, what);
+    }
     end = std::max(end, t);
   }
   Trajectory tr;
@@ -246,6 +254,15 @@ void write_move_table(const std::string& path, const MoveTable& table, const Dri
     }
     out << "]}\n";
   });
+}
+
+bool is_move_table_file(const std::string& path) {
+  try {
+    const nlohmann::json root = nlohmann::json::parse(read_input_file(path));
+    return root.is_object() && root.contains("format") && root["format"] == kFormat;
+  } catch (const std::exception&) {
+    return false;
+  }
 }
 
 MoveTable read_move_table(const std::string& path) {

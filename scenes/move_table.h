@@ -40,6 +40,9 @@ struct MoveTable {
 /// two a joint strays from the chord by at most its ramps' acceleration x interval^2 / 8, or
 /// creep speed x interval / 4 (0.024 deg on DESI: a few microns at the fiber).
 inline constexpr double kMoveTableSampleS = 0.005;
+/// The longest move a replay takes: ten minutes, where a positioner's move takes seconds (and a
+/// table within DESI's rules at most 50 rows of 65.5 s pauses).
+inline constexpr double kMaxMoveTableS = 600;
 
 /// One axis of a row: its signed turn (rad at the joint) and its time (s).
 struct AxisMotion {
@@ -59,8 +62,8 @@ double row_move_time(const DriveRules& rules, const MoveTable::Row& row);
 MoveTable::Axis axis_for(const DriveRules& rules, double distance, bool allow_cruise);
 
 /// The move replayed, sampled every kMoveTableSampleS to the end of the longest table. Every
-/// positioner of the scene's layout must be in `table` (InputError naming `origin` otherwise);
-/// fixed obstacles hold their start poses.
+/// positioner of the scene's layout must be in `table`, and no table may run longer than
+/// kMaxMoveTableS (InputError naming `origin` otherwise); fixed obstacles hold their start poses.
 Trajectory move_table_trajectory(const MoveTable& table, const Scene& scene,
                                  const std::string& origin);
 
@@ -75,5 +78,7 @@ std::vector<WaveformViolation> move_table_violations(const Scene& scene, const M
 void write_move_table(const std::string& path, const MoveTable& table, const DriveRules& rules);
 /// InputError naming the file, line and field on anything malformed.
 MoveTable read_move_table(const std::string& path);
+/// Is `path` a move-table file (its "format" field)? False for anything else.
+bool is_move_table_file(const std::string& path);
 
 }  // namespace fibertwin

@@ -148,6 +148,11 @@ TEST(MoveTable, TheReplayIsTheFirmwaresMotion) {
     ASSERT_NEAR(tr.pose(k, 0).beta, want.beta, 1e-12) << t_s;
     ASSERT_EQ(tr.pose(k, 1).alpha, s.start[1].alpha);  // no rows: holds
   }
+  // A pause of eleven days is no move to replay (and past the rule set's longest pause).
+  t.units[0].rows[1].pause_ms = 1000000000;
+  FIBERTWIN_EXPECT_THROWS_MESSAGE(move_table_trajectory(t, s, "t.json"), InputError,
+                                  "more than the 600 s a replay takes");
+  t.units[0].rows[1].pause_ms = 0;
   t.units.pop_back();
   FIBERTWIN_EXPECT_THROWS_MESSAGE(move_table_trajectory(t, s, "t.json"), InputError,
                                   "t.json: positioner 7 of");

@@ -69,45 +69,42 @@ Built build(const Scene& scene, const Trajectory& plan, size_t i, const Recipe& 
     return joint == 0 ? p.alpha : p.beta;
   };
   double q[2] = {at(0, 0), at(0, 1)};
-  bool moved[2] = {false, false};
   Built b;
   const auto push = [&](const MoveTable::Row& row, long from, long to) {
-    for (int joint = 0; joint < 2; ++joint) {
+    for (int joint = 0; joint < 2; ++joint)
       q[joint] += axis_motion(rules, row.axis[joint]).distance;
-      moved[joint] |= row.axis[joint].steps != 0;
-    }
     b.rows.push_back(row);
     b.from.push_back(from);
     b.to.push_back(to);
   };
+  // DESI's software backs each joint that moved off against its final approach after the rows
+  // and creeps it back to the goal (posmovetable's _calculate_true_moves), so that the gears'
+  // play is always taken up from one side. Here the last row turns the joint straight to where
+  // that backup would end — at cruise where the turn is long enough — and the final creep comes
+  // back from there: the same approach, a creep row fewer.
+  double backup[2] = {0, 0};
+  for (int joint = 0; joint < 2 && rules.backlash > 0 && recipe.backlash; ++joint)
+    for (long k = 1; k <= last; ++k)
+      if (std::abs(at(k, joint) - at(0, joint)) > rules.creep_step / 2) {
+        backup[joint] = -rules.backlash_dir[joint] * rules.backlash;
+        break;
+      }
   for (auto it = recipe.keys.begin(); std::next(it) != recipe.keys.end(); ++it) {
     const long from = *it, to = *std::next(it);
-    // What the plan's rows leave, the final creep takes with the antibacklash backup; without
-    // one, the last row.
-    const bool small = (to == last && !rules.final_creep) || recipe.eager.count(from);
     MoveTable::Row row;
     for (int joint = 0; joint < 2; ++joint) {
-      const double want = at(to, joint) - q[joint];
+      const double want = at(to, joint) + (to == last ? backup[joint] : 0) - q[joint];
       // A turn too short to cruise would creep at 1.5 % of cruise speed, holding every unit's
-      // next row back: it waits, and the next row takes it with its own.
+      // next row back: it waits, and the next row takes it with its own; what the last row
+      // leaves, the final creep takes, unless the approach needs it made.
+      const bool small =
+          recipe.eager.count(from) || (to == last && (backup[joint] != 0 || !rules.final_creep));
       if (small || std::abs(want) > 2 * rules.ramp + rules.min_cruise)
         row.axis[joint] = turn(rules, q[joint], want, true, lo[joint], hi[joint]);
     }
     push(row, from, to);
   }
-  // What DESI's software adds after the rows (posmovetable's _calculate_true_moves): a backup
-  // against the final approach's direction on each joint that moved, then a creep to the goal.
-  bool backed = false;
-  if (rules.backlash > 0 && recipe.backlash && (moved[0] || moved[1])) {
-    MoveTable::Row row;
-    for (int joint = 0; joint < 2; ++joint)
-      if (moved[joint])
-        row.axis[joint] = turn(rules, q[joint], -rules.backlash_dir[joint] * rules.backlash, true,
-                               lo[joint], hi[joint]);
-    backed = !holds(row);
-    if (backed) push(row, -1, -1);
-  }
-  if (rules.final_creep || backed) {
+  if (rules.final_creep || backup[0] != 0 || backup[1] != 0) {
     MoveTable::Row row;
     for (int joint = 0; joint < 2; ++joint)
       row.axis[joint] =
@@ -119,7 +116,8 @@ Built build(const Scene& scene, const Trajectory& plan, size_t i, const Recipe& 
 
 // The clock: a row of the plan's samples k..k' ends no earlier than their time apart after the
 // row before it, nor before the slowest unit's row ending at k' has made its move; each unit
-// then pauses (in whole ms) until that time. The automatic rows follow without pauses.
+// then pauses (in whole ms) until that time. The rows ending at the plan's last sample, and the
+// automatic rows after them, follow without pauses.
 void set_clock(const DriveRules& rules, const Trajectory& plan, std::vector<Built>& built) {
   const size_t m = plan.samples();
   std::vector<std::vector<std::pair<size_t, size_t>>> ending(m);
@@ -138,7 +136,11 @@ void set_clock(const DriveRules& rules, const Trajectory& plan, std::vector<Buil
       MoveTable::Row& row = built[i].rows[r];
       const double move = row_move_time(rules, row);
       built[i].start_s[r] = s[i];
-      row.pause_ms = std::max(0, static_cast<int>(std::ceil((clock - s[i] - move) * 1e3 - 1e-6)));
+      // After the plan's last row nothing is left to keep in step with: the final creep follows
+      // at once.
+      row.pause_ms =
+          k + 1 == m ? 0
+                     : std::max(0, static_cast<int>(std::ceil((clock - s[i] - move) * 1e3 - 1e-6)));
       s[i] += move + 1e-3 * row.pause_ms;
     }
   }
@@ -174,24 +176,25 @@ std::vector<MoveTable::Row> driver_rows(const DriveRules& rules, const Built& b)
 }
 
 // Changes the recipe of a unit where its replay touched at `t`: the row then halved, else its
-// short turns crept, else (in the automatic rows) no antibacklash; where that row has nothing
-// left, the one before it, which brought the unit there (with the turns it left for later).
-// False when no row up to t has anything left.
-bool refine(const Built& b, Recipe& recipe, double t) {
+// short turns crept; in the last rows (the plan's last, the final creep), else no antibacklash;
+// where that row has nothing left, the one before it, which brought the unit there (with the
+// turns it left for later). False when no row up to t has anything left.
+bool refine(const Built& b, Recipe& recipe, long last, double t) {
   if (b.rows.empty()) return false;
   const auto after = std::upper_bound(b.start_s.begin(), b.start_s.end(), t);
   size_t r = after == b.start_s.begin() ? 0 : static_cast<size_t>(after - b.start_s.begin()) - 1;
   for (;; --r) {
-    if (b.from[r] < 0) {
-      if (recipe.backlash) {
-        recipe.backlash = false;
-        return true;
-      }
-    } else if (b.to[r] - b.from[r] >= 2) {
+    const bool planned = b.from[r] >= 0;
+    if (planned && b.to[r] - b.from[r] >= 2) {
       recipe.refined = true;
       return recipe.keys.insert((b.from[r] + b.to[r]) / 2).second;
-    } else if (recipe.eager.insert(b.from[r]).second) {
+    }
+    if (planned && recipe.eager.insert(b.from[r]).second) {
       recipe.refined = true;
+      return true;
+    }
+    if ((!planned || b.to[r] == last) && recipe.backlash) {
+      recipe.backlash = false;
       return true;
     }
     if (r == 0) return false;
@@ -285,7 +288,8 @@ MoveTableExport export_move_table(const Scene& scene, const Trajectory& plan, in
     bool changed = false;
     for (auto [id, t] : touched) {
       const size_t i = index.at(id);
-      if (!scene.layout.positioners[i].obstacle_radius) changed |= refine(built[i], recipe[i], t);
+      if (!scene.layout.positioners[i].obstacle_radius)
+        changed |= refine(built[i], recipe[i], last, t);
     }
     if (!changed)
       throw InputError(origin, 0,

@@ -1,7 +1,8 @@
 // A plan as the move tables of the model's move-table rule set (DESI): per positioner few rows,
 // each joint at the firmware's cruise or holding, the pauses keeping every unit's rows in step
-// with the plan's clock, the antibacklash and final creep rows DESI's software adds, and the
-// whole proved collision free by replaying each axis as the firmware runs it (ramps included).
+// with the plan's clock, DESI's antibacklash approach at the end (3 degrees past the goal, a
+// creep back), and the whole proved collision free by replaying each axis as the firmware runs
+// it (ramps included).
 #pragma once
 
 #include <string>
@@ -15,7 +16,7 @@ struct MoveTableExport {
   MoveTable table;
   int rounds = 0;                     ///< build-and-check rounds
   int refined = 0;                    ///< positioners given rows shorter than the first ones
-  std::vector<int> backlash_skipped;  ///< ids whose antibacklash row would have touched
+  std::vector<int> backlash_skipped;  ///< ids whose antibacklash approach would have touched
   size_t rows = 0;                    ///< in all tables
   size_t max_rows = 0;                ///< of one table
   double makespan_s = 0;              ///< the replay's
@@ -26,11 +27,11 @@ struct MoveTableExport {
 };
 
 /// Rows start every few plan samples; a joint turns in a row only when the turn is long enough to
-/// cruise (shorter ones wait for the next row, the last row takes what is left), and every row
-/// waits for the slowest unit's, so the units keep the plan's order. Where the replay fails
+/// cruise (shorter ones wait for the next row, and the final creep takes what is left), and every
+/// row waits for the slowest unit's, so the units keep the plan's order. Where the replay fails
 /// `check_trajectory` with every layer widened by margin_mm, the rows of the positioners involved
 /// around that time are halved, then made to creep what they would have deferred, then their
-/// antibacklash row is left out. Deterministic for any thread count. InputError (exit code
+/// antibacklash approach is left out. Deterministic for any thread count. InputError (exit code
 /// kCollision) naming `origin` when the plan itself fails check, or when no table within the rule
 /// set keeps two units apart.
 MoveTableExport export_move_table(const Scene& scene, const Trajectory& plan, int threads,

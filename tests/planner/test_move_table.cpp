@@ -64,15 +64,24 @@ TEST(MoveTableExport, RowsAreRefinedWhereTheFirstTablesTouch) {
   EXPECT_GT(e.rounds, 1);
   EXPECT_GT(e.refined, 0);
   expect_sound(p, e);
-  // DESI's automatic rows end every moving unit's table: the antibacklash backup, then the creep
-  // to the goal.
+  // Every moving unit's table ends with DESI's antibacklash approach: the last row turns each
+  // joint to 3 degrees past its goal against the final approach (theta above, phi below), and
+  // the final creep comes back from there (to within the half cruise step the row could not
+  // make: 17 creep steps).
   const DriveRules& r = *p.scene.model.drive;
+  const int creep3 = axis_for(r, 3 * kRadPerDeg, false).steps;
   size_t backed = 0;
   for (const MoveTable::Unit& u : e.table.units)
     if (u.rows.size() >= 2) {
-      const MoveTable::Row& b = u.rows[u.rows.size() - 2];
-      backed += b.axis[0].steps == axis_for(r, 3 * kRadPerDeg, true).steps &&
-                b.axis[1].steps == axis_for(r, -3 * kRadPerDeg, true).steps;
+      const MoveTable::Row& c = u.rows.back();
+      backed += !c.axis[0].cruise && !c.axis[1].cruise &&
+                std::abs(c.axis[0].steps + creep3) <= 17 &&
+                std::abs(c.axis[1].steps - creep3) <= 17;
+      // One creep row for the approach, not DESI's backup row before it as well.
+      const MoveTable::Row& before = u.rows[u.rows.size() - 2];
+      EXPECT_FALSE(!before.axis[0].cruise && before.axis[0].steps == creep3 &&
+                   !before.axis[1].cruise && before.axis[1].steps == -creep3)
+          << u.id;
     }
   EXPECT_GT(backed, e.table.units.size() / 2);
   const MoveTableExport two = export_move_table(p.scene, p.plan.trajectory, 2, "plan.csv");
@@ -95,15 +104,18 @@ TEST(MoveTableExport, ABackupThatWouldTouchIsLeftOut) {
   const MoveTableExport e = export_move_table(p.scene, p.plan.trajectory, 1, "plan.csv");
   ASSERT_FALSE(e.backlash_skipped.empty());
   expect_sound(p, e);
-  const DriveRules& r = *p.scene.model.drive;
+  // Their final creep is what the last row's cruise steps left (half a step: 17 creep steps),
+  // not a 3 degree approach.
   for (const MoveTable::Unit& u : e.table.units) {
     if (std::find(e.backlash_skipped.begin(), e.backlash_skipped.end(), u.id) ==
-        e.backlash_skipped.end())
+            e.backlash_skipped.end() ||
+        u.rows.empty())
       continue;
-    for (const MoveTable::Row& row : u.rows)
-      EXPECT_FALSE(row.axis[0].steps == axis_for(r, 3 * kRadPerDeg, true).steps &&
-                   !row.axis[0].cruise)
-          << u.id;
+    const MoveTable::Row& c = u.rows.back();
+    for (int joint = 0; joint < 2; ++joint)
+      if (!c.axis[joint].cruise) {
+        EXPECT_LE(std::abs(c.axis[joint].steps), 17) << u.id;
+      }
   }
 }
 

@@ -79,9 +79,11 @@ Built build(const Scene& scene, const Trajectory& plan, size_t i, const Recipe& 
   };
   // DESI's software backs each joint that moved off against its final approach after the rows
   // and creeps it back to the goal (posmovetable's _calculate_true_moves), so that the gears'
-  // play is always taken up from one side. Here the last row turns the joint straight to where
-  // that backup would end — at cruise where the turn is long enough — and the final creep comes
-  // back from there: the same approach, a creep row fewer.
+  // play is always taken up from one side. The last row can instead turn the joint straight to
+  // where that backup would end, at cruise where the turn is long enough, and the final creep
+  // come back from there: the same approach, a creep row fewer. That is quicker unless it makes a
+  // turn that would have cruised too short to (a joint coming down onto a goal it backs off
+  // above): each unit takes the quicker of the two.
   double backup[2] = {0, 0};
   for (int joint = 0; joint < 2 && rules.backlash > 0 && recipe.backlash; ++joint)
     for (long k = 1; k <= last; ++k)
@@ -89,27 +91,71 @@ Built build(const Scene& scene, const Trajectory& plan, size_t i, const Recipe& 
         backup[joint] = -rules.backlash_dir[joint] * rules.backlash;
         break;
       }
-  for (auto it = recipe.keys.begin(); std::next(it) != recipe.keys.end(); ++it) {
-    const long from = *it, to = *std::next(it);
+  const bool backs = backup[0] != 0 || backup[1] != 0;
+  // The row from `from` to `to`, each joint turned by `extra` past where the plan has it then;
+  // `made[joint]`: its turn is made even too short to cruise (it creeps).
+  const auto row_to = [&](const double from_q[2], long to, const double extra[2],
+                          const bool made[2]) {
     MoveTable::Row row;
     for (int joint = 0; joint < 2; ++joint) {
-      const double want = at(to, joint) + (to == last ? backup[joint] : 0) - q[joint];
+      const double want = at(to, joint) + extra[joint] - from_q[joint];
       // A turn too short to cruise would creep at 1.5 % of cruise speed, holding every unit's
-      // next row back: it waits, and the next row takes it with its own; what the last row
-      // leaves, the final creep takes, unless the approach needs it made.
-      const bool small =
-          recipe.eager.count(from) || (to == last && (backup[joint] != 0 || !rules.final_creep));
-      if (small || std::abs(want) > 2 * rules.ramp + rules.min_cruise)
-        row.axis[joint] = turn(rules, q[joint], want, true, lo[joint], hi[joint]);
+      // next row back: it waits, and the next row takes it with its own.
+      if (made[joint] || std::abs(want) > 2 * rules.ramp + rules.min_cruise)
+        row.axis[joint] = turn(rules, from_q[joint], want, true, lo[joint], hi[joint]);
     }
-    push(row, from, to);
-  }
-  if (rules.final_creep || backup[0] != 0 || backup[1] != 0) {
-    MoveTable::Row row;
+    return row;
+  };
+  const auto after = [&](const double from_q[2], const MoveTable::Row& row, double out[2]) {
     for (int joint = 0; joint < 2; ++joint)
-      row.axis[joint] =
-          turn(rules, q[joint], at(last, joint) - q[joint], false, lo[joint], hi[joint]);
-    if (!holds(row)) push(row, -1, -1);
+      out[joint] = from_q[joint] + axis_motion(rules, row.axis[joint]).distance;
+  };
+  const double none[2] = {0, 0};
+  for (auto it = recipe.keys.begin(); std::next(it) != recipe.keys.end(); ++it) {
+    const long from = *it, to = *std::next(it);
+    const bool eager = recipe.eager.count(from);
+    if (to != last) {
+      const bool made[2] = {eager, eager};
+      push(row_to(q, to, none, made), from, to);
+      continue;
+    }
+    // The last row, and the rows after it: what it leaves, the final creep takes.
+    std::vector<MoveTable::Row> tail[2];
+    for (int way = 0; way < 2; ++way) {
+      const bool folded = way == 0;
+      bool made[2];
+      for (int joint = 0; joint < 2; ++joint)
+        made[joint] = eager || !rules.final_creep || (folded && backup[joint] != 0);
+      double x[2];
+      tail[way].push_back(row_to(q, to, folded ? backup : none, made));
+      after(q, tail[way].back(), x);
+      if (!folded && backs) {
+        MoveTable::Row back;
+        for (int joint = 0; joint < 2; ++joint)
+          if (backup[joint] != 0)
+            back.axis[joint] = turn(rules, x[joint], backup[joint], true, lo[joint], hi[joint]);
+        tail[way].push_back(back);
+        after(x, back, x);
+      }
+      if (rules.final_creep || backs) {
+        MoveTable::Row creep;
+        for (int joint = 0; joint < 2; ++joint)
+          creep.axis[joint] =
+              turn(rules, x[joint], at(last, joint) - x[joint], false, lo[joint], hi[joint]);
+        tail[way].push_back(creep);
+      }
+      if (!backs) break;  // without a backup the two ways are one
+    }
+    const auto took = [&](const std::vector<MoveTable::Row>& rows) {
+      double t = 0;
+      for (const MoveTable::Row& r : rows) t += row_move_time(rules, r);
+      return t;
+    };
+    const std::vector<MoveTable::Row>& best =
+        backs && took(tail[1]) < took(tail[0]) ? tail[1] : tail[0];
+    push(best[0], from, to);
+    for (size_t r = 1; r < best.size(); ++r)
+      if (!holds(best[r])) push(best[r], -1, -1);
   }
   return b;
 }

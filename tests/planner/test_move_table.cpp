@@ -64,26 +64,26 @@ TEST(MoveTableExport, RowsAreRefinedWhereTheFirstTablesTouch) {
   EXPECT_GT(e.rounds, 1);
   EXPECT_GT(e.refined, 0);
   expect_sound(p, e);
-  // Every moving unit's table ends with DESI's antibacklash approach: the last row turns each
-  // joint to 3 degrees past its goal against the final approach (theta above, phi below), and
-  // the final creep comes back from there (to within the half cruise step the row could not
-  // make: 17 creep steps).
+  // Every moving unit's table ends with DESI's antibacklash approach, made the quicker of two
+  // ways: the last row turns each joint to 3 degrees past its goal against the final approach
+  // (theta above, phi below) and the final creep comes back (to within the half cruise step the
+  // row could not make: 17 creep steps); or, as DESI's software writes it, a backup row of 3
+  // degrees after the last and the final creep back. Most take the first, a creep row fewer.
   const DriveRules& r = *p.scene.model.drive;
   const int creep3 = axis_for(r, 3 * kRadPerDeg, false).steps;
-  size_t backed = 0;
+  size_t folded = 0, desi_way = 0;
   for (const MoveTable::Unit& u : e.table.units)
     if (u.rows.size() >= 2) {
-      const MoveTable::Row& c = u.rows.back();
-      backed += !c.axis[0].cruise && !c.axis[1].cruise &&
+      const MoveTable::Row &c = u.rows.back(), &before = u.rows[u.rows.size() - 2];
+      folded += !c.axis[0].cruise && !c.axis[1].cruise &&
                 std::abs(c.axis[0].steps + creep3) <= 17 &&
                 std::abs(c.axis[1].steps - creep3) <= 17;
-      // One creep row for the approach, not DESI's backup row before it as well.
-      const MoveTable::Row& before = u.rows[u.rows.size() - 2];
-      EXPECT_FALSE(!before.axis[0].cruise && before.axis[0].steps == creep3 &&
-                   !before.axis[1].cruise && before.axis[1].steps == -creep3)
-          << u.id;
+      desi_way += !before.axis[0].cruise && before.axis[0].steps == creep3 &&
+                  !before.axis[1].cruise && before.axis[1].steps == -creep3;
     }
-  EXPECT_GT(backed, e.table.units.size() / 2);
+  EXPECT_GT(folded, e.table.units.size() / 2);
+  EXPECT_GT(desi_way, 0u);
+  EXPECT_LT(desi_way, folded / 4);
   const MoveTableExport two = export_move_table(p.scene, p.plan.trajectory, 2, "plan.csv");
   ASSERT_EQ(two.table.units.size(), e.table.units.size());
   for (size_t k = 0; k < e.table.units.size(); ++k) {

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "models/envelope.h"
+#include "models/error.h"
 #include "models/units.h"
 #include "planner/decollide.h"
 #include "planner/parallel.h"
@@ -192,6 +193,27 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& tr, int threa
                                 pr.uncertified_t, pr.min, 0});
     }
   return r;
+}
+
+std::string first_problem(const CheckResult& c) {
+  if (!c.collisions.empty())
+    return "positioners " + std::to_string(c.collisions[0].id_a) + " and " +
+           std::to_string(c.collisions[0].id_b) + " collide at " +
+           std::to_string(c.collisions[0].t_s) + " s";
+  if (!c.violations.empty())
+    return "positioner " + std::to_string(c.violations[0].id) + ": " + c.violations[0].what +
+           " at " + std::to_string(c.violations[0].t_s) + " s";
+  return "";
+}
+
+void require_passes_check(const Scene& scene, const Trajectory& plan, int threads,
+                          const std::string& origin) {
+  const CheckResult c = check_trajectory(scene, plan, threads);
+  if (!c.collisions.empty() || !c.violations.empty())
+    throw InputError(origin, 0,
+                     "the plan fails check (" + first_problem(c) +
+                         "; fibertwin check --traj lists all); nothing written",
+                     ExitCode::kCollision);
 }
 
 }  // namespace fibertwin

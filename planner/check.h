@@ -58,4 +58,13 @@ CheckResult check_trajectory(const Scene& scene, const Trajectory& trajectory, i
                              bool any_timing = false, CheckGoal goal = CheckGoal::kTargets,
                              bool separating = false);
 
+/// The first collision or violation of `c` in words, for a message ("positioners 3 and 4
+/// collide at 1.250000 s", "positioner 7: alpha speed at 0.300000 s"); empty when it has neither.
+std::string first_problem(const CheckResult& c);
+
+/// A plan a driver's form is made from must pass check: InputError (exit code kCollision) naming
+/// `origin` and the first problem otherwise ("the plan fails check (...); nothing written").
+void require_passes_check(const Scene& scene, const Trajectory& plan, int threads,
+                          const std::string& origin);
+
 }  // namespace fibertwin

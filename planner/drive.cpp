@@ -547,17 +547,10 @@ DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const Planne
   // The driver's move may not follow the plan exactly, so it is checked as any trajectory.
   const CheckResult c = check_trajectory(scene, driven.trajectory, params.threads);
   if (!c.collisions.empty() || !c.violations.empty()) {
-    const std::string first =
-        !c.collisions.empty()
-            ? "positioners " + std::to_string(c.collisions[0].id_a) + " and " +
-                  std::to_string(c.collisions[0].id_b) + " collide"
-            : "positioner " + std::to_string(c.violations[0].id) + ": " + c.violations[0].what;
-    throw InternalError(
-        "plan --drive: the driver's move fails check (" + std::to_string(c.collisions.size()) +
-        " collisions, " + std::to_string(c.violations.size()) + " violations; first: " + first +
-        " at t = " +
-        std::to_string(!c.collisions.empty() ? c.collisions[0].t_s : c.violations[0].t_s) +
-        " s); nothing written");
+    throw InternalError("plan --drive: the driver's move fails check (" +
+                        std::to_string(c.collisions.size()) + " collisions, " +
+                        std::to_string(c.violations.size()) +
+                        " violations; first: " + first_problem(c) + "); nothing written");
   }
   if (replan) planned = std::move(*replan);
   planned.trajectory = driven.trajectory;

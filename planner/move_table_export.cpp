@@ -265,14 +265,6 @@ double replay_margin_mm(const Scene& scene) {
   return stray * (alpha_arm + 2 * beta_lever);
 }
 
-std::string first_problem(const CheckResult& c) {
-  if (!c.collisions.empty())
-    return "positioners " + std::to_string(c.collisions[0].id_a) + " and " +
-           std::to_string(c.collisions[0].id_b) + " collide at " +
-           std::to_string(c.collisions[0].t_s) + " s";
-  return "positioner " + std::to_string(c.violations[0].id) + ": " + c.violations[0].what;
-}
-
 }  // namespace
 
 MoveTableExport export_move_table(const Scene& scene, const Trajectory& plan, int threads,
@@ -280,12 +272,7 @@ MoveTableExport export_move_table(const Scene& scene, const Trajectory& plan, in
   FIBERTWIN_DEMAND(scene.model.drive && scene.model.drive->kind == DriveRules::Kind::kMoveTable,
                    "export_move_table: the model has no move-table rule set");
   const DriveRules& rules = *scene.model.drive;
-  const CheckResult planned = check_trajectory(scene, plan, threads);
-  if (!planned.collisions.empty() || !planned.violations.empty())
-    throw InputError(origin, 0,
-                     "the plan fails check (" + first_problem(planned) +
-                         "; fibertwin check --traj lists all); nothing written",
-                     ExitCode::kCollision);
+  require_passes_check(scene, plan, threads, origin);
   const size_t n = scene.layout.positioners.size();
   std::map<int, size_t> index;
   for (size_t i = 0; i < n; ++i) index[scene.layout.positioners[i].id] = i;

@@ -16,25 +16,13 @@ namespace {
 // deg, where a chord and the plan's samples differ by less than the file's six decimals.
 constexpr int kHalvings = 8;
 
-std::string first_problem(const CheckResult& c) {
-  if (!c.collisions.empty())
-    return "positioners " + std::to_string(c.collisions[0].id_a) + " and " +
-           std::to_string(c.collisions[0].id_b) + " collide";
-  return "positioner " + std::to_string(c.violations[0].id) + ": " + c.violations[0].what;
-}
-
 }  // namespace
 
 PointExport export_point_paths(const Scene& scene, const Trajectory& plan, int threads,
                                const std::string& origin) {
   FIBERTWIN_DEMAND(scene.model.drive && scene.model.drive->kind == DriveRules::Kind::kPoints,
                    "export_point_paths: the model has no point-list rule set");
-  const CheckResult planned = check_trajectory(scene, plan, threads);
-  if (!planned.collisions.empty() || !planned.violations.empty())
-    throw InputError(origin, 0,
-                     "the plan fails check (" + first_problem(planned) +
-                         "; fibertwin check --traj lists all); nothing written",
-                     ExitCode::kCollision);
+  require_passes_check(scene, plan, threads, origin);
   std::map<int, size_t> index;
   for (size_t i = 0; i < scene.layout.positioners.size(); ++i)
     index[scene.layout.positioners[i].id] = i;

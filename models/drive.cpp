@@ -35,20 +35,16 @@ const DriveRules& segment_rules(const Model& model, const std::string& what) {
     throw InputError(what + ": the model '" + model.name +
                          "' has no drive rule set (a \"drive\" object, docs/formats.md)",
                      ExitCode::kUsage);
-  if (model.drive->kind == DriveRules::Kind::kMoveTable)
-    throw InputError(
-        what + ": the model '" + model.name + "' has the move-table rule set '" +
-            model.drive->name +
-            "', whose tables are made from any plan that passes check: write them with "
-            "fibertwin export --traj",
-        ExitCode::kUsage);
-  if (model.drive->kind == DriveRules::Kind::kPoints)
-    throw InputError(
-        what + ": the model '" + model.name + "' has the point-list rule set '" +
-            model.drive->name +
-            "', which takes any plan that passes check as it is: write its point lists with "
-            "fibertwin export --traj",
-        ExitCode::kUsage);
+  // The other kinds take any plan that passes check as it is: export makes their form of it.
+  if (model.drive->kind != DriveRules::Kind::kSegments) {
+    const bool points = model.drive->kind == DriveRules::Kind::kPoints;
+    throw InputError(what + ": the model '" + model.name + "' has the " +
+                         (points ? "point-list" : "move-table") + " rule set '" +
+                         model.drive->name +
+                         "', which takes any plan that passes check as it is: write its " +
+                         (points ? "point lists" : "move tables") + " with fibertwin export --traj",
+                     ExitCode::kUsage);
+  }
   return *model.drive;
 }
 

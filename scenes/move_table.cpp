@@ -257,22 +257,12 @@ void write_move_table(const std::string& path, const MoveTable& table, const Dri
 }
 
 bool is_move_table_file(const std::string& path) {
-  try {
-    const nlohmann::json root = nlohmann::json::parse(read_input_file(path));
-    return root.is_object() && root.contains("format") && root["format"] == kFormat;
-  } catch (const std::exception&) {
-    return false;
-  }
+  return json_file_has_format(path, kFormat);
 }
 
 MoveTable read_move_table(const std::string& path) {
   const std::string text = read_input_file(path);
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, 0, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json root = parse_json_text(text, path);
   const auto fail = [&](long line, const std::string& field, const std::string& what) {
     throw InputError(path, line, "field '" + field + "': " + what);
   };

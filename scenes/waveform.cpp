@@ -212,12 +212,7 @@ void write_waveform(const std::string& path, const Waveform& w, WaveformFormat f
 
 Waveform read_waveform(const std::string& path) {
   const std::string text = read_input_file(path);
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, 0, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json root = parse_json_text(text, path);
   const auto fail = [&](long line, const std::string& field, const std::string& what) {
     throw InputError(path, line, "field '" + field + "': " + what);
   };

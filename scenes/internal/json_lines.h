@@ -1,5 +1,7 @@
-// Where in a JSON text an object of the root's one array of objects begins: the line a reader's
-// message names for a field of that object (nlohmann-json keeps no positions).
+// What the JSON readers of scenes/ (waveforms, point lists, move tables) share: the text parsed
+// with the file named on an error, a file told by its "format" field, and where in the text an
+// object of the root's one array of objects begins, the line a reader's message names for a
+// field of that object (nlohmann-json keeps no positions).
 #pragma once
 
 // Private to scenes/ and its tests (CMakeLists.txt: fibertwin_internal_access).
@@ -8,9 +10,35 @@
 #endif
 
 #include <cstddef>
+#include <exception>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
+#include "models/error.h"
+#include "models/input_file.h"
+
 namespace fibertwin {
+
+/// `text`, read from `path`, parsed; InputError naming the file when it is not JSON.
+inline nlohmann::json parse_json_text(const std::string& text, const std::string& path) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, 0, std::string("not valid JSON: ") + e.what());
+  }
+}
+
+/// Is `path` a JSON object whose "format" field is `format`? False for anything else, a file
+/// that cannot be read included.
+inline bool json_file_has_format(const std::string& path, const char* format) {
+  try {
+    const nlohmann::json root = nlohmann::json::parse(read_input_file(path));
+    return root.is_object() && root.contains("format") && root["format"] == format;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
 
 /// The line of the `index`-th object at depth 2 (the objects of an array at the root); 0 when
 /// there is no such object.

@@ -11,9 +11,30 @@ JointPose lerp(const JointPose& a, const JointPose& b, double t) {
   return {a.alpha + (b.alpha - a.alpha) * t, a.beta + (b.beta - a.beta) * t};
 }
 
-double clearance_at(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double t) {
-  return capsule_clearance(layer_capsule(*a.arm, layer, lerp(a.from, a.to, t)),
-                           layer_capsule(*b.arm, layer, lerp(b.from, b.to, t)));
+// One motion's capsule of one layer along its move. A motion that holds is at its first pose at
+// every instant (to the bit: from + 0 · t), so its capsule is made once: the timed search checks
+// holds against its neighbours' steps a million times a plan (a tenth of the default field's).
+class Along {
+ public:
+  Along(const Motion& m, const EnvelopeLayer& layer)
+      : m_(m),
+        layer_(layer),
+        still_(m.from == m.to),
+        held_(still_ ? layer_capsule(*m.arm, layer, m.from)
+                     : Capsule{Vec2::Zero(), Vec2::Zero(), 0}) {}
+  Capsule at(double t) const {
+    return still_ ? held_ : layer_capsule(*m_.arm, layer_, lerp(m_.from, m_.to, t));
+  }
+
+ private:
+  const Motion& m_;
+  const EnvelopeLayer& layer_;
+  bool still_;
+  Capsule held_;
+};
+
+double clearance_at(const Along& a, const Along& b, double t) {
+  return capsule_clearance(a.at(t), b.at(t));
 }
 
 // Combined displacement bound of both capsules over the whole interval.
@@ -39,7 +60,8 @@ double sweep_bound(const Arm& arm, const EnvelopeLayer& layer, double d_alpha, d
 bool swept_clear(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double threshold,
                  double resolution_mm) {
   const double sweep = pair_sweep(a, b, layer);
-  const double c0 = clearance_at(a, b, layer, 0), c1 = clearance_at(a, b, layer, 1);
+  const Along along_a(a, layer), along_b(b, layer);
+  const double c0 = clearance_at(along_a, along_b, 0), c1 = clearance_at(along_a, along_b, 1);
   if (c0 < threshold || c1 < threshold) return false;
   if (interval_lower_bound(c0, c1, sweep, 1) >= threshold) return true;
   // Bisect the intervals whose bound does not yet prove the threshold (explicit stack, bounded).
@@ -55,7 +77,7 @@ bool swept_clear(const Motion& a, const Motion& b, const EnvelopeLayer& layer, d
     if (interval_lower_bound(iv.c0, iv.c1, sweep, width) >= threshold) continue;
     if (sweep * width < resolution_mm || top + 2 > 64) return false;
     const double tm = 0.5 * (iv.t0 + iv.t1);
-    const double cm = clearance_at(a, b, layer, tm);
+    const double cm = clearance_at(along_a, along_b, tm);
     if (cm < threshold) return false;
     stack[top++] = {tm, iv.t1, cm, iv.c1};
     stack[top++] = {iv.t0, tm, iv.c0, cm};
@@ -70,9 +92,9 @@ bool swept_apart(const Motion& a, const Motion& b, const EnvelopeLayer& layer, d
   // c - (la·ws + lb·wu) / 2. Cells are split across their longer side (in mm of sweep).
   const double la = sweep_bound(*a.arm, layer, a.to.alpha - a.from.alpha, a.to.beta - a.from.beta);
   const double lb = sweep_bound(*b.arm, layer, b.to.alpha - b.from.alpha, b.to.beta - b.from.beta);
+  const Along along_a(a, layer), along_b(b, layer);
   auto clearance = [&](double s, double u) {
-    return capsule_clearance(layer_capsule(*a.arm, layer, lerp(a.from, a.to, s)),
-                             layer_capsule(*b.arm, layer, lerp(b.from, b.to, u)));
+    return capsule_clearance(along_a.at(s), along_b.at(u));
   };
   struct Cell {
     double s0, s1, u0, u1;
@@ -104,7 +126,8 @@ SweptClearance swept_min_clearance(const Motion& a, const Motion& b, const Envel
                                    double resolution_mm, int max_evaluations) {
   const double sweep = pair_sweep(a, b, layer);
   SweptClearance best;
-  const double c0 = clearance_at(a, b, layer, 0), c1 = clearance_at(a, b, layer, 1);
+  const Along along_a(a, layer), along_b(b, layer);
+  const double c0 = clearance_at(along_a, along_b, 0), c1 = clearance_at(along_a, along_b, 1);
   best.value = c0;
   best.at = 0;
   if (c1 < best.value) best = {c1, 0, 1, true};
@@ -136,7 +159,7 @@ SweptClearance swept_min_clearance(const Motion& a, const Motion& b, const Envel
       continue;
     }
     const double tm = 0.5 * (iv.t0 + iv.t1);
-    const double cm = clearance_at(a, b, layer, tm);
+    const double cm = clearance_at(along_a, along_b, tm);
     if (cm < best.value) best = {cm, 0, tm, true};
     work.push_back({tm, iv.t1, cm, iv.c1});
     work.push_back({iv.t0, tm, iv.c0, cm});

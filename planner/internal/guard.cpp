@@ -62,23 +62,47 @@ double exact_pair_clearance(const Problem& problem, const std::vector<JointPose>
                            frame_capsule(arm_frame(s.arms[j], poses[j]), s.model.layers[l]));
 }
 
+namespace {
+
+// The guard's rule on one layer, from the two motions' capsules and sweeps.
+bool layer_step_clear(const Problem& p, const EnvelopeLayer& layer, const Motion& a,
+                      const ArmFrame& fa, const Capsule& ca, double sweep_a, const Motion& b,
+                      const ArmFrame& fb, const Capsule& cb, double sweep_b) {
+  const double threshold = p.params.guard_clearance_mm;
+  const double sweep = sweep_a + sweep_b;  // pair_sweep_bound
+  // Quickest proof: the centres apart by the threshold and the sweep (then the exact clearance
+  // passes the quick proof below as well).
+  if (centres_apart(ca, fa, cb, fb, layer, threshold + sweep)) return true;
+  const double now = capsule_clearance(ca, cb);
+  if (now < threshold) return false;
+  // Quick proof first: the clearance now less how far the two capsules can come closer.
+  if (now - sweep >= threshold) return true;
+  return p.params.async_guard ? swept_apart(a, b, layer, threshold)
+                              : swept_clear(a, b, layer, threshold);
+}
+
+double motion_sweep(const Motion& m, const EnvelopeLayer& layer) {
+  return sweep_bound(*m.arm, layer, m.to.alpha - m.from.alpha, m.to.beta - m.from.beta);
+}
+
+}  // namespace
+
 bool pair_step_clear(const Problem& p, const Motion& a, const ArmFrame& fa, const Motion& b,
                      const ArmFrame& fb) {
-  const double threshold = p.params.guard_clearance_mm;
-  for (const EnvelopeLayer& layer : p.scene->model.layers) {
-    const Capsule ca = frame_capsule(fa, layer), cb = frame_capsule(fb, layer);
-    const double sweep = pair_sweep_bound(a, b, layer);
-    // Quickest proof: the centres apart by the threshold and the sweep (then the exact clearance
-    // passes the quick proof below as well).
-    if (centres_apart(ca, fa, cb, fb, layer, threshold + sweep)) continue;
-    const double now = capsule_clearance(ca, cb);
-    if (now < threshold) return false;
-    // Quick proof first: the clearance now less how far the two capsules can come closer.
-    if (now - sweep >= threshold) continue;
-    const bool clear = p.params.async_guard ? swept_apart(a, b, layer, threshold)
-                                            : swept_clear(a, b, layer, threshold);
-    if (!clear) return false;
-  }
+  for (const EnvelopeLayer& layer : p.scene->model.layers)
+    if (!layer_step_clear(p, layer, a, fa, frame_capsule(fa, layer), motion_sweep(a, layer), b, fb,
+                          frame_capsule(fb, layer), motion_sweep(b, layer)))
+      return false;
+  return true;
+}
+
+bool pair_step_clear(const Problem& p, const Motion& a, const ArmFrame& fa, MotionShape sa,
+                     const Motion& b, const ArmFrame& fb, MotionShape sb) {
+  const std::vector<EnvelopeLayer>& layers = p.scene->model.layers;
+  for (size_t l = 0; l < layers.size(); ++l)
+    if (!layer_step_clear(p, layers[l], a, fa, sa.capsules[l], sa.sweeps[l], b, fb, sb.capsules[l],
+                          sb.sweeps[l]))
+      return false;
   return true;
 }
 

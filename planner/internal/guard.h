@@ -44,6 +44,18 @@ double exact_pair_clearance(const Problem& problem, const std::vector<JointPose>
 bool pair_step_clear(const Problem& problem, const Motion& a, const ArmFrame& fa, const Motion& b,
                      const ArmFrame& fb);
 
+/// One motion's part of the guard's rule, per layer: its capsule at the first pose and its
+/// sweep_bound. Kept by those that check one motion against many (the timed search checks each
+/// step of its own against every neighbour at many times).
+struct MotionShape {
+  const Capsule* capsules;  ///< per layer
+  const double* sweeps;     ///< per layer
+};
+
+/// pair_step_clear with the two motions' shapes given: the same answer.
+bool pair_step_clear(const Problem& problem, const Motion& a, const ArmFrame& fa, MotionShape sa,
+                     const Motion& b, const ArmFrame& fb, MotionShape sb);
+
 /// The reference-envelope clearance of every pair and layer at `poses`.
 void pair_clearances(const Problem& problem, const std::vector<JointPose>& poses,
                      std::vector<double>& clearance);

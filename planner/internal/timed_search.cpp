@@ -51,7 +51,7 @@ TimedSearch::TimedSearch(const Problem& problem, size_t mover, long samples, con
     : problem_(problem), mover_(mover), grid_(problem, mover) {
   const Scene& s = *problem.scene;
   for (int pk : problem.pairs_of[mover]) {
-    Neighbour nb{problem.other(pk, mover), {}, {}, {}, {}, {}, {}};
+    Neighbour nb{problem.other(pk, mover), {}, {}, {}, {}, {}, {}, {}, {}};
     for (long k = 0; k < samples; ++k) {
       nb.poses.push_back(pose_of(nb.index, k));
       if (k > 0 && nb.poses[k] != nb.poses[k - 1]) last_ = std::max(last_, k);
@@ -59,16 +59,24 @@ TimedSearch::TimedSearch(const Problem& problem, size_t mover, long samples, con
     near_.push_back(std::move(nb));
   }
   // Beyond the last sample at which a neighbour moves, every one holds: keep only that far.
+  const size_t layers = s.model.layers.size();
   for (Neighbour& nb : near_) {
     const Arm& arm = s.arms[nb.index];
     nb.poses.resize(static_cast<size_t>(std::min(samples, last_ + 1)));
-    for (const JointPose& q : nb.poses) nb.frames.push_back(arm_frame(arm, q));
-    for (const EnvelopeLayer& layer : s.model.layers) {
+    for (size_t k = 0; k < nb.poses.size(); ++k) {
+      const JointPose& q = nb.poses[k];
+      const JointPose& next = nb.poses[std::min(k + 1, nb.poses.size() - 1)];
+      nb.frames.push_back(arm_frame(arm, q));
+      for (const EnvelopeLayer& layer : s.model.layers) {
+        nb.capsules.push_back(frame_capsule(nb.frames.back(), layer));
+        nb.sweeps.push_back(sweep_bound(arm, layer, next.alpha - q.alpha, next.beta - q.beta));
+      }
+    }
+    for (size_t l = 0; l < layers; ++l) {
+      const EnvelopeLayer& layer = s.model.layers[l];
       std::vector<double> sum{0};
       for (size_t k = 1; k < nb.poses.size(); ++k)
-        sum.push_back(sum.back() + sweep_bound(arm, layer,
-                                               nb.poses[k].alpha - nb.poses[k - 1].alpha,
-                                               nb.poses[k].beta - nb.poses[k - 1].beta));
+        sum.push_back(sum.back() + nb.sweeps[(k - 1) * layers + l]);
       sum.push_back(sum.back());  // holding after the last sample
       const auto [centre, radius] = hull(nb.frames, layer, sum);
       nb.hull_centre.push_back(centre);
@@ -80,36 +88,59 @@ TimedSearch::TimedSearch(const Problem& problem, size_t mover, long samples, con
   }
 }
 
-bool TimedSearch::step_clear(const JointPose& a, const JointPose& b, long k) const {
+void TimedSearch::shape(Steps& out) const {
   const Arm& arm = problem_.scene->arms[mover_];
-  if (!keep_out_clear(arm, a, b)) return false;
-  const Motion mine{&arm, a, b};
-  const ArmFrame f = arm_frame(arm, a);
-  const size_t k0 = static_cast<size_t>(std::min(k, last_)),
-               k1 = static_cast<size_t>(std::min(k + 1, last_));
-  for (const Neighbour& nb : near_) {
-    if (nb.poses.empty()) continue;
-    const Motion theirs{&problem_.scene->arms[nb.index], nb.poses[k0], nb.poses[k1]};
-    if (!pair_step_clear(problem_, mine, f, theirs, nb.frames[k0])) return false;
+  const std::vector<EnvelopeLayer>& layers = problem_.scene->model.layers;
+  const StepPath& path = out.poses;
+  out.frames.clear();
+  out.capsules.clear();
+  out.sweeps.clear();
+  out.keep_out = true;
+  for (size_t k = 1; k < path.size(); ++k) {
+    const JointPose &a = path[k - 1], &b = path[k];
+    out.keep_out = out.keep_out && keep_out_clear(arm, a, b);
+    out.frames.push_back(arm_frame(arm, a));
+    for (const EnvelopeLayer& layer : layers) {
+      out.capsules.push_back(frame_capsule(out.frames.back(), layer));
+      out.sweeps.push_back(sweep_bound(arm, layer, b.alpha - a.alpha, b.beta - a.beta));
+    }
   }
-  return true;
 }
 
-bool TimedSearch::segment(Units a, Units b, long k, StepPath& out) const {
+void TimedSearch::shape(Units a, Units b, Steps& out) const {
   const long steps = grid_.steps(a, b);
-  JointPose prev = JointGrid::pose(a);
-  for (long s = 1; s <= steps; ++s) {
-    const JointPose next = JointGrid::along(a, b, s, steps);
-    if (!step_clear(prev, next, k + s - 1)) return false;
-    out.push_back(next);
-    prev = next;
+  out.poses.assign(1, JointGrid::pose(a));
+  for (long s = 1; s <= steps; ++s) out.poses.push_back(JointGrid::along(a, b, s, steps));
+  shape(out);
+}
+
+bool TimedSearch::steps_clear(const Steps& steps, long k) const {
+  if (!steps.keep_out) return false;
+  const Scene& s = *problem_.scene;
+  const Arm& arm = s.arms[mover_];
+  const size_t layers = s.model.layers.size();
+  for (size_t step = 0; step + 1 < steps.poses.size(); ++step) {
+    const Motion mine{&arm, steps.poses[step], steps.poses[step + 1]};
+    const MotionShape my_shape{&steps.capsules[step * layers], &steps.sweeps[step * layers]};
+    const long at = k + static_cast<long>(step);
+    const size_t k0 = static_cast<size_t>(std::min(at, last_)),
+                 k1 = static_cast<size_t>(std::min(at + 1, last_));
+    for (const Neighbour& nb : near_) {
+      if (nb.poses.empty()) continue;
+      const Motion theirs{&s.arms[nb.index], nb.poses[k0], nb.poses[k1]};
+      if (!pair_step_clear(problem_, mine, steps.frames[step], my_shape, theirs, nb.frames[k0],
+                           {&nb.capsules[k0 * layers], &nb.sweeps[k0 * layers]}))
+        return false;
+    }
   }
   return true;
 }
 
 bool TimedSearch::follows(const StepPath& path, long start) const {
-  for (size_t k = 1; k < path.size(); ++k)
-    if (!step_clear(path[k - 1], path[k], start + static_cast<long>(k) - 1)) return false;
+  Steps steps;
+  steps.poses = path;
+  shape(steps);
+  if (!steps_clear(steps, start)) return false;
   const std::vector<Interval> end = safe_intervals(path.back(), start);
   const long arrive = start + static_cast<long>(path.size()) - 1;
   return !end.empty() && end.back().last == kForever && end.back().first <= arrive;
@@ -122,32 +153,37 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
   const double threshold = problem_.params.guard_clearance_mm;
   const ArmFrame f = arm_frame(arm, q);
   const Motion hold{&arm, q, q};
+  const size_t layers = s.model.layers.size();
   // unsafe[k]: holding q from sample k to k + 1 breaks the guard's rule (pair_step_clear) with a
   // neighbour; from the last sample on nothing moves.
   std::vector<uint8_t> unsafe(static_cast<size_t>(last_) + 1, 0);
   for (const Neighbour& nb : near_) {
     if (nb.poses.empty()) continue;
     const Arm& theirs = s.arms[nb.index];
-    for (size_t l = 0; l < s.model.layers.size(); ++l) {
+    for (size_t l = 0; l < layers; ++l) {
       const EnvelopeLayer& layer = s.model.layers[l];
       const Capsule mine = frame_capsule(f, layer);
+      // Is `mine` clear by the threshold of a disc of radius `r` at `centre`? Proved from its
+      // centre first, without a root (most neighbours are out of reach: 85 % of 15 million looks
+      // on the default field), else measured.
+      const double half = 0.5 * std::abs(layer.s1_mm - layer.s0_mm);
+      const auto apart = [&](const Vec2& centre, double r) {
+        const double by = half + mine.radius + r + threshold + kSlack;
+        if ((0.5 * (mine.a + mine.b) - centre).squaredNorm() >= by * by) return true;
+        return segment_distance(mine.a, mine.b, centre, centre) - mine.radius - r >= threshold;
+      };
       // Out of its reach in every pose it can take.
-      if (segment_distance(mine.a, mine.b, theirs.base, theirs.base) - mine.radius - nb.reach[l] >=
-          threshold)
-        continue;
+      if (apart(theirs.base, nb.reach[l])) continue;
       // Clear of every pose it takes, by more than any of its steps could close: every look
       // below would find `now` less the step's sweep at or above the threshold.
-      if (segment_distance(mine.a, mine.b, nb.hull_centre[l], nb.hull_centre[l]) - mine.radius -
-              nb.hull_radius[l] >=
-          threshold)
-        continue;
+      if (apart(nb.hull_centre[l], nb.hull_radius[l])) continue;
       for (long k = std::min(from, last_); k <= last_;) {
         const size_t k0 = static_cast<size_t>(k);
         if (unsafe[k0]) {
           ++k;
           continue;
         }
-        const double now = capsule_clearance(mine, frame_capsule(nb.frames[k0], layer));
+        const double now = capsule_clearance(mine, nb.capsules[k0 * layers + l]);
         const std::vector<double>& sum = nb.swept[l];
         if (now < threshold) {
           // Until its capsule has moved by the shortfall it cannot have come clear: every sample
@@ -170,7 +206,8 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
         }
         const size_t k1 = static_cast<size_t>(std::min(k + 1, last_));
         const Motion step{&theirs, nb.poses[k0], nb.poses[k1]};
-        if (now - pair_sweep_bound(hold, step, layer) < threshold &&
+        // (pair_sweep_bound of the hold and the step: the hold sweeps nothing.)
+        if (now - nb.sweeps[k0 * layers + l] < threshold &&
             !(problem_.params.async_guard ? swept_apart(hold, step, layer, threshold)
                                           : swept_clear(hold, step, layer, threshold)))
           unsafe[k0] = 1;
@@ -249,11 +286,14 @@ std::optional<StepPath> TimedSearch::search(const JointPose& from, long start, c
     push(win->home(), in, start, start, -1);
   }
   // The first departure in [lo, hi] at which the straight move from `a` to `b` is clear.
-  StepPath scratch;
+  Steps move;
   auto depart = [&](Units a, Units b, long lo, long hi) -> long {
+    if (lo > hi) return -1;
+    shape(a, b, move);
+    // A step into the keep-out fails at every time.
+    if (!move.keep_out) return -1;
     for (long t = lo, tries = 0; t <= hi && tries < kMaxDepartures; ++t, ++tries) {
-      scratch.clear();
-      if (segment(a, b, t, scratch)) return t;
+      if (steps_clear(move, t)) return t;
       if (t >= last_) break;  // nothing moves from here on: later is no different
     }
     return -1;
@@ -272,7 +312,7 @@ std::optional<StepPath> TimedSearch::search(const JointPose& from, long start, c
       const long t =
           depart(here, goal, std::max(node.arrive, free - d), std::min(leave_by, max_end - d));
       if (t >= 0) {
-        const StepPath tail = scratch;
+        const StepPath tail(move.poses.begin() + 1, move.poses.end());
         std::vector<long> chain;
         for (long x = idx; x >= 0; x = nodes[static_cast<size_t>(x)].parent) chain.push_back(x);
         std::reverse(chain.begin(), chain.end());

@@ -58,6 +58,9 @@ class TimedSearch {
     size_t index;
     std::vector<JointPose> poses;  // per sample
     std::vector<ArmFrame> frames;
+    // [sample * layers + layer]: its capsule, and the sweep_bound of its step to the next sample.
+    std::vector<Capsule> capsules;
+    std::vector<double> sweeps;
     // Per layer: how far its capsule may have moved, summed over the steps before each sample.
     std::vector<std::vector<double>> swept;
     std::vector<double> reach;  // per layer: the farthest its capsule reaches from its base
@@ -69,11 +72,21 @@ class TimedSearch {
   // path(), counting the states it expands in `expanded`.
   std::optional<StepPath> search(const JointPose& from, long start, const JointPose& to,
                                  long max_end, int max_nodes, int& expanded) const;
-  // Is the mover's step from `a` to `b`, over samples k to k + 1, clear of every neighbour's?
-  bool step_clear(const JointPose& a, const JointPose& b, long k) const;
-  // The straight move from `a` to `b` at full speed, started at sample k: its poses into `out`;
-  // false if a step is not clear.
-  bool segment(Units a, Units b, long k, StepPath& out) const;
+  // The mover's steps along a path, each with its part of the guard's rule (MotionShape), made
+  // once for every time the path is tried at (a blocked move is tried at many departures).
+  struct Steps {
+    StepPath poses;
+    std::vector<ArmFrame> frames;   // per step, at its first pose
+    std::vector<Capsule> capsules;  // [step * layers + layer]
+    std::vector<double> sweeps;
+    bool keep_out = true;  // every step out of the mover's keep-out
+  };
+  // The rest of `out` made from its poses.
+  void shape(Steps& out) const;
+  // The straight move from `a` to `b` at full speed.
+  void shape(Units a, Units b, Steps& out) const;
+  // Are the steps, the first over samples k to k + 1, each clear of every neighbour's?
+  bool steps_clear(const Steps& steps, long k) const;
 
   const Problem& problem_;
   size_t mover_;

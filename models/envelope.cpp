@@ -14,16 +14,23 @@ JointPose lerp(const JointPose& a, const JointPose& b, double t) {
 // One motion's capsule of one layer along its move. A motion that holds is at its first pose at
 // every instant (to the bit: from + 0 · t), so its capsule is made once: the timed search checks
 // holds against its neighbours' steps a million times a plan (a tenth of the default field's).
+// The capsules a caller has at the two ends are taken where the interpolation gives those poses.
 class Along {
  public:
-  Along(const Motion& m, const EnvelopeLayer& layer)
+  Along(const Motion& m, const EnvelopeLayer& layer, const Capsule* at_from = nullptr,
+        const Capsule* at_to = nullptr)
       : m_(m),
         layer_(layer),
         still_(m.from == m.to),
-        held_(still_ ? layer_capsule(*m.arm, layer, m.from)
-                     : Capsule{Vec2::Zero(), Vec2::Zero(), 0}) {}
+        held_(still_ ? (at_from ? *at_from : layer_capsule(*m.arm, layer, m.from))
+                     : Capsule{Vec2::Zero(), Vec2::Zero(), 0}),
+        from_(at_from && lerp(m.from, m.to, 0) == m.from ? at_from : nullptr),
+        to_(at_to && lerp(m.from, m.to, 1) == m.to ? at_to : nullptr) {}
   Capsule at(double t) const {
-    return still_ ? held_ : layer_capsule(*m_.arm, layer_, lerp(m_.from, m_.to, t));
+    if (still_) return held_;
+    if (t == 0 && from_) return *from_;
+    if (t == 1 && to_) return *to_;
+    return layer_capsule(*m_.arm, layer_, lerp(m_.from, m_.to, t));
   }
 
  private:
@@ -31,6 +38,8 @@ class Along {
   const EnvelopeLayer& layer_;
   bool still_;
   Capsule held_;
+  const Capsule* from_;
+  const Capsule* to_;
 };
 
 double clearance_at(const Along& a, const Along& b, double t) {
@@ -59,8 +68,14 @@ double sweep_bound(const Arm& arm, const EnvelopeLayer& layer, double d_alpha, d
 
 bool swept_clear(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double threshold,
                  double resolution_mm) {
+  return swept_clear(a, b, layer, threshold, KnownCapsules{}, resolution_mm);
+}
+
+bool swept_clear(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double threshold,
+                 const KnownCapsules& known, double resolution_mm) {
   const double sweep = pair_sweep(a, b, layer);
-  const Along along_a(a, layer), along_b(b, layer);
+  const Along along_a(a, layer, known.a_from, known.a_to),
+      along_b(b, layer, known.b_from, known.b_to);
   const double c0 = clearance_at(along_a, along_b, 0), c1 = clearance_at(along_a, along_b, 1);
   if (c0 < threshold || c1 < threshold) return false;
   if (interval_lower_bound(c0, c1, sweep, 1) >= threshold) return true;

@@ -85,6 +85,19 @@ inline double pair_sweep_bound(const Motion& a, const Motion& b, const EnvelopeL
 bool swept_clear(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double threshold,
                  double resolution_mm = 1e-3);
 
+/// Capsules of the layer a caller of swept_clear already has, made as layer_capsule makes them:
+/// each motion's at its first and at its last pose (null where not at hand). swept_clear takes
+/// one only where its interpolation reaches that pose to the bit, so the answer is the same as
+/// without them.
+struct KnownCapsules {
+  const Capsule* a_from = nullptr;
+  const Capsule* a_to = nullptr;
+  const Capsule* b_from = nullptr;
+  const Capsule* b_to = nullptr;
+};
+bool swept_clear(const Motion& a, const Motion& b, const EnvelopeLayer& layer, double threshold,
+                 const KnownCapsules& known, double resolution_mm = 1e-3);
+
 /// Is the clearance of `layer` at least `threshold` between every pose of `a`'s motion and every
 /// pose of `b`'s, whatever their timing (the swept volumes are `threshold` apart)? This holds
 /// when either unit stops, starts late or runs slow within the interval: what a closed loop with

@@ -77,8 +77,9 @@ bool layer_step_clear(const Problem& p, const EnvelopeLayer& layer, const Motion
   if (now < threshold) return false;
   // Quick proof first: the clearance now less how far the two capsules can come closer.
   if (now - sweep >= threshold) return true;
-  return p.params.async_guard ? swept_apart(a, b, layer, threshold)
-                              : swept_clear(a, b, layer, threshold);
+  return p.params.async_guard
+             ? swept_apart(a, b, layer, threshold)
+             : swept_clear(a, b, layer, threshold, KnownCapsules{&ca, nullptr, &cb, nullptr});
 }
 
 double motion_sweep(const Motion& m, const EnvelopeLayer& layer) {

@@ -208,8 +208,11 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
         const Motion step{&theirs, nb.poses[k0], nb.poses[k1]};
         // (pair_sweep_bound of the hold and the step: the hold sweeps nothing.)
         if (now - nb.sweeps[k0 * layers + l] < threshold &&
-            !(problem_.params.async_guard ? swept_apart(hold, step, layer, threshold)
-                                          : swept_clear(hold, step, layer, threshold)))
+            !(problem_.params.async_guard
+                  ? swept_apart(hold, step, layer, threshold)
+                  : swept_clear(hold, step, layer, threshold,
+                                KnownCapsules{&mine, &mine, &nb.capsules[k0 * layers + l],
+                                              &nb.capsules[k1 * layers + l]})))
           unsafe[k0] = 1;
         ++k;
       }

@@ -99,6 +99,40 @@ TEST(Envelope, SweptCheckNeverMissesWhatDenseSamplingFinds) {
   EXPECT_GT(collisions, 5);  // the test exercises colliding motions, too
 }
 
+TEST(Envelope, SweptCheckGivenTheEndCapsulesAnswersAsWithout) {
+  // The timed search hands swept_clear the capsules it keeps at each sample; the answer must be
+  // the one swept_clear reaches alone, on motions near the threshold and on holds.
+  const Model model = load_model("moons");
+  const Arm a = make_arm(model, Vec2(0, 0), 0), b = make_arm(model, Vec2(model.pitch_mm, 0), 0);
+  const double deg = std::numbers::pi / 180;
+  uint64_t rng = 11;
+  int clear = 0, not_clear = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const JointPose a0 = random_pose(rng), b0 = random_pose(rng);
+    const bool hold = k % 3 == 0;
+    const JointPose a1 = hold ? a0
+                              : JointPose{a0.alpha + (unit_uniform(rng) - 0.5) * 4 * deg,
+                                          a0.beta + (unit_uniform(rng) - 0.5) * 4 * deg};
+    const JointPose b1{b0.alpha + (unit_uniform(rng) - 0.5) * 4 * deg,
+                       b0.beta + (unit_uniform(rng) - 0.5) * 4 * deg};
+    const Motion ma{&a, a0, a1}, mb{&b, b0, b1};
+    for (const EnvelopeLayer& layer : model.layers) {
+      const Capsule ca0 = layer_capsule(a, layer, a0), ca1 = layer_capsule(a, layer, a1);
+      const Capsule cb0 = layer_capsule(b, layer, b0), cb1 = layer_capsule(b, layer, b1);
+      // A threshold near the pair's clearance, so that the bisection runs.
+      const double threshold = std::max(0.0, capsule_clearance(ca0, cb0) - 0.05);
+      const bool alone = swept_clear(ma, mb, layer, threshold);
+      EXPECT_EQ(swept_clear(ma, mb, layer, threshold, KnownCapsules{&ca0, &ca1, &cb0, &cb1}),
+                alone);
+      EXPECT_EQ(swept_clear(ma, mb, layer, threshold, KnownCapsules{&ca0, nullptr, &cb0, nullptr}),
+                alone);
+      ++(alone ? clear : not_clear);
+    }
+  }
+  EXPECT_GT(clear, 100);
+  EXPECT_GT(not_clear, 100);
+}
+
 TEST(Envelope, AMotionThatCollidesOnlyMidwayIsCaught) {
   // Two fiber holders pass through each other: clear at both ends, overlapping in the middle.
   const Model model = load_model("moons");

@@ -307,32 +307,24 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
   std::sort(early.begin(), early.end(),
             [&](size_t a, size_t b) { return first[a] != first[b] ? first[a] < first[b] : a < b; });
   const Shifted sh{tr, shifts, last};
-  Trajectory out;
-  out.positioners = n;
-  for (long k = 0; k <= end; ++k) {
-    out.times.push_back(static_cast<double>(k) * dt);
-    for (size_t i = 0; i < n; ++i) {
-      // Those planned again hold their start until their turn.
-      const JointPose q = again[i] ? tr.pose(0, i) : sh.at(i, k);
-      out.alpha.push_back(q.alpha);
-      out.beta.push_back(q.beta);
-    }
-  }
-  auto put = [&](const StepPath& path, size_t i) {
-    for (long k = 0; k <= end; ++k) {
-      const JointPose& q = path[std::min(static_cast<size_t>(k), path.size() - 1)];
-      out.alpha[static_cast<size_t>(k) * n + i] = q.alpha;
-      out.beta[static_cast<size_t>(k) * n + i] = q.beta;
-    }
+  // The move being fitted: everyone shifted, but those planned again, who hold their start until
+  // their turn and then take their way (`own`). Made whole only once it fits: at 20000
+  // positioners, copying it for every rung tried was a third of the plan.
+  std::unordered_map<size_t, StepPath> own;
+  for (size_t i : early) own[i] = StepPath{tr.pose(0, i)};
+  auto pose_at = [&](size_t i, long k) {
+    if (const auto it = own.find(i); it != own.end())
+      return it->second[std::min(static_cast<size_t>(k), it->second.size() - 1)];
+    return sh.at(i, k);
   };
+  auto put = [&](const StepPath& path, size_t i) { own[i] = path; };
   long* left = &budget.first_order;
   // Places `i` (its way into `out`), its search spending `*left`; false if it finds none.
   auto place = [&](size_t i) {
     const int cap = *left > 0 ? static_cast<int>(std::min<long>(kMaxNodes, *left)) : 0;
     std::vector<JointPose> around;
     for (int pk : p.pairs_of[i])
-      for (long k = 0; k <= end; ++k)
-        around.push_back(out.pose(static_cast<size_t>(k), p.other(pk, i)));
+      for (long k = 0; k <= end; ++k) around.push_back(pose_at(p.other(pk, i), k));
     const auto seen = std::find_if(tried.begin(), tried.end(), [&](const Tried& t) {
       return t.mover == i && t.around == around &&
              (t.path ? t.cap == 0 || t.spent <= cap : t.cap >= cap);
@@ -342,7 +334,7 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
       return seen->path.has_value();
     }
     std::optional<StepPath> path;
-    const TimedSearch search(p, i, out);
+    const TimedSearch search(p, i, end + 1, pose_at);
     const long stop = stops[i];
     int spent = 0;
     if (stop <= end) {
@@ -371,7 +363,22 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
   for (int order = 1;; ++order) {
     size_t placed = 0;
     while (placed < early.size() && place(early[placed])) ++placed;
-    if (placed == early.size()) return out;
+    if (placed == early.size()) {
+      Trajectory out;
+      out.positioners = n;
+      out.times.reserve(static_cast<size_t>(end) + 1);
+      out.alpha.reserve((static_cast<size_t>(end) + 1) * n);
+      out.beta.reserve((static_cast<size_t>(end) + 1) * n);
+      for (long k = 0; k <= end; ++k) {
+        out.times.push_back(static_cast<double>(k) * dt);
+        for (size_t i = 0; i < n; ++i) {
+          const JointPose q = pose_at(i, k);
+          out.alpha.push_back(q.alpha);
+          out.beta.push_back(q.beta);
+        }
+      }
+      return out;
+    }
     if (placed == 0 || order == kOrders) return std::nullopt;
     // The one that found no way goes first, those placed before it back to their starts.
     for (size_t m = 0; m < placed; ++m) put(StepPath{tr.pose(0, early[m])}, early[m]);

@@ -5,9 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <map>
 #include <optional>
-#include <tuple>
 #include <unordered_map>
 
 #include "planner/internal/guard.h"
@@ -133,7 +131,20 @@ bool pair_clear(const Problem& p, const Shifted& sh, FrameCache& frames, int pk,
 
 // What pair_clear said of a pair at two shifts, on one trajectory: the rungs of one climb ask the
 // same again (SDSS-V 1027: about half of 277 000 looks).
-using PairLooks = std::map<std::tuple<int, long, long>, bool>;
+struct LookKey {
+  int pair;
+  long shift_a, shift_b;
+  bool operator==(const LookKey&) const = default;
+};
+struct LookHash {
+  size_t operator()(const LookKey& k) const {
+    uint64_t h = static_cast<uint64_t>(k.pair) * 0x9e3779b97f4a7c15ULL;
+    h ^= static_cast<uint64_t>(k.shift_a) + 0xbf58476d1ce4e5b9ULL + (h << 6) + (h >> 2);
+    h ^= static_cast<uint64_t>(k.shift_b) + 0x94d049bb133111ebULL + (h << 6) + (h >> 2);
+    return static_cast<size_t>(h);
+  }
+};
+using PairLooks = std::unordered_map<LookKey, bool, LookHash>;
 
 // Shifts for a move that ends at sample `end`: every positioner shifted by as much as it can up
 // to `common` (one shift keeps the timing between two, so every check of the guard between
@@ -172,7 +183,7 @@ bool settle_shifts(const Problem& p, const Trajectory& tr, const std::vector<lon
       if (again[i]) break;
       if (again[j] || first[j] == kNever || shift[i] == shift[j]) continue;
       const auto [ia, ib] = p.pairs[static_cast<size_t>(pk)];
-      const auto [look, fresh] = looks.try_emplace({pk, shift[ia], shift[ib]}, false);
+      const auto [look, fresh] = looks.try_emplace(LookKey{pk, shift[ia], shift[ib]}, false);
       if (fresh) look->second = pair_clear(p, sh, frames, pk, first, stops);
       if (look->second) continue;
       const size_t lo = shift[i] < shift[j] ? i : j, hi = lo == i ? j : i;

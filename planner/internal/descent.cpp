@@ -16,9 +16,12 @@ bool all_at_goal(const Problem& p, const std::vector<JointPose>& pose) {
 
 void record_sample(Trajectory& tr, double t, const std::vector<JointPose>& pose) {
   tr.times.push_back(t);
-  for (const JointPose& q : pose) {
-    tr.alpha.push_back(q.alpha);
-    tr.beta.push_back(q.beta);
+  const size_t at = tr.alpha.size(), n = pose.size();
+  tr.alpha.resize(at + n);
+  tr.beta.resize(at + n);
+  for (size_t i = 0; i < n; ++i) {
+    tr.alpha[at + i] = pose[i].alpha;
+    tr.beta[at + i] = pose[i].beta;
   }
 }
 

@@ -330,7 +330,7 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
   };
   auto put = [&](const StepPath& path, size_t i) { own[i] = path; };
   long* left = &budget.first_order;
-  // Places `i` (its way into `out`), its search spending `*left`; false if it finds none.
+  // Places `i` (its way into `own`), its search spending `*left`; false if it finds none.
   auto place = [&](size_t i) {
     const int cap = *left > 0 ? static_cast<int>(std::min<long>(kMaxNodes, *left)) : 0;
     std::vector<JointPose> around;

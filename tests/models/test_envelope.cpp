@@ -18,6 +18,13 @@ JointPose random_pose(uint64_t& rng) {
   return {(-90 + 360 * unit_uniform(rng)) * deg, (30 + 330 * unit_uniform(rng)) * deg};
 }
 
+// `q` turned by up to half of `span_deg` either way on each joint: the end of a short motion.
+JointPose nudged(uint64_t& rng, const JointPose& q, double span_deg) {
+  const double deg = std::numbers::pi / 180;
+  return {q.alpha + (unit_uniform(rng) - 0.5) * span_deg * deg,
+          q.beta + (unit_uniform(rng) - 0.5) * span_deg * deg};
+}
+
 TEST(Envelope, SegmentDistancesMatchGeometry) {
   // Parallel, offset by 3.
   EXPECT_NEAR(segment_distance({0, 0}, {4, 0}, {1, 3}, {5, 3}), 3.0, 1e-12);
@@ -65,15 +72,11 @@ TEST(Envelope, CapsuleClearanceSubtractsBothRadii) {
 TEST(Envelope, SweptCheckNeverMissesWhatDenseSamplingFinds) {
   const Model model = load_model("moons");
   const Arm a = make_arm(model, Vec2(0, 0), 0), b = make_arm(model, Vec2(model.pitch_mm, 0), 0);
-  const double deg = std::numbers::pi / 180;
   uint64_t rng = 7;
   int collisions = 0;
   for (int k = 0; k < 300; ++k) {
     JointPose a0 = random_pose(rng), b0 = random_pose(rng);
-    JointPose a1{a0.alpha + (unit_uniform(rng) - 0.5) * 10 * deg,
-                 a0.beta + (unit_uniform(rng) - 0.5) * 10 * deg};
-    JointPose b1{b0.alpha + (unit_uniform(rng) - 0.5) * 10 * deg,
-                 b0.beta + (unit_uniform(rng) - 0.5) * 10 * deg};
+    const JointPose a1 = nudged(rng, a0, 10), b1 = nudged(rng, b0, 10);
     const Motion ma{&a, a0, a1}, mb{&b, b0, b1};
     for (const EnvelopeLayer& layer : model.layers) {
       double dense = 1e300;
@@ -104,17 +107,13 @@ TEST(Envelope, SweptCheckGivenTheEndCapsulesAnswersAsWithout) {
   // the one swept_clear reaches alone, on motions near the threshold and on holds.
   const Model model = load_model("moons");
   const Arm a = make_arm(model, Vec2(0, 0), 0), b = make_arm(model, Vec2(model.pitch_mm, 0), 0);
-  const double deg = std::numbers::pi / 180;
   uint64_t rng = 11;
   int clear = 0, not_clear = 0;
   for (int k = 0; k < 3000; ++k) {
     const JointPose a0 = random_pose(rng), b0 = random_pose(rng);
     const bool hold = k % 3 == 0;
-    const JointPose a1 = hold ? a0
-                              : JointPose{a0.alpha + (unit_uniform(rng) - 0.5) * 4 * deg,
-                                          a0.beta + (unit_uniform(rng) - 0.5) * 4 * deg};
-    const JointPose b1{b0.alpha + (unit_uniform(rng) - 0.5) * 4 * deg,
-                       b0.beta + (unit_uniform(rng) - 0.5) * 4 * deg};
+    const JointPose a1 = hold ? a0 : nudged(rng, a0, 4);
+    const JointPose b1 = nudged(rng, b0, 4);
     const Motion ma{&a, a0, a1}, mb{&b, b0, b1};
     for (const EnvelopeLayer& layer : model.layers) {
       const Capsule ca0 = layer_capsule(a, layer, a0), ca1 = layer_capsule(a, layer, a1);
@@ -168,19 +167,12 @@ double dense_apart(const Arm& a, const Arm& b, const EnvelopeLayer& layer, const
 TEST(Envelope, ApartCheckNeverPassesATimingThatTouches) {
   const Model model = load_model("moons");
   const Arm a = make_arm(model, Vec2(0, 0), 0), b = make_arm(model, Vec2(model.pitch_mm, 0), 0);
-  const double deg = std::numbers::pi / 180;
   uint64_t rng = 11;
   int refused = 0, proved = 0;
   for (int k = 0; k < 160; ++k) {
     const JointPose a0 = random_pose(rng), b0 = random_pose(rng);
-    const Motion ma{&a,
-                    a0,
-                    {a0.alpha + (unit_uniform(rng) - 0.5) * 6 * deg,
-                     a0.beta + (unit_uniform(rng) - 0.5) * 6 * deg}};
-    const Motion mb{&b,
-                    b0,
-                    {b0.alpha + (unit_uniform(rng) - 0.5) * 6 * deg,
-                     b0.beta + (unit_uniform(rng) - 0.5) * 6 * deg}};
+    const Motion ma{&a, a0, nudged(rng, a0, 6)};
+    const Motion mb{&b, b0, nudged(rng, b0, 6)};
     for (const EnvelopeLayer& layer : model.layers) {
       const double dense = dense_apart(a, b, layer, ma, mb, 80);
       const double threshold = 0.02;

@@ -8,6 +8,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "planner/internal/descent.h"
 #include "planner/internal/guard.h"
 #include "planner/internal/timed_search.h"
 
@@ -377,16 +378,12 @@ std::optional<Trajectory> fit(const Problem& p, const Trajectory& tr,
     if (placed == early.size()) {
       Trajectory out;
       out.positioners = n;
-      out.times.reserve(static_cast<size_t>(end) + 1);
       out.alpha.reserve((static_cast<size_t>(end) + 1) * n);
       out.beta.reserve((static_cast<size_t>(end) + 1) * n);
+      std::vector<JointPose> poses(n);
       for (long k = 0; k <= end; ++k) {
-        out.times.push_back(static_cast<double>(k) * dt);
-        for (size_t i = 0; i < n; ++i) {
-          const JointPose q = pose_at(i, k);
-          out.alpha.push_back(q.alpha);
-          out.beta.push_back(q.beta);
-        }
+        for (size_t i = 0; i < n; ++i) poses[i] = pose_at(i, k);
+        record_sample(out, static_cast<double>(k) * dt, poses);
       }
       return out;
     }

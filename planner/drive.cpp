@@ -141,7 +141,7 @@ double next_miss(const JointDrive& d, long at, int s, double aim) {
 // later); once the plan only comes closer to the goal, so that it can still stop exactly there
 // (`approach`); once the plan is at its goal, landing there.
 int choose(const JointDrive& d, const LandingTable& table, const JointState& j, double aim1,
-           double aim2, bool approach, bool landing) {
+           double aim2, bool approach, bool landing, bool overshoot) {
   const long remaining = j.goal - j.at;
   const int sign = remaining < 0 ? -1 : 1;
   const long left = std::abs(remaining);
@@ -174,7 +174,12 @@ int choose(const JointDrive& d, const LandingTable& table, const JointState& j, 
     }
   if (found) return best;
   if (j.v != 0) return brake_step(d, j.v);
-  // At rest too close to land straight: step back once, then come in.
+  // At rest too close to land straight: step back once, then come in — or, where `overshoot`,
+  // go past the goal and come back.
+  if (landing && overshoot)
+    for (long k = left + d.lo; k <= std::min(d.hi, d.change); ++k)
+      if (in_range(sign * static_cast<int>(k)) && table.can_land(0, k - left))
+        return sign * static_cast<int>(k);
   if (landing)
     for (int k = d.lo; k <= std::min(d.hi, d.change); ++k)
       if (in_range(-sign * k) && table.can_land(0, left + k)) return -sign * k;
@@ -283,6 +288,11 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
   std::vector<Tail> tails(n, Tail(tail_length));
   std::vector<int> tail_size(n, 1);
   std::vector<double> behind(n, 0);
+  // Segments in which the guard held a unit at rest that wanted to move. A unit too close to its
+  // goal to land straight must first step back or go past it, and where one way is blocked by a
+  // neighbour already home, the other may not be: each hold tries the next combination of the
+  // two joints' ways (random seed 4's last two, docs/performance.md "The driver's move").
+  std::vector<int> held(n, 0);
   // Each unit's plan clock runs with the segments but no more than `slack` ahead of a
   // neighbour's, and one the guard holds back stops its clock: who passes whom first in the plan
   // is kept through short holds. No clock falls more than `lag` behind the segments, so one
@@ -334,7 +344,7 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
         } else {
           next[i][joint] = choose(drive[joint], table[joint], j, (angle(a1, joint) - j.q0) / step,
                                   (angle(a2, joint) - j.q0) / step, tau >= j.monotone_s + window,
-                                  tau >= j.end_s + window);
+                                  tau >= j.end_s + window, ((held[i] >> joint) & 1) != 0);
         }
       }
       braking[i] = 0;
@@ -396,6 +406,8 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
       std::sort(pending.begin(), pending.end());
       pending.erase(std::unique(pending.begin(), pending.end()), pending.end());
     }
+    for (size_t i = 0; i < n; ++i)
+      if (braking[i] && state[i][0].v == 0 && state[i][1].v == 0) ++held[i];
     for (size_t i = 0; i < n; ++i)
       for (int joint = 0; joint < 2; ++joint) {
         state[i][joint].at += next[i][joint];
@@ -526,23 +538,36 @@ DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const Planne
   DriveResult driven = drive_plan(scene, planned.trajectory, params);
   // Compaction times some passes to the sample, and a drive that follows them late meets the
   // neighbour the plan had already passed: where the driven move leaves short fibers the plan
-  // put on target, the plan without compaction is driven as well, and the better kept (more
-  // fibers on target, then the shorter move). Measured in docs/performance.md ("The driver's
-  // move": 2016 field 9 and random seed 4).
+  // put on target, the plan without compaction is driven as well, and then, where that too
+  // leaves some short, the plan at half the time step (its turns and passes smoother to follow;
+  // its later legs planned the same way). The better is kept: more fibers on target, then the
+  // shorter move. Measured in docs/performance.md ("The driver's move": 2016 field 9, random
+  // seeds 4 and 6-10); half the step for every field drives fewer home (2016 fields 5 and 7).
   const auto on_target = [&](const Trajectory& t) {
     return fibers_on_target(scene, t, t.samples() - 1);
   };
+  const int reached = on_target(planned.trajectory);
   std::optional<PlanResult> replan;
-  if (params.compact && on_target(driven.trajectory) < on_target(planned.trajectory)) {
-    PlannerParams plain = params;
-    plain.compact = false;
-    PlanResult other = fibertwin::plan(make_problem(scene, plain));
-    DriveResult d = drive_plan(scene, other.trajectory, params);
+  const auto try_plan = [&](const PlannerParams& how, const PlannerParams& legs,
+                            const char* followed) {
+    PlanResult other = fibertwin::plan(make_problem(scene, how));
+    DriveResult d = drive_plan(scene, other.trajectory, legs);
+    d.followed = followed;
     const int a = on_target(d.trajectory), b = on_target(driven.trajectory);
     if (a > b || (a == b && d.makespan_s < driven.makespan_s)) {
       replan = std::move(other);
       driven = std::move(d);
     }
+  };
+  if (params.compact && on_target(driven.trajectory) < reached) {
+    PlannerParams plain = params;
+    plain.compact = false;
+    try_plan(plain, params, "plan without compaction");
+  }
+  if (on_target(driven.trajectory) < reached) {
+    PlannerParams finer = params;
+    finer.dt_s = params.dt_s / 2;
+    try_plan(finer, finer, "plan at half the time step");
   }
   // The driver's move may not follow the plan exactly, so it is checked as any trajectory.
   const CheckResult c = check_trajectory(scene, driven.trajectory, params.threads);

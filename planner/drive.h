@@ -5,6 +5,7 @@
 // guard proves each segment and the stop that could follow it (a joint cannot halt at once).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "planner/params.h"
@@ -26,6 +27,9 @@ struct DriveResult {
   double planned_makespan_s = 0;  ///< the plan's, for comparison
   /// 1, or more where units the drive left holding each other were planned again from there.
   int legs = 1;
+  /// Which plan the drive followed: "plan", or (drive_in_place) "plan without compaction" or
+  /// "plan at half the time step".
+  std::string followed = "plan";
 };
 
 /// Follows `planned` (a trajectory for `scene`) under `scene.model.drive`, with the guard of
@@ -34,11 +38,11 @@ struct DriveResult {
 DriveResult drive_plan(const Scene& scene, const Trajectory& planned, const PlannerParams& params);
 
 /// `plan --drive`: drive_plan of `planned`'s move — or, where that leaves short fibers the plan
-/// reaches and the plan of `params` without compaction drives to more, of that plan, which then
-/// replaces `planned` — verified by check_trajectory (collisions, ranges, speeds) and then put in
-/// its place (trajectory, makespan, clearances; a converged
-/// positioner the drive leaves off its target becomes deadlocked). Throws InternalError naming the
-/// first failure, leaving `planned` as it was, if the driver's move fails the check.
+/// reaches and the plan of `params` without compaction, or then at half the time step, drives
+/// more home, of that plan, which then replaces `planned` — verified by check_trajectory
+/// (collisions, ranges, speeds) and then put in its place (trajectory, makespan, clearances; a
+/// converged positioner the drive leaves off its target becomes deadlocked). Throws InternalError
+/// naming the first failure, leaving `planned` as it was, if the driver's move fails the check.
 DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const PlannerParams& params);
 
 }  // namespace fibertwin

@@ -123,6 +123,7 @@ std::string plan_report_json(const Problem& p, const PlanResult& r, const DriveR
                   {"segments", drive->trajectory.samples() - 1},
                   {"landed", drive->landed},
                   {"legs", drive->legs},
+                  {"followed", drive->followed},
                   {"short_ids", drive->short_ids},
                   {"planned_makespan_s", rounded(drive->planned_makespan_s)},
                   {"max_deviation_mm", rounded(drive->max_deviation_mm)},

@@ -153,24 +153,64 @@ TEST(Fields, A2016FieldDrivenLandsEveryTargetOfItsPlan) {
   EXPECT_TRUE(v.empty()) << (v.empty() ? "" : v[0].message());
 }
 
-// Field 9's plan passes one unit by another to the sample (compaction), and the drive, which
-// follows it late, leaves one fiber short; the plan without compaction drives every fiber home,
-// so plan --drive (drive_in_place) takes that one.
-TEST(Fields, A2016FieldTheDriveCannotFollowIsDrivenFromItsPlanWithoutCompaction) {
-  if (testing::shared_dir().empty()) GTEST_SKIP() << "../shared/data is absent: skipping";
-  const Scene scene = testing::moons_2016_scene(9);
+// The plan of random field 4 passes units by each other to the sample (compaction), and the
+// drive, which follows it late, leaves fibers short; the plan without compaction drives every
+// fiber home, so plan --drive (drive_in_place) takes that one. Its last two units (566, 692) come
+// home only by going past their goals and back: each stops 20-26 steps short, fewer than the
+// least speed moves, beside a neighbour already home on the side it would step back to.
+TEST(Fields, ARandomFieldTheDriveCannotFollowIsDrivenFromItsPlanWithoutCompaction) {
+  const Scene scene = testing::hex_scene(1051, 4);
   PlannerParams params;
   params.threads = 2;
   PlanResult planned = plan(make_problem(scene, params));
   const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
+  EXPECT_EQ(reached, 1050);
   const DriveResult first = drive_plan(scene, planned.trajectory, params);
   EXPECT_LT(fibers_on_target(scene, first.trajectory, first.trajectory.samples() - 1), reached);
   const DriveResult d = drive_in_place(scene, planned, params);
+  EXPECT_EQ(d.followed, "plan without compaction");
   const CheckResult c = check_trajectory(scene, planned.trajectory, 2);
   EXPECT_TRUE(c.ok());
   EXPECT_EQ(c.converged, reached);
   EXPECT_EQ(d.short_ids.size(), 0u);
   EXPECT_LE(static_cast<int>(planned.trajectory.samples()) - 1, scene.model.drive->max_segments);
+}
+
+// Random field 8: neither its plan nor the plan without compaction is one the drive follows to
+// every target (unit 85 is held at its start until the plan has moved on); the plan at half the
+// time step is, and plan --drive takes it.
+TEST(Fields, ARandomFieldNeitherPlanDrivesHomeIsDrivenFromItsPlanAtHalfTheStep) {
+  const Scene scene = testing::hex_scene(1051, 8);
+  PlannerParams params;
+  params.threads = 2;
+  PlanResult planned = plan(make_problem(scene, params));
+  const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
+  EXPECT_EQ(reached, 1048);
+  const DriveResult d = drive_in_place(scene, planned, params);
+  EXPECT_EQ(d.followed, "plan at half the time step");
+  EXPECT_TRUE(d.short_ids.empty());
+  const CheckResult c = check_trajectory(scene, planned.trajectory, 2);
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.converged, reached);
+  EXPECT_LE(static_cast<int>(planned.trajectory.samples()) - 1, scene.model.drive->max_segments);
+}
+
+// Random field 7: two units the drive brakes beside their goals, at rest a few steps short (fewer
+// than the least speed moves) with the way back blocked by a neighbour already home, land by
+// going past the goal and back (before, they held there and the field's drive left them short).
+TEST(Fields, ARandomFieldsLastUnitsGoPastTheirGoalsWhereSteppingBackIsBlocked) {
+  const Scene scene = testing::hex_scene(1051, 7);
+  PlannerParams params;
+  params.threads = 2;
+  const PlanResult planned = plan(make_problem(scene, params));
+  const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
+  EXPECT_EQ(reached, 1050);
+  const DriveResult d = drive_plan(scene, planned.trajectory, params);
+  EXPECT_TRUE(d.short_ids.empty()) << d.short_ids.size() << " short, the first " << d.short_ids[0];
+  const CheckResult c = check_trajectory(scene, d.trajectory, 2);
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.converged, reached);
+  EXPECT_LE(static_cast<int>(d.trajectory.samples()) - 1, scene.model.drive->max_segments);
 }
 
 TEST(Fields, OutputIsBitIdenticalForOneAndTwoThreads) {

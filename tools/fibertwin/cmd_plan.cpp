@@ -105,10 +105,10 @@ int run_plan(const PlanOptions& o) {
       std::printf(
           "drive %s: %d / %zu at their planned final poses in %.2f s (%zu segments), "
           "fiber within %.3f mm of the plan (mean of each unit's largest %.3f mm), "
-          "%ld guard stops, %d leg(s)\n",
+          "%ld guard stops, %d leg(s), following the %s\n",
           scene.model.drive->name.c_str(), driven->landed, scene.arms.size(), driven->makespan_s,
           driven->trajectory.samples() - 1, driven->max_deviation_mm, driven->mean_deviation_mm,
-          driven->guard_stops, driven->legs);
+          driven->guard_stops, driven->legs, driven->followed.c_str());
     if (const long parked = std::count(problem.parked.begin(), problem.parked.end(), 1))
       std::printf(
           "parked: %ld without a target moved out of a neighbour's target pose, listed in the "

@@ -290,8 +290,10 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
   std::vector<double> behind(n, 0);
   // Segments in which the guard held a unit at rest that wanted to move. A unit too close to its
   // goal to land straight must first step back or go past it, and where one way is blocked by a
-  // neighbour already home, the other may not be: each hold tries the next combination of the
-  // two joints' ways (random seed 4's last two, docs/performance.md "The driver's move").
+  // neighbour already home, the other may not be; near its goal, both joints at once may meet a
+  // neighbour where one at a time does not. Each hold tries the next way: the four combinations
+  // of the two joints' ways in, then each again with alpha alone and with beta alone (random
+  // seeds 4 and 20, docs/performance.md "The driver's move").
   std::vector<int> held(n, 0);
   // Each unit's plan clock runs with the segments but no more than `slack` ahead of a
   // neighbour's, and one the guard holds back stops its clock: who passes whom first in the plan
@@ -334,6 +336,17 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
       const size_t i = static_cast<size_t>(li);
       const double tau = next_clock[i];
       const JointPose a1 = s1.pose(i, tau), a2 = s1.pose(i, tau + T);
+      // Which joint goes in alone (0: both, 1: alpha, 2: beta) for a unit held at rest near its
+      // goal (two segments at full speed), where the plan has it there.
+      int alone = 0;
+      {
+        const auto near_goal = [&](int joint) {
+          const JointState& j = state[i][joint];
+          return j.v == 0 && tau >= j.end_s + window &&
+                 std::abs(j.goal - j.at) <= 2 * drive[joint].hi;
+        };
+        if (near_goal(0) && near_goal(1)) alone = (held[i] / 4) % 3;
+      }
       for (int joint = 0; joint < 2; ++joint) {
         const JointState& j = state[i][joint];
         const double step = drive[joint].rad_per_step;
@@ -341,6 +354,8 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
           next[i][joint] = 0;
         } else if (out_of_time) {
           next[i][joint] = brake_step(drive[joint], j.v);
+        } else if (alone == 2 - joint) {
+          next[i][joint] = 0;
         } else {
           next[i][joint] = choose(drive[joint], table[joint], j, (angle(a1, joint) - j.q0) / step,
                                   (angle(a2, joint) - j.q0) / step, tau >= j.monotone_s + window,

@@ -213,6 +213,23 @@ TEST(Fields, ARandomFieldsLastUnitsGoPastTheirGoalsWhereSteppingBackIsBlocked) {
   EXPECT_LE(static_cast<int>(d.trajectory.samples()) - 1, scene.model.drive->max_segments);
 }
 
+// Random field 20: unit 130 is braked 66 alpha and 132 beta steps short of its goal; both joints
+// going in together meet a neighbour, and the leg planned again from there asks the same. Held at
+// rest, it tries one joint at a time, and lands.
+TEST(Fields, ARandomFieldsUnitHeldBesideItsGoalGoesInOneJointAtATime) {
+  const Scene scene = testing::hex_scene(1051, 20);
+  PlannerParams params;
+  params.threads = 2;
+  const PlanResult planned = plan(make_problem(scene, params));
+  const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
+  EXPECT_EQ(reached, 1050);
+  const DriveResult d = drive_plan(scene, planned.trajectory, params);
+  EXPECT_TRUE(d.short_ids.empty()) << d.short_ids.size() << " short, the first " << d.short_ids[0];
+  const CheckResult c = check_trajectory(scene, d.trajectory, 2);
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.converged, reached);
+}
+
 TEST(Fields, OutputIsBitIdenticalForOneAndTwoThreads) {
   const Scene scene = random_moons_field(300, 9);
   std::string text[2];

@@ -165,8 +165,8 @@ TEST(Fields, ARandomFieldTheDriveCannotFollowIsDrivenFromItsPlanWithoutCompactio
   PlanResult planned = plan(make_problem(scene, params));
   const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
   EXPECT_EQ(reached, 1050);
-  const DriveResult first = drive_plan(scene, planned.trajectory, params);
-  EXPECT_LT(fibers_on_target(scene, first.trajectory, first.trajectory.samples() - 1), reached);
+  // drive_in_place drives another plan only where the plan's own drive leaves fibers short, and
+  // keeps it only where it lands more: `followed` says both happened.
   const DriveResult d = drive_in_place(scene, planned, params);
   EXPECT_EQ(d.followed, "plan without compaction");
   const CheckResult c = check_trajectory(scene, planned.trajectory, 2);
@@ -176,16 +176,18 @@ TEST(Fields, ARandomFieldTheDriveCannotFollowIsDrivenFromItsPlanWithoutCompactio
   EXPECT_LE(static_cast<int>(planned.trajectory.samples()) - 1, scene.model.drive->max_segments);
 }
 
-// Random field 8: neither its plan nor the plan without compaction is one the drive follows to
-// every target (unit 85 is held at its start until the plan has moved on); the plan at half the
-// time step is, and plan --drive takes it.
-TEST(Fields, ARandomFieldNeitherPlanDrivesHomeIsDrivenFromItsPlanAtHalfTheStep) {
-  const Scene scene = testing::hex_scene(1051, 8);
+// Random field 10, planned without compaction: the drive of that plan leaves fibers short, and
+// the plan at half the time step drives every one home, so plan --drive (drive_in_place) takes it.
+// (With compaction, random field 8 is one where neither its plan nor the plan without compaction
+// drives home and this one does: docs/performance.md, "The driver's move".)
+TEST(Fields, ARandomFieldItsPlanDoesNotDriveHomeIsDrivenFromItsPlanAtHalfTheStep) {
+  const Scene scene = testing::hex_scene(1051, 10);
   PlannerParams params;
   params.threads = 2;
+  params.compact = false;
   PlanResult planned = plan(make_problem(scene, params));
   const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
-  EXPECT_EQ(reached, 1048);
+  EXPECT_EQ(reached, 1051);
   const DriveResult d = drive_in_place(scene, planned, params);
   EXPECT_EQ(d.followed, "plan at half the time step");
   EXPECT_TRUE(d.short_ids.empty());

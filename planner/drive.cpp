@@ -175,15 +175,22 @@ int choose(const JointDrive& d, const LandingTable& table, const JointState& j, 
   if (found) return best;
   if (j.v != 0) return brake_step(d, j.v);
   // At rest too close to land straight: step back once, then come in — or, where `overshoot`,
-  // go past the goal and come back.
-  if (landing && overshoot)
+  // go past the goal and come back; each the other where the first would leave the joint's range
+  // (random seed 27: unit 38 27 alpha steps short, its hard stop behind it).
+  if (!landing) return 0;
+  const auto past = [&]() {
     for (long k = left + d.lo; k <= std::min(d.hi, d.change); ++k)
       if (in_range(sign * static_cast<int>(k)) && table.can_land(0, k - left))
         return sign * static_cast<int>(k);
-  if (landing)
+    return 0;
+  };
+  const auto back = [&]() {
     for (int k = d.lo; k <= std::min(d.hi, d.change); ++k)
       if (in_range(-sign * k) && table.can_land(0, left + k)) return -sign * k;
-  return 0;
+    return 0;
+  };
+  const int first = overshoot ? past() : back();
+  return first != 0 ? first : overshoot ? back() : past();
 }
 
 // One leg: follows `plan` for at most `segments` segments; stops early once every unit has been

@@ -232,6 +232,23 @@ TEST(Fields, ARandomFieldsUnitHeldBesideItsGoalGoesInOneJointAtATime) {
   EXPECT_EQ(c.converged, reached);
 }
 
+// Random field 27: unit 38 stops 27 alpha steps short of its goal with its alpha hard stop 40
+// steps behind it, so it cannot step back and come in; it goes past its goal and comes back
+// (before, it stood there: wanting no move, the guard never held it to try another way).
+TEST(Fields, ARandomFieldsUnitWithItsHardStopBehindItGoesPastItsGoal) {
+  const Scene scene = testing::hex_scene(1051, 27);
+  PlannerParams params;
+  params.threads = 2;
+  const PlanResult planned = plan(make_problem(scene, params));
+  const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
+  EXPECT_EQ(reached, 1050);
+  const DriveResult d = drive_plan(scene, planned.trajectory, params);
+  EXPECT_TRUE(d.short_ids.empty()) << d.short_ids.size() << " short, the first " << d.short_ids[0];
+  const CheckResult c = check_trajectory(scene, d.trajectory, 2);
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.converged, reached);
+}
+
 TEST(Fields, OutputIsBitIdenticalForOneAndTwoThreads) {
   const Scene scene = random_moons_field(300, 9);
   std::string text[2];

@@ -197,16 +197,14 @@ TEST(Fields, ARandomFieldItsPlanDoesNotDriveHomeIsDrivenFromItsPlanAtHalfTheStep
   EXPECT_LE(static_cast<int>(planned.trajectory.samples()) - 1, scene.model.drive->max_segments);
 }
 
-// Random field 7: two units the drive brakes beside their goals, at rest a few steps short (fewer
-// than the least speed moves) with the way back blocked by a neighbour already home, land by
-// going past the goal and back (before, they held there and the field's drive left them short).
-TEST(Fields, ARandomFieldsLastUnitsGoPastTheirGoalsWhereSteppingBackIsBlocked) {
-  const Scene scene = testing::hex_scene(1051, 7);
+// Random field `seed`, planned: its plan reaches `reached` fibers, and drive_plan lands every one
+// of them within the driver's rules and segments, collision free.
+void expect_driven_home(uint64_t seed, int reached) {
+  const Scene scene = testing::hex_scene(1051, seed);
   PlannerParams params;
   params.threads = 2;
   const PlanResult planned = plan(make_problem(scene, params));
-  const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
-  EXPECT_EQ(reached, 1050);
+  EXPECT_EQ(fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1), reached);
   const DriveResult d = drive_plan(scene, planned.trajectory, params);
   EXPECT_TRUE(d.short_ids.empty()) << d.short_ids.size() << " short, the first " << d.short_ids[0];
   const CheckResult c = check_trajectory(scene, d.trajectory, 2);
@@ -215,38 +213,25 @@ TEST(Fields, ARandomFieldsLastUnitsGoPastTheirGoalsWhereSteppingBackIsBlocked) {
   EXPECT_LE(static_cast<int>(d.trajectory.samples()) - 1, scene.model.drive->max_segments);
 }
 
+// Random field 7: two units the drive brakes beside their goals, at rest a few steps short (fewer
+// than the least speed moves) with the way back blocked by a neighbour already home, land by
+// going past the goal and back (before, they held there and the field's drive left them short).
+TEST(Fields, ARandomFieldsLastUnitsGoPastTheirGoalsWhereSteppingBackIsBlocked) {
+  expect_driven_home(7, 1050);
+}
+
 // Random field 20: unit 130 is braked 66 alpha and 132 beta steps short of its goal; both joints
 // going in together meet a neighbour, and the leg planned again from there asks the same. Held at
 // rest, it tries one joint at a time, and lands.
 TEST(Fields, ARandomFieldsUnitHeldBesideItsGoalGoesInOneJointAtATime) {
-  const Scene scene = testing::hex_scene(1051, 20);
-  PlannerParams params;
-  params.threads = 2;
-  const PlanResult planned = plan(make_problem(scene, params));
-  const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
-  EXPECT_EQ(reached, 1050);
-  const DriveResult d = drive_plan(scene, planned.trajectory, params);
-  EXPECT_TRUE(d.short_ids.empty()) << d.short_ids.size() << " short, the first " << d.short_ids[0];
-  const CheckResult c = check_trajectory(scene, d.trajectory, 2);
-  EXPECT_TRUE(c.ok());
-  EXPECT_EQ(c.converged, reached);
+  expect_driven_home(20, 1050);
 }
 
 // Random field 27: unit 38 stops 27 alpha steps short of its goal with its alpha hard stop 40
 // steps behind it, so it cannot step back and come in; it goes past its goal and comes back
 // (before, it stood there: wanting no move, the guard never held it to try another way).
 TEST(Fields, ARandomFieldsUnitWithItsHardStopBehindItGoesPastItsGoal) {
-  const Scene scene = testing::hex_scene(1051, 27);
-  PlannerParams params;
-  params.threads = 2;
-  const PlanResult planned = plan(make_problem(scene, params));
-  const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
-  EXPECT_EQ(reached, 1050);
-  const DriveResult d = drive_plan(scene, planned.trajectory, params);
-  EXPECT_TRUE(d.short_ids.empty()) << d.short_ids.size() << " short, the first " << d.short_ids[0];
-  const CheckResult c = check_trajectory(scene, d.trajectory, 2);
-  EXPECT_TRUE(c.ok());
-  EXPECT_EQ(c.converged, reached);
+  expect_driven_home(27, 1050);
 }
 
 TEST(Fields, OutputIsBitIdenticalForOneAndTwoThreads) {

@@ -1,7 +1,9 @@
 #include "planner/internal/timed_search.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <queue>
 #include <tuple>
@@ -40,6 +42,50 @@ std::pair<Vec2, double> hull(const std::vector<ArmFrame>& frames, const Envelope
   for (size_t k = 1; k < swept.size(); ++k) step = std::max(step, swept[k] - swept[k - 1]);
   return {centre, radius + step};
 }
+
+// The first index at or after `from` at which the nondecreasing `sum` exceeds `v` (sum.size() if
+// none): std::upper_bound, galloping from `from`, since most jumps are short.
+long first_above(const std::vector<double>& sum, long from, double v) {
+  const long n = static_cast<long>(sum.size());
+  long lo = from, step = 1;
+  while (lo < n && !(sum[static_cast<size_t>(lo)] > v)) {
+    const long hi = std::min(n, lo + step);
+    if (hi == n || sum[static_cast<size_t>(hi)] > v)
+      return std::upper_bound(sum.begin() + lo, sum.begin() + hi, v) - sum.begin();
+    lo = hi;
+    step *= 2;
+  }
+  return lo;
+}
+
+// Samples marked unsafe, 64 to a word: the safe intervals are read off word by word (a move is
+// up to a few thousand samples long, and most samples of most looks are safe).
+class SampleMask {
+ public:
+  explicit SampleMask(long n) : n_(n), words_(static_cast<size_t>((n + 63) / 64), 0) {}
+  bool test(long k) const { return (words_[w(k)] >> (k & 63)) & 1; }
+  void set(long k) { words_[w(k)] |= uint64_t{1} << (k & 63); }
+  // Marks [a, b].
+  void set(long a, long b) {
+    for (; a <= b && (a & 63); ++a) set(a);
+    for (; a + 63 <= b; a += 64) words_[w(a)] = ~uint64_t{0};
+    for (; a <= b; ++a) set(a);
+  }
+  // The first sample at or after `k` that is marked (`marked`) or not; n if none.
+  long next(long k, bool marked) const {
+    while (k < n_) {
+      const uint64_t word = (marked ? words_[w(k)] : ~words_[w(k)]) >> (k & 63);
+      if (word) return std::min(n_, k + std::countr_zero(word));
+      k = (k | 63) + 1;
+    }
+    return n_;
+  }
+
+ private:
+  static size_t w(long k) { return static_cast<size_t>(k >> 6); }
+  long n_;
+  std::vector<uint64_t> words_;
+};
 
 }  // namespace
 
@@ -156,7 +202,7 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
   const size_t layers = s.model.layers.size();
   // unsafe[k]: holding q from sample k to k + 1 breaks the guard's rule (pair_step_clear) with a
   // neighbour; from the last sample on nothing moves.
-  std::vector<uint8_t> unsafe(static_cast<size_t>(last_) + 1, 0);
+  SampleMask unsafe(last_ + 1);
   for (const Neighbour& nb : near_) {
     if (nb.poses.empty()) continue;
     const Arm& theirs = s.arms[nb.index];
@@ -179,8 +225,8 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
       if (apart(nb.hull_centre[l], nb.hull_radius[l])) continue;
       for (long k = std::min(from, last_); k <= last_;) {
         const size_t k0 = static_cast<size_t>(k);
-        if (unsafe[k0]) {
-          ++k;
+        if (unsafe.test(k)) {
+          k = unsafe.next(k, false);
           continue;
         }
         const double now = capsule_clearance(mine, nb.capsules[k0 * layers + l]);
@@ -188,18 +234,15 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
         if (now < threshold) {
           // Until its capsule has moved by the shortfall it cannot have come clear: every sample
           // before that is unsafe too (most looks here are at a neighbour standing in the way).
-          const long until = std::upper_bound(sum.begin() + k + 1, sum.end(),
-                                              sum[k0] + (threshold - now) - kSlack) -
-                             sum.begin() - 1;
-          for (const long end = std::min(until, last_); k <= end; ++k)
-            unsafe[static_cast<size_t>(k)] = 1;
+          const long until = first_above(sum, k + 1, sum[k0] + (threshold - now) - kSlack) - 1;
+          const long end = std::min(until, last_);
+          unsafe.set(k, end);
+          k = std::max(k, end + 1);
           continue;
         }
         // Every step the capsule's moves since keep within `now` less the threshold passes the
         // guard's quick proof: the first that may not is where to look again.
-        const long next =
-            std::upper_bound(sum.begin() + k + 1, sum.end(), sum[k0] + now - threshold) -
-            sum.begin() - 1;
+        const long next = first_above(sum, k + 1, sum[k0] + now - threshold) - 1;
         if (next > k) {
           k = next;
           continue;
@@ -213,23 +256,20 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
                   : swept_clear(hold, step, layer, threshold,
                                 KnownCapsules{&mine, &mine, &nb.capsules[k0 * layers + l],
                                               &nb.capsules[k1 * layers + l]})))
-          unsafe[k0] = 1;
+          unsafe.set(k);
         ++k;
       }
     }
   }
   std::vector<Interval> out;
-  long first = -1;
-  for (long k = std::min(from, last_); k <= last_; ++k) {
-    if (!unsafe[static_cast<size_t>(k)]) {
-      if (first < 0) first = k;
-      continue;
-    }
+  for (long k = std::min(from, last_);;) {
+    const long first = unsafe.next(k, false);
+    if (first > last_) break;
+    const long end = unsafe.next(first, true);
     // At an unsafe sample it may still be there, leaving at once.
-    if (first >= 0) out.push_back({first, k});
-    first = -1;
+    out.push_back({first, end > last_ ? kForever : end});
+    k = end + 1;
   }
-  if (first >= 0) out.push_back({first, kForever});
   return out;
 }
 

@@ -562,9 +562,10 @@ DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const Planne
   // neighbour the plan had already passed: where the driven move leaves short fibers the plan
   // put on target, the plan without compaction is driven as well, and then, where that too
   // leaves some short, the plan at half the time step (its turns and passes smoother to follow;
-  // its later legs planned the same way). The better is kept: more fibers on target, then the
-  // shorter move. Measured in docs/performance.md ("The driver's move": 2016 field 9, random
-  // seeds 4 and 6-10); half the step for every field drives fewer home (2016 fields 5 and 7).
+  // its later legs planned the same way), with compaction and then without. The better is kept:
+  // more fibers on target, then the shorter move. Measured in docs/performance.md ("The driver's
+  // move": 2016 field 9, random seeds 4, 6-10 and 25); half the step for every field drives fewer
+  // home (2016 fields 5 and 7).
   const auto on_target = [&](const Trajectory& t) {
     return fibers_on_target(scene, t, t.samples() - 1);
   };
@@ -590,6 +591,10 @@ DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const Planne
     PlannerParams finer = params;
     finer.dt_s = params.dt_s / 2;
     try_plan(finer, finer, "plan at half the time step");
+    if (params.compact && on_target(driven.trajectory) < reached) {
+      finer.compact = false;
+      try_plan(finer, finer, "plan at half the time step without compaction");
+    }
   }
   // The driver's move may not follow the plan exactly, so it is checked as any trajectory.
   const CheckResult c = check_trajectory(scene, driven.trajectory, params.threads);
@@ -607,10 +612,16 @@ DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const Planne
   planned.steps = static_cast<int>(last);
   // The report's convergence over time, of the driven move's samples (the plan's had its own).
   planned.converged_count = fibers_on_target(scene, planned.trajectory);
-  for (size_t i = 0; i < scene.arms.size(); ++i)
-    if (planned.outcome[i] == Outcome::kConverged &&
-        !fiber_on_target(scene, i, planned.trajectory.pose(last, i)))
+  for (size_t i = 0; i < scene.arms.size(); ++i) {
+    const JointPose end = planned.trajectory.pose(last, i);
+    if (planned.outcome[i] == Outcome::kConverged && !fiber_on_target(scene, i, end))
       planned.outcome[i] = Outcome::kDeadlocked;
+    // The report's error is where the driven fiber ends, not where the plan's did.
+    if (scene.target_of[i] >= 0 && i < planned.final_error_mm.size())
+      planned.final_error_mm[i] =
+          (fiber_position(scene.arms[i], end) - scene.targets.targets[scene.target_of[i]].position)
+              .norm();
+  }
   return driven;
 }
 

@@ -177,6 +177,15 @@ TEST(Drive, TheDrivenResultCountsTheDrivenMovesSamples) {
     int converged = 0;
     for (Outcome o : r.outcome) converged += o == Outcome::kConverged;
     EXPECT_EQ(r.converged_count.back(), converged) << "seed " << seed;
+    // The report's final errors are the driven fibers', not the plan's.
+    const size_t last = r.trajectory.samples() - 1;
+    for (size_t i = 0; i < scene.arms.size(); ++i) {
+      if (scene.target_of[i] < 0) continue;
+      const Vec2 target = scene.targets.targets[static_cast<size_t>(scene.target_of[i])].position;
+      EXPECT_DOUBLE_EQ(r.final_error_mm[i],
+                       (fiber_position(scene.arms[i], r.trajectory.pose(last, i)) - target).norm())
+          << "seed " << seed << " unit " << i;
+    }
   }
 }
 

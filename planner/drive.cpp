@@ -182,6 +182,12 @@ int choose(const JointDrive& d, const LandingTable& table, const JointState& j, 
     for (long k = left + d.lo; k <= std::min(d.hi, d.change); ++k)
       if (in_range(sign * static_cast<int>(k)) && table.can_land(0, k - left))
         return sign * static_cast<int>(k);
+    // Too close to go past and land back from one segment (fewer than the least speed, but more
+    // than the largest first segment leaves for the way back): go past by less, stop, and then
+    // step away once more before coming back (random seed 26: unit 31 40 beta steps short, its way
+    // back blocked by neighbour 43, which waits for it).
+    for (long k = std::max<long>(d.lo, left + 1); k <= std::min(d.hi, d.change); ++k)
+      if (in_range(sign * static_cast<int>(k))) return sign * static_cast<int>(k);
     return 0;
   };
   const auto back = [&]() {

@@ -323,6 +323,10 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
   const long stop_by = segments;
   const long stall = static_cast<long>(std::ceil(1.0 / T));
   long resting = 0;
+  // Whether the guard held, in the segment before, a unit at rest that has not yet tried every
+  // way in (the twelve of `held`): the leg goes on while one has (before, a plane at rest for a
+  // second ended the leg after eight of them).
+  bool trying = false;
   for (long k = 0;; ++k) {
     bool done = true, rest = true;
     for (size_t i = 0; i < n; ++i)
@@ -332,7 +336,9 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
       }
     resting = rest ? resting + 1 : 0;
     // Held still for a second past the plan's end, with some still short: no one will move.
-    if (!done && resting >= stall && static_cast<double>(k) * T > plan.times.back() + window) break;
+    if (!done && resting >= stall && !trying &&
+        static_cast<double>(k) * T > plan.times.back() + window)
+      break;
     // Past the leg's last segment every joint brakes (and then holds).
     const bool out_of_time = k + 4 >= stop_by;
     if (done || (out_of_time && std::all_of(state.begin(), state.end(), [](const auto& s) {
@@ -436,6 +442,9 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
     }
     for (size_t i = 0; i < n; ++i)
       if (braking[i] && state[i][0].v == 0 && state[i][1].v == 0) ++held[i];
+    trying = false;
+    for (size_t i = 0; i < n; ++i)
+      trying = trying || (braking[i] && state[i][0].v == 0 && state[i][1].v == 0 && held[i] <= 12);
     for (size_t i = 0; i < n; ++i)
       for (int joint = 0; joint < 2; ++joint) {
         state[i][joint].at += next[i][joint];

@@ -102,36 +102,36 @@ TEST(Drive, TheDriversMoveKeepsEveryRuleAndLandsWhereThePlanEnds) {
 
 // Two MOONS units where random field 26's drive left them (hex 1051 units 31 and 43): unit 31 at
 // rest 40 beta steps short of its goal, fewer than a segment's least (66), so it cannot land
-// straight; stepping back meets unit 43, which holds beside it. Going past and landing back from
-// one segment would take a first segment of 106 steps, more than 100 from rest: it goes past in
-// two and comes back (before, it stood there for good).
-TEST(Drive, AUnitTooCloseToGoPastInOneSegmentGoesPastInTwo) {
+// straight; stepping back meets unit 43, which holds beside it. With `far_moving`, a third unit
+// far from both turns its alpha arm for 6 s, so the plane is not at rest; without, it holds.
+DriveResult drive_beside_a_held_neighbour(bool far_moving, Scene& scene, JointPose& goal) {
   const double deg = std::acos(-1.0) / 180;
   const Model model = load_model("moons");
   Layout layout;
   layout.positioners.resize(3);
-  layout.positioners[2].id = 1;
-  layout.positioners[2].base = Vec2(0, 0);
   layout.positioners[0].id = 31;
   layout.positioners[0].base = Vec2(63.14675, -21.874676);
   layout.positioners[1].id = 43;
   layout.positioners[1].base = Vec2(75.7761, -43.749352);
-  const JointPose start{6.075 * deg, 240.1425 * deg}, goal{6.073869 * deg, 240.587675 * deg};
+  layout.positioners[2].id = 1;
+  layout.positioners[2].base = Vec2(0, 0);
+  const JointPose start{6.075 * deg, 240.1425 * deg};
+  goal = JointPose{6.073869 * deg, 240.587675 * deg};
   const JointPose held{106.675001 * deg, 68.287501 * deg};
+  const JointPose far_start{90 * deg, 180 * deg};
+  const JointPose far_goal = far_moving ? JointPose{180 * deg, 180 * deg} : far_start;
   layout.positioners[0].start = start;
   layout.positioners[1].start = held;
-  Scene scene = make_scene(model, layout, TargetSet{});
+  scene = make_scene(model, layout, TargetSet{});
   TargetSet targets;
   targets.targets.push_back({31, fiber_position(scene.arms[0], goal), std::nullopt, 0, 0});
   targets.targets.push_back({43, fiber_position(scene.arms[1], held), std::nullopt, 0, 0});
-  const JointPose far_start{90 * deg, 180 * deg}, far_goal{180 * deg, 180 * deg};
   targets.targets.push_back({1, fiber_position(scene.arms[2], far_goal), std::nullopt, 0, 0});
   scene = make_scene(model, layout, targets);
-  // The plan: unit 31 goes in over a second, unit 43 holds, and a unit far from both (so that
-  // the plane is not at rest) turns its alpha arm for 6 s.
+  // The plan: unit 31 goes in over a second, unit 43 holds; it ends then, or with the far unit.
   Trajectory plan;
   plan.positioners = 3;
-  for (int k = 0; k <= 120; ++k) {
+  for (int k = 0; k <= (far_moving ? 120 : 20); ++k) {
     const double f = std::min(1.0, k / 20.0), g = k / 120.0;
     plan.times.push_back(0.05 * k);
     plan.alpha.insert(plan.alpha.end(), {start.alpha + f * (goal.alpha - start.alpha), held.alpha,
@@ -139,21 +139,38 @@ TEST(Drive, AUnitTooCloseToGoPastInOneSegmentGoesPastInTwo) {
     plan.beta.insert(plan.beta.end(),
                      {start.beta + f * (goal.beta - start.beta), held.beta, far_start.beta});
   }
-  PlannerParams params;
-  const DriveResult d = drive_plan(scene, plan, params);
+  return drive_plan(scene, plan, PlannerParams{});
+}
+
+void expect_lands_beside_a_held_neighbour(bool far_moving) {
+  Scene scene;
+  JointPose goal;
+  const DriveResult d = drive_beside_a_held_neighbour(far_moving, scene, goal);
   EXPECT_TRUE(d.short_ids.empty()) << "short: unit " << d.short_ids[0];
   EXPECT_EQ(d.landed, 3);
   const CheckResult c = check_trajectory(scene, d.trajectory);
   EXPECT_TRUE(c.ok()) << c.collisions.size() << " collisions, " << c.violations.size()
                       << " violations";
   EXPECT_EQ(c.converged, 3);
-  // It went past its goal on the way: beta beyond 240.59 degrees at some sample.
+  // It went past its goal on the way, by more than half a degree.
   double most = 0;
   for (size_t k = 0; k < d.trajectory.samples(); ++k)
     most = std::max(most, d.trajectory.pose(k, 0).beta);
-  EXPECT_GT(most, goal.beta + 0.5 * deg);
-  const WaveformConversion w = waveform_from_trajectory(scene, d.trajectory);
-  EXPECT_TRUE(w.violations.empty());
+  EXPECT_GT(most, goal.beta + 0.5 * std::acos(-1.0) / 180);
+  EXPECT_TRUE(waveform_from_trajectory(scene, d.trajectory).violations.empty());
+}
+
+// Going past and landing back from one segment would take unit 31 a first segment of 106 steps,
+// more than the 100 a joint may take from rest: it goes past in two and comes back (before, it
+// stood there for good).
+TEST(Drive, AUnitTooCloseToGoPastInOneSegmentGoesPastInTwo) {
+  expect_lands_beside_a_held_neighbour(true);
+}
+
+// With the plane otherwise at rest, the leg goes on while a held unit has ways in left to try
+// (before, a second at rest ended it after eight of its twelve, and the next leg asked the same).
+TEST(Drive, AHeldUnitTriesItsWaysInBeforeTheLegEnds) {
+  expect_lands_beside_a_held_neighbour(false);
 }
 
 // Three units in a row (0 next to 1, 1 next to 2): 0 moves until sample 10, 1 holds, 2 stops at

@@ -258,6 +258,45 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
         quantize_angle(state[i][0].q0 + static_cast<double>(alpha) * drive[0].rad_per_step),
         quantize_angle(state[i][1].q0 + static_cast<double>(beta) * drive[1].rad_per_step)};
   };
+  // The plan's final poses rounded to motor steps: the planner may end a pair at the guard's
+  // clearance itself, and rounding moves each fiber by up to 0.002 mm, so two goals can break
+  // the guard together and the unit that comes second can never land (random seed 47: unit 130,
+  // 69 beta steps short beside unit 93). Such a unit lands one or two steps off instead, on the
+  // nearest step pose clear of every neighbour's goal with its fiber still on target. A unit
+  // already at its goal keeps it (a step or two is no move a joint can make).
+  {
+    const auto goal_pose = [&](size_t i) { return pose_of(i, state[i][0].goal, state[i][1].goal); };
+    const auto clear_of_goals = [&](size_t i, const JointPose& q) {
+      for (int pk : guard.pairs_of[i]) {
+        const size_t o = guard.other(pk, i);
+        const JointPose qo = goal_pose(o);
+        const Motion mi{&scene.arms[i], q, q}, mo{&scene.arms[o], qo, qo};
+        if (!pair_step_clear(guard, mi, arm_frame(scene.arms[i], q), mo,
+                             arm_frame(scene.arms[o], qo)))
+          return false;
+      }
+      return true;
+    };
+    for (size_t i = 0; i < n; ++i) {
+      std::array<JointState, 2>& j = state[i];
+      if (!scene.layout.positioners[i].enabled || (j[0].at == j[0].goal && j[1].at == j[1].goal))
+        continue;
+      if (!fiber_on_target(scene, i, goal_pose(i)) || clear_of_goals(i, goal_pose(i))) continue;
+      bool moved = false;
+      for (int r = 1; r <= 2 && !moved; ++r)
+        for (int da = -r; da <= r && !moved; ++da)
+          for (int db = -r; db <= r && !moved; ++db) {
+            if (std::max(std::abs(da), std::abs(db)) != r) continue;
+            const long ga = j[0].goal + da, gb = j[1].goal + db;
+            if (ga < j[0].low || ga > j[0].high || gb < j[1].low || gb > j[1].high) continue;
+            const JointPose q = pose_of(i, ga, gb);
+            if (!fiber_on_target(scene, i, q) || !clear_of_goals(i, q)) continue;
+            j[0].goal = ga;
+            j[1].goal = gb;
+            moved = true;
+          }
+    }
+  }
   const auto tail_of = [&](size_t i, std::array<int, 2> s, Tail& tail) {
     long at[2] = {state[i][0].at, state[i][1].at};
     int size = 0;

@@ -11,8 +11,10 @@
 
 #include "models/drive.h"
 #include "models/error.h"
+#include "models/kinematics.h"
 #include "planner/check.h"
 #include "planner/drive.h"
+#include "planner/internal/guard.h"
 #include "planner/internal/landing.h"
 #include "planner/internal/leg_groups.h"
 #include "planner/planner.h"
@@ -171,6 +173,62 @@ TEST(Drive, AUnitTooCloseToGoPastInOneSegmentGoesPastInTwo) {
 // (before, a second at rest ended it after eight of its twelve, and the next leg asked the same).
 TEST(Drive, AHeldUnitTriesItsWaysInBeforeTheLegEnds) {
   expect_lands_beside_a_held_neighbour(false);
+}
+
+// Random field 47's units 130 and 93 as its drive left them: 93 home (on its motor steps), 130 69
+// beta steps short. The plan ended the pair at the guard's clearance, and rounded to steps (a
+// fiber moves by up to 0.002 mm) 130's goal breaks it beside 93. 130 lands a step or two off
+// instead, clear of 93 and with its fiber on target, and 93 stays home (before, the guard held
+// 130 short, and the leg planned again from there moved 93 aside for good: 0.82 mm off).
+TEST(Drive, AGoalRoundedToStepsIntoANeighboursClearanceLandsAStepOff) {
+  const double deg = std::acos(-1.0) / 180;
+  const Model model = load_model("moons");
+  Layout layout;
+  layout.positioners.resize(2);
+  layout.positioners[0].id = 130;
+  layout.positioners[0].base = Vec2(12.62935, 153.122731);
+  layout.positioners[1].id = 93;
+  layout.positioners[1].base = Vec2(0, 131.248055);
+  const double alpha_step = 2 * std::acos(-1.0) / 43200, beta_step = 2 * std::acos(-1.0) / 32000;
+  const JointPose start{90 * deg + 8739 * alpha_step, 180 * deg - 9312 * beta_step};
+  const JointPose goal{162.823887 * deg, 76.014331 * deg};
+  const JointPose home{90 * deg + 10036 * alpha_step, 180 * deg + 4607 * beta_step};
+  layout.positioners[0].start = start;
+  layout.positioners[1].start = home;
+  Scene scene = make_scene(model, layout, TargetSet{});
+  TargetSet targets;
+  targets.targets.push_back({130, fiber_position(scene.arms[0], goal), std::nullopt, 0, 0});
+  targets.targets.push_back({93, fiber_position(scene.arms[1], home), std::nullopt, 0, 0});
+  scene = make_scene(model, layout, targets);
+  PlannerParams params;
+  // 130's goal rounded to its steps does not keep the guard's rule beside 93.
+  const Problem guard = make_problem(scene, params);
+  const auto clear = [&](const JointPose& a, const JointPose& b) {
+    const Motion ma{&scene.arms[0], a, a}, mb{&scene.arms[1], b, b};
+    return pair_step_clear(guard, ma, arm_frame(scene.arms[0], a), mb, arm_frame(scene.arms[1], b));
+  };
+  const JointPose rounded{
+      start.alpha, start.beta + std::round((goal.beta - start.beta) / beta_step) * beta_step};
+  ASSERT_FALSE(clear(rounded, home));
+  // The plan: 130 goes in over a second, 93 holds.
+  Trajectory plan;
+  plan.positioners = 2;
+  for (int k = 0; k <= 20; ++k) {
+    const double f = k / 20.0;
+    plan.times.push_back(0.05 * k);
+    plan.alpha.insert(plan.alpha.end(), {start.alpha + f * (goal.alpha - start.alpha), home.alpha});
+    plan.beta.insert(plan.beta.end(), {start.beta + f * (goal.beta - start.beta), home.beta});
+  }
+  const DriveResult d = drive_plan(scene, plan, params);
+  EXPECT_TRUE(d.short_ids.empty()) << "short: unit " << d.short_ids[0];
+  const CheckResult c = check_trajectory(scene, d.trajectory);
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.converged, 2);
+  const JointPose end = d.trajectory.pose(d.trajectory.samples() - 1, 0);
+  EXPECT_TRUE(clear(end, home));
+  EXPECT_NE(end, rounded);
+  EXPECT_NEAR(d.trajectory.pose(d.trajectory.samples() - 1, 1).alpha, home.alpha, 1e-7);
+  EXPECT_NEAR(d.trajectory.pose(d.trajectory.samples() - 1, 1).beta, home.beta, 1e-7);
 }
 
 // Three units in a row (0 next to 1, 1 next to 2): 0 moves until sample 10, 1 holds, 2 stops at

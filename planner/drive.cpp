@@ -593,7 +593,15 @@ DriveResult drive_plan(const Scene& scene, const Trajectory& plan, const Planner
       if (all) break;
     }
     const int on = on_target(tr);
-    if (best.on < on || (best.on == on && best.landed <= result.landed)) break;
+    // A leg that puts no more fibers on target is kept only for more units landed, and not where
+    // it moved a fiber off its target to land another (the leg's plan may leave a unit it moved
+    // aside short of its target, and at that plan's end it counts as landed).
+    bool moved_off = false;
+    for (size_t i = 0; i < n && !moved_off; ++i)
+      moved_off =
+          fiber_on_target(scene, i, tr.pose(tr.samples() - 1, i)) &&
+          !fiber_on_target(scene, i, best.trajectory.pose(best.trajectory.samples() - 1, i));
+    if (best.on < on || (best.on == on && (best.landed <= result.landed || moved_off))) break;
     result.trajectory = std::move(best.trajectory);
     there = std::move(best.there);
     result.landed = best.landed;

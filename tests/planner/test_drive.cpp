@@ -176,13 +176,23 @@ TEST(Drive, AHeldUnitTriesItsWaysInBeforeTheLegEnds) {
 }
 
 // Random field 47's units 130 and 93 as its drive left them: 93 home (on its motor steps), 130 69
-// beta steps short. The plan ended the pair at the guard's clearance, and rounded to steps (a
-// fiber moves by up to 0.002 mm) 130's goal breaks it beside 93. 130 lands a step or two off
-// instead, clear of 93 and with its fiber on target, and 93 stays home (before, the guard held
-// 130 short, and the leg planned again from there moved 93 aside for good: 0.82 mm off).
-TEST(Drive, AGoalRoundedToStepsIntoANeighboursClearanceLandsAStepOff) {
+// beta steps short and planned to go in over a second. The plan ended the pair at the guard's
+// clearance, and rounded to steps (a fiber moves by up to 0.002 mm) 130's goal breaks it beside
+// 93. `tolerance_mm`: the model's positioning tolerance.
+struct BesideHome {
+  Scene scene;
+  Trajectory plan;
+  JointPose home, rounded;
+  bool clear(const JointPose& a, const JointPose& b) const {
+    const Problem guard = make_problem(scene, PlannerParams{});
+    const Motion ma{&scene.arms[0], a, a}, mb{&scene.arms[1], b, b};
+    return pair_step_clear(guard, ma, arm_frame(scene.arms[0], a), mb, arm_frame(scene.arms[1], b));
+  }
+};
+BesideHome beside_home(double tolerance_mm) {
   const double deg = std::acos(-1.0) / 180;
-  const Model model = load_model("moons");
+  Model model = load_model("moons");
+  model.positioning_tolerance_mm = tolerance_mm;
   Layout layout;
   layout.positioners.resize(2);
   layout.positioners[0].id = 130;
@@ -192,43 +202,59 @@ TEST(Drive, AGoalRoundedToStepsIntoANeighboursClearanceLandsAStepOff) {
   const double alpha_step = 2 * std::acos(-1.0) / 43200, beta_step = 2 * std::acos(-1.0) / 32000;
   const JointPose start{90 * deg + 8739 * alpha_step, 180 * deg - 9312 * beta_step};
   const JointPose goal{162.823887 * deg, 76.014331 * deg};
-  const JointPose home{90 * deg + 10036 * alpha_step, 180 * deg + 4607 * beta_step};
+  BesideHome b;
+  b.home = JointPose{90 * deg + 10036 * alpha_step, 180 * deg + 4607 * beta_step};
+  b.rounded = JointPose{start.alpha,
+                        start.beta + std::round((goal.beta - start.beta) / beta_step) * beta_step};
   layout.positioners[0].start = start;
-  layout.positioners[1].start = home;
-  Scene scene = make_scene(model, layout, TargetSet{});
+  layout.positioners[1].start = b.home;
+  b.scene = make_scene(model, layout, TargetSet{});
   TargetSet targets;
-  targets.targets.push_back({130, fiber_position(scene.arms[0], goal), std::nullopt, 0, 0});
-  targets.targets.push_back({93, fiber_position(scene.arms[1], home), std::nullopt, 0, 0});
-  scene = make_scene(model, layout, targets);
-  PlannerParams params;
-  // 130's goal rounded to its steps does not keep the guard's rule beside 93.
-  const Problem guard = make_problem(scene, params);
-  const auto clear = [&](const JointPose& a, const JointPose& b) {
-    const Motion ma{&scene.arms[0], a, a}, mb{&scene.arms[1], b, b};
-    return pair_step_clear(guard, ma, arm_frame(scene.arms[0], a), mb, arm_frame(scene.arms[1], b));
-  };
-  const JointPose rounded{
-      start.alpha, start.beta + std::round((goal.beta - start.beta) / beta_step) * beta_step};
-  ASSERT_FALSE(clear(rounded, home));
-  // The plan: 130 goes in over a second, 93 holds.
-  Trajectory plan;
-  plan.positioners = 2;
+  targets.targets.push_back({130, fiber_position(b.scene.arms[0], goal), std::nullopt, 0, 0});
+  targets.targets.push_back({93, fiber_position(b.scene.arms[1], b.home), std::nullopt, 0, 0});
+  b.scene = make_scene(model, layout, targets);
+  b.plan.positioners = 2;
   for (int k = 0; k <= 20; ++k) {
     const double f = k / 20.0;
-    plan.times.push_back(0.05 * k);
-    plan.alpha.insert(plan.alpha.end(), {start.alpha + f * (goal.alpha - start.alpha), home.alpha});
-    plan.beta.insert(plan.beta.end(), {start.beta + f * (goal.beta - start.beta), home.beta});
+    b.plan.times.push_back(0.05 * k);
+    b.plan.alpha.insert(b.plan.alpha.end(),
+                        {start.alpha + f * (goal.alpha - start.alpha), b.home.alpha});
+    b.plan.beta.insert(b.plan.beta.end(), {start.beta + f * (goal.beta - start.beta), b.home.beta});
   }
-  const DriveResult d = drive_plan(scene, plan, params);
+  return b;
+}
+
+// 130 lands a step or two off instead, clear of 93 and with its fiber on target, and 93 stays
+// home (before, the guard held 130 short, and the leg planned again from there moved 93 aside for
+// good: 0.82 mm off).
+TEST(Drive, AGoalRoundedToStepsIntoANeighboursClearanceLandsAStepOff) {
+  const BesideHome b = beside_home(0.02);
+  ASSERT_FALSE(b.clear(b.rounded, b.home));
+  const DriveResult d = drive_plan(b.scene, b.plan, PlannerParams{});
   EXPECT_TRUE(d.short_ids.empty()) << "short: unit " << d.short_ids[0];
-  const CheckResult c = check_trajectory(scene, d.trajectory);
+  const CheckResult c = check_trajectory(b.scene, d.trajectory);
   EXPECT_TRUE(c.ok());
   EXPECT_EQ(c.converged, 2);
-  const JointPose end = d.trajectory.pose(d.trajectory.samples() - 1, 0);
-  EXPECT_TRUE(clear(end, home));
-  EXPECT_NE(end, rounded);
-  EXPECT_NEAR(d.trajectory.pose(d.trajectory.samples() - 1, 1).alpha, home.alpha, 1e-7);
-  EXPECT_NEAR(d.trajectory.pose(d.trajectory.samples() - 1, 1).beta, home.beta, 1e-7);
+  const size_t last = d.trajectory.samples() - 1;
+  EXPECT_TRUE(b.clear(d.trajectory.pose(last, 0), b.home));
+  EXPECT_NE(d.trajectory.pose(last, 0), b.rounded);
+  EXPECT_NEAR(d.trajectory.pose(last, 1).alpha, b.home.alpha, 1e-7);
+  EXPECT_NEAR(d.trajectory.pose(last, 1).beta, b.home.beta, 1e-7);
+}
+
+// With a tolerance of 1 micron no step off puts 130's fiber on target, so it stays short; the leg
+// planned again lands it only by moving 93 off its target for good, and is not kept: the driven
+// move ends with 93 home and 130 named short (before, 93 ended 0.82 mm off and no unit was named).
+TEST(Drive, ALaterLegThatMovesAFiberOffItsTargetToLandAnotherIsNotKept) {
+  const BesideHome b = beside_home(0.001);
+  const DriveResult d = drive_plan(b.scene, b.plan, PlannerParams{});
+  EXPECT_EQ(d.short_ids, std::vector<int>{130});
+  const CheckResult c = check_trajectory(b.scene, d.trajectory);
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.converged, 1);
+  const size_t last = d.trajectory.samples() - 1;
+  EXPECT_NEAR(d.trajectory.pose(last, 1).alpha, b.home.alpha, 1e-7);
+  EXPECT_NEAR(d.trajectory.pose(last, 1).beta, b.home.beta, 1e-7);
 }
 
 // Three units in a row (0 next to 1, 1 next to 2): 0 moves until sample 10, 1 holds, 2 stops at

@@ -198,23 +198,25 @@ TEST(Fields, ARandomFieldItsPlanDoesNotDriveHomeIsDrivenFromItsPlanAtHalfTheStep
 }
 
 // Random field 25: its plan, the plan without compaction and the plan at half the time step each
-// drive with fibers left short (units 27 and 827, held beside a neighbour's quick turn), and the
-// plan at half the time step without compaction drives every one home: drive_in_place tries it
-// last.
-TEST(Fields, ARandomFieldIsDrivenFromItsPlanAtHalfTheStepWithoutCompaction) {
+// drive with fibers left short (units 27 and 827, held beside a neighbour's quick turn; 1046 of
+// 1048, docs/performance.md "The driver's move"), and the plan at half the time step without
+// compaction, the last drive_in_place tries, drives every one home. (drive_in_place itself takes
+// a minute here, four plans and their drives: the release pass's budget has no room for it.)
+TEST(Fields, ARandomFieldsPlanAtHalfTheStepWithoutCompactionDrivesHome) {
   const Scene scene = testing::hex_scene(1051, 25);
   PlannerParams params;
   params.threads = 2;
-  PlanResult planned = plan(make_problem(scene, params));
+  params.dt_s /= 2;
+  params.compact = false;
+  const PlanResult planned = plan(make_problem(scene, params));
   const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
   EXPECT_EQ(reached, 1048);  // of 1048 feasible
-  const DriveResult d = drive_in_place(scene, planned, params);
-  EXPECT_EQ(d.followed, "plan at half the time step without compaction");
-  EXPECT_TRUE(d.short_ids.empty());
-  const CheckResult c = check_trajectory(scene, planned.trajectory, 2);
+  const DriveResult d = drive_plan(scene, planned.trajectory, params);
+  EXPECT_TRUE(d.short_ids.empty()) << d.short_ids.size() << " short, the first " << d.short_ids[0];
+  const CheckResult c = check_trajectory(scene, d.trajectory, 2);
   EXPECT_TRUE(c.ok());
   EXPECT_EQ(c.converged, reached);
-  EXPECT_LE(static_cast<int>(planned.trajectory.samples()) - 1, scene.model.drive->max_segments);
+  EXPECT_LE(static_cast<int>(d.trajectory.samples()) - 1, scene.model.drive->max_segments);
 }
 
 // Random field `seed`, planned: its plan reaches `reached` fibers, and drive_plan lands every one

@@ -347,6 +347,7 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
   // of the two joints' ways in, then each again with alpha alone and with beta alone (random
   // seeds 4 and 20, docs/performance.md "The driver's move").
   std::vector<int> held(n, 0);
+  constexpr int kWaysIn = 12;  // 4 combinations x (both joints, alpha alone, beta alone)
   // Each unit's plan clock runs with the segments but no more than `slack` ahead of a
   // neighbour's, and one the guard holds back stops its clock: who passes whom first in the plan
   // is kept through short holds. No clock falls more than `lag` behind the segments, so one
@@ -363,7 +364,7 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
   const long stall = static_cast<long>(std::ceil(1.0 / T));
   long resting = 0;
   // Whether the guard held, in the segment before, a unit at rest that has not yet tried every
-  // way in (the twelve of `held`): the leg goes on while one has (before, a plane at rest for a
+  // way in (kWaysIn): the leg goes on while one has (before, a plane at rest for a
   // second ended the leg after eight of them).
   bool trying = false;
   for (long k = 0;; ++k) {
@@ -483,7 +484,8 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
       if (braking[i] && state[i][0].v == 0 && state[i][1].v == 0) ++held[i];
     trying = false;
     for (size_t i = 0; i < n; ++i)
-      trying = trying || (braking[i] && state[i][0].v == 0 && state[i][1].v == 0 && held[i] <= 12);
+      trying =
+          trying || (braking[i] && state[i][0].v == 0 && state[i][1].v == 0 && held[i] <= kWaysIn);
     for (size_t i = 0; i < n; ++i)
       for (int joint = 0; joint < 2; ++joint) {
         state[i][joint].at += next[i][joint];

@@ -480,12 +480,10 @@ DriveResult drive_leg(const Scene& scene, const Trajectory& plan, const PlannerP
       std::sort(pending.begin(), pending.end());
       pending.erase(std::unique(pending.begin(), pending.end()), pending.end());
     }
-    for (size_t i = 0; i < n; ++i)
-      if (braking[i] && state[i][0].v == 0 && state[i][1].v == 0) ++held[i];
     trying = false;
     for (size_t i = 0; i < n; ++i)
-      trying =
-          trying || (braking[i] && state[i][0].v == 0 && state[i][1].v == 0 && held[i] <= kWaysIn);
+      if (braking[i] && state[i][0].v == 0 && state[i][1].v == 0)
+        trying = ++held[i] <= kWaysIn || trying;
     for (size_t i = 0; i < n; ++i)
       for (int joint = 0; joint < 2; ++joint) {
         state[i][joint].at += next[i][joint];
@@ -682,9 +680,7 @@ DriveResult drive_in_place(const Scene& scene, PlanResult& planned, const Planne
       planned.outcome[i] = Outcome::kDeadlocked;
     // The report's error is where the driven fiber ends, not where the plan's did.
     if (scene.target_of[i] >= 0 && i < planned.final_error_mm.size())
-      planned.final_error_mm[i] =
-          (fiber_position(scene.arms[i], end) - scene.targets.targets[scene.target_of[i]].position)
-              .norm();
+      planned.final_error_mm[i] = fiber_error_mm(scene, i, end);
   }
   return driven;
 }

@@ -34,11 +34,17 @@ const char* outcome_name(Outcome outcome) {
   return "?";
 }
 
-bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose) {
+double fiber_error_mm(const Scene& scene, size_t i, const JointPose& pose) {
   const int t = scene.target_of[i];
-  if (t < 0) return false;
-  return (fiber_position(scene.arms[i], pose) - scene.targets.targets[t].position).norm() <=
-         scene.model.positioning_tolerance_mm;
+  FIBERTWIN_DEMAND(t >= 0, "fiber_error_mm: a positioner without a target");
+  return (fiber_position(scene.arms[i], pose) -
+          scene.targets.targets[static_cast<size_t>(t)].position)
+      .norm();
+}
+
+bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose) {
+  return scene.target_of[i] >= 0 &&
+         fiber_error_mm(scene, i, pose) <= scene.model.positioning_tolerance_mm;
 }
 
 int fibers_on_target(const Scene& scene, const Trajectory& trajectory, size_t k) {
@@ -334,10 +340,7 @@ void classify_outcomes(const Problem& p, const std::vector<JointPose>& final_pos
   outcome.assign(n, Outcome::kHeld);
   final_error_mm.assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
-    if (s.target_of[i] >= 0)
-      final_error_mm[i] =
-          (fiber_position(s.arms[i], final_poses[i]) - s.targets.targets[s.target_of[i]].position)
-              .norm();
+    if (s.target_of[i] >= 0) final_error_mm[i] = fiber_error_mm(s, i, final_poses[i]);
     switch (p.kind[i]) {
       case GoalKind::kDisabled:
         outcome[i] = Outcome::kDisabled;

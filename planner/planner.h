@@ -143,6 +143,9 @@ class DnfStepper {
 void classify_outcomes(const Problem& problem, const std::vector<JointPose>& final_poses,
                        std::vector<Outcome>& outcome, std::vector<double>& final_error_mm);
 
+/// How far the fiber of positioner i lies from its target at `pose`, mm (i must have a target).
+double fiber_error_mm(const Scene& scene, size_t i, const JointPose& pose);
+
 /// Does the fiber of positioner i lie within the model's tolerance of its target at `pose`?
 bool fiber_on_target(const Scene& scene, size_t i, const JointPose& pose);
 

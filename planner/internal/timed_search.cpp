@@ -237,7 +237,7 @@ std::vector<TimedSearch::Interval> TimedSearch::safe_intervals(const JointPose& 
           const long until = first_above(sum, k + 1, sum[k0] + (threshold - now) - kSlack) - 1;
           const long end = std::min(until, last_);
           unsafe.set(k, end);
-          k = std::max(k, end + 1);
+          k = end + 1;
           continue;
         }
         // Every step the capsule's moves since keep within `now` less the threshold passes the

@@ -102,34 +102,30 @@ TEST(Drive, TheDriversMoveKeepsEveryRuleAndLandsWhereThePlanEnds) {
   }
 }
 
+// A MOONS scene of `units` whose targets are their fibers at `at` (one pose per unit).
+Scene scene_targeting(const std::vector<LayoutEntry>& units, const std::vector<JointPose>& at) {
+  const Scene bare = testing::moons_scene(units);
+  std::vector<Target> targets;
+  for (size_t i = 0; i < units.size(); ++i)
+    targets.push_back(testing::target(units[i].id, fiber_position(bare.arms[i], at[i])));
+  return testing::moons_scene(units, targets);
+}
+
 // Two MOONS units where random field 26's drive left them (hex 1051 units 31 and 43): unit 31 at
 // rest 40 beta steps short of its goal, fewer than a segment's least (66), so it cannot land
 // straight; stepping back meets unit 43, which holds beside it. With `far_moving`, a third unit
 // far from both turns its alpha arm for 6 s, so the plane is not at rest; without, it holds.
 DriveResult drive_beside_a_held_neighbour(bool far_moving, Scene& scene, JointPose& goal) {
   const double deg = std::acos(-1.0) / 180;
-  const Model model = load_model("moons");
-  Layout layout;
-  layout.positioners.resize(3);
-  layout.positioners[0].id = 31;
-  layout.positioners[0].base = Vec2(63.14675, -21.874676);
-  layout.positioners[1].id = 43;
-  layout.positioners[1].base = Vec2(75.7761, -43.749352);
-  layout.positioners[2].id = 1;
-  layout.positioners[2].base = Vec2(0, 0);
   const JointPose start{6.075 * deg, 240.1425 * deg};
   goal = JointPose{6.073869 * deg, 240.587675 * deg};
   const JointPose held{106.675001 * deg, 68.287501 * deg};
   const JointPose far_start{90 * deg, 180 * deg};
   const JointPose far_goal = far_moving ? JointPose{180 * deg, 180 * deg} : far_start;
-  layout.positioners[0].start = start;
-  layout.positioners[1].start = held;
-  scene = make_scene(model, layout, TargetSet{});
-  TargetSet targets;
-  targets.targets.push_back({31, fiber_position(scene.arms[0], goal), std::nullopt, 0, 0});
-  targets.targets.push_back({43, fiber_position(scene.arms[1], held), std::nullopt, 0, 0});
-  targets.targets.push_back({1, fiber_position(scene.arms[2], far_goal), std::nullopt, 0, 0});
-  scene = make_scene(model, layout, targets);
+  scene = scene_targeting({testing::layout_entry(31, Vec2(63.14675, -21.874676), start),
+                           testing::layout_entry(43, Vec2(75.7761, -43.749352), held),
+                           testing::layout_entry(1, Vec2(0, 0))},
+                          {goal, held, far_goal});
   // The plan: unit 31 goes in over a second, unit 43 holds; it ends then, or with the far unit.
   Trajectory plan;
   plan.positioners = 3;
@@ -191,14 +187,6 @@ struct BesideHome {
 };
 BesideHome beside_home(double tolerance_mm) {
   const double deg = std::acos(-1.0) / 180;
-  Model model = load_model("moons");
-  model.positioning_tolerance_mm = tolerance_mm;
-  Layout layout;
-  layout.positioners.resize(2);
-  layout.positioners[0].id = 130;
-  layout.positioners[0].base = Vec2(12.62935, 153.122731);
-  layout.positioners[1].id = 93;
-  layout.positioners[1].base = Vec2(0, 131.248055);
   const double alpha_step = 2 * std::acos(-1.0) / 43200, beta_step = 2 * std::acos(-1.0) / 32000;
   const JointPose start{90 * deg + 8739 * alpha_step, 180 * deg - 9312 * beta_step};
   const JointPose goal{162.823887 * deg, 76.014331 * deg};
@@ -206,13 +194,10 @@ BesideHome beside_home(double tolerance_mm) {
   b.home = JointPose{90 * deg + 10036 * alpha_step, 180 * deg + 4607 * beta_step};
   b.rounded = JointPose{start.alpha,
                         start.beta + std::round((goal.beta - start.beta) / beta_step) * beta_step};
-  layout.positioners[0].start = start;
-  layout.positioners[1].start = b.home;
-  b.scene = make_scene(model, layout, TargetSet{});
-  TargetSet targets;
-  targets.targets.push_back({130, fiber_position(b.scene.arms[0], goal), std::nullopt, 0, 0});
-  targets.targets.push_back({93, fiber_position(b.scene.arms[1], b.home), std::nullopt, 0, 0});
-  b.scene = make_scene(model, layout, targets);
+  b.scene = scene_targeting({testing::layout_entry(130, Vec2(12.62935, 153.122731), start),
+                             testing::layout_entry(93, Vec2(0, 131.248055), b.home)},
+                            {goal, b.home});
+  b.scene.model.positioning_tolerance_mm = tolerance_mm;
   b.plan.positioners = 2;
   for (int k = 0; k <= 20; ++k) {
     const double f = k / 20.0;

@@ -197,33 +197,10 @@ TEST(Fields, ARandomFieldItsPlanDoesNotDriveHomeIsDrivenFromItsPlanAtHalfTheStep
   EXPECT_LE(static_cast<int>(planned.trajectory.samples()) - 1, scene.model.drive->max_segments);
 }
 
-// Random field 25: its plan, the plan without compaction and the plan at half the time step each
-// drive with fibers left short (units 27 and 827, held beside a neighbour's quick turn; 1046 of
-// 1048, docs/performance.md "The driver's move"), and the plan at half the time step without
-// compaction, the last drive_in_place tries, drives every one home. (drive_in_place itself takes
-// a minute here, four plans and their drives: the release pass's budget has no room for it.)
-TEST(Fields, ARandomFieldsPlanAtHalfTheStepWithoutCompactionDrivesHome) {
-  const Scene scene = testing::hex_scene(1051, 25);
-  PlannerParams params;
-  params.threads = 2;
-  params.dt_s /= 2;
-  params.compact = false;
-  const PlanResult planned = plan(make_problem(scene, params));
-  const int reached = fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1);
-  EXPECT_EQ(reached, 1048);  // of 1048 feasible
-  const DriveResult d = drive_plan(scene, planned.trajectory, params);
-  EXPECT_TRUE(d.short_ids.empty()) << d.short_ids.size() << " short, the first " << d.short_ids[0];
-  const CheckResult c = check_trajectory(scene, d.trajectory, 2);
-  EXPECT_TRUE(c.ok());
-  EXPECT_EQ(c.converged, reached);
-  EXPECT_LE(static_cast<int>(d.trajectory.samples()) - 1, scene.model.drive->max_segments);
-}
-
-// Random field `seed`, planned: its plan reaches `reached` fibers, and drive_plan lands every one
-// of them within the driver's rules and segments, collision free.
-void expect_driven_home(uint64_t seed, int reached) {
+// Random field `seed`, planned with `params`: its plan reaches `reached` fibers, and drive_plan
+// lands every one of them within the driver's rules and segments, collision free.
+void expect_driven_home(uint64_t seed, int reached, PlannerParams params = {}) {
   const Scene scene = testing::hex_scene(1051, seed);
-  PlannerParams params;
   params.threads = 2;
   const PlanResult planned = plan(make_problem(scene, params));
   EXPECT_EQ(fibers_on_target(scene, planned.trajectory, planned.trajectory.samples() - 1), reached);
@@ -233,6 +210,18 @@ void expect_driven_home(uint64_t seed, int reached) {
   EXPECT_TRUE(c.ok());
   EXPECT_EQ(c.converged, reached);
   EXPECT_LE(static_cast<int>(d.trajectory.samples()) - 1, scene.model.drive->max_segments);
+}
+
+// Random field 25: its plan, the plan without compaction and the plan at half the time step each
+// drive with fibers left short (units 27 and 827, held beside a neighbour's quick turn; 1046 of
+// 1048, docs/performance.md "The driver's move"), and the plan at half the time step without
+// compaction, the last drive_in_place tries, drives every one home. (drive_in_place itself takes
+// a minute here, four plans and their drives: the release pass's budget has no room for it.)
+TEST(Fields, ARandomFieldsPlanAtHalfTheStepWithoutCompactionDrivesHome) {
+  PlannerParams params;
+  params.dt_s /= 2;
+  params.compact = false;
+  expect_driven_home(25, 1048, params);  // of 1048 feasible
 }
 
 // Random field 7: two units the drive brakes beside their goals, at rest a few steps short (fewer
